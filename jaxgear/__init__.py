@@ -1,0 +1,43 @@
+"""jaxgear: differentiable dynamics of electric-vehicle gear trains in JAX.
+
+The model is Donmez & Kahraman (2024), written out in MODEL.md: a motor driving a
+two-stage helical countershaft train (3 shafts, 4 gears, 2 meshes with backlash)
+into the vehicle. SI units throughout. Importing jaxgear turns on 64-bit floats in
+JAX (``jax_enable_x64``): the mesh deflections (um) ride on backlash and static
+offsets a thousand times larger, and single precision loses them.
+"""
+
+import jax as _jax
+
+_jax.config.update("jax_enable_x64", True)
+
+from ._errors import ParameterError as ParameterError  # noqa: E402
+from ._errors import SolverError as SolverError  # noqa: E402
+from ._forcelaw import AbstractBacklash as AbstractBacklash  # noqa: E402
+from ._forcelaw import ExactBacklash as ExactBacklash  # noqa: E402
+from ._forcelaw import SmoothBacklash as SmoothBacklash  # noqa: E402
+from ._linear import LinearResponse as LinearResponse  # noqa: E402
+from ._linear import linear_response as linear_response  # noqa: E402
+from ._metrics import motion_type as motion_type  # noqa: E402
+from ._metrics import rms as rms  # noqa: E402
+from ._metrics import steady_metrics as steady_metrics  # noqa: E402
+from ._model import AbstractStiffness as AbstractStiffness  # noqa: E402
+from ._model import GearTrainModel as GearTrainModel  # noqa: E402
+from ._model import MeanStiffness as MeanStiffness  # noqa: E402
+from ._model import TimeVaryingStiffness as TimeVaryingStiffness  # noqa: E402
+from ._model import make_model as make_model  # noqa: E402
+from ._model import mesh_state as mesh_state  # noqa: E402
+from ._model import static_equilibrium as static_equilibrium  # noqa: E402
+from ._model import vector_field as vector_field  # noqa: E402
+from ._modes import Modes as Modes  # noqa: E402
+from ._modes import modes as modes  # noqa: E402
+from ._params import Drivetrain as Drivetrain  # noqa: E402
+from ._params import MeshExcitation as MeshExcitation  # noqa: E402
+from ._params import Motor as Motor  # noqa: E402
+from ._params import base_radius as base_radius  # noqa: E402
+from ._simulate import TimeHistory as TimeHistory  # noqa: E402
+from ._simulate import simulate as simulate  # noqa: E402
+from .presets import paper_train as paper_train  # noqa: E402
+from . import config as config  # noqa: E402
+
+__version__ = "0.1.0"

@@ -1,0 +1,186 @@
+"""The ``jaxgear`` command line.
+
+Every command takes the drivetrain either from the paper's tables
+(``--train A --torque 200``) or from a file (``--config FILE``), then
+``--damping steady|transient`` and any number of ``--set NAME=VALUE`` overrides
+(SI units; ``jaxgear config --names`` lists the names).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import config as cfg
+from ._errors import ParameterError, SolverError
+from .presets import DAMPING, paper_train
+
+EXIT_BAD_INPUT = 2
+EXIT_SOLVER = 3
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("drivetrain")
+    g.add_argument("--train", choices=["A", "B", "C"], default=None,
+                   help="gear train of the paper's Table 3 (default A)")
+    g.add_argument("--torque", type=float, default=None,
+                   help="mean motor torque in N m: 70 or 200 for A, 200 for B, C (default 200)")
+    g.add_argument("--config", metavar="FILE", default=None,
+                   help="TOML drivetrain file (from `jaxgear config`) instead of --train/--torque")
+    g.add_argument("--damping", choices=sorted(DAMPING), default=None,
+                   help="Rayleigh damping set: steady (alpha 479, beta 1.4e-7) or transient"
+                        " (alpha 10, beta 28e-7); default steady, or the file's")
+    g.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+                   help="override one parameter by short name, SI units (repeatable)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def build_system(args, *, ripple=None, ze=None):
+    """The drivetrain that the command-line options describe."""
+    if args.config is not None:
+        if args.train is not None or args.torque is not None:
+            raise ParameterError("--config replaces --train/--torque: give one or the other")
+        system = cfg.read_config(args.config)
+        if args.damping is not None:
+            system = _with_damping(system, args.damping)
+    else:
+        system = paper_train(args.train or "A", 200.0 if args.torque is None else args.torque,
+                             damping=args.damping or "steady")
+    sets = []
+    if ripple is not None:
+        sets.append(f"ripple={ripple}")
+    if ze is not None:
+        sets.append(f"ze={ze}")
+    return cfg.apply_overrides(system, sets + list(args.overrides))
+
+
+def _with_damping(system, name):
+    alpha, beta = DAMPING[name]
+    return cfg.apply_overrides(system, [f"alpha={alpha}", f"beta={beta}"])
+
+
+def _emit(args, payload: dict, text: str) -> None:
+    if args.json:
+        print(json.dumps(payload))
+    else:
+        print(text)
+
+
+# ---- commands ---------------------------------------------------------------------
+def cmd_config(args) -> int:
+    if args.names:
+        print("Short names for --set NAME=VALUE (SI units):")
+        print(cfg.describe_short_names())
+        return 0
+    system = build_system(args)
+    source = {"train": args.train or "A", "torque_nm": 200.0 if args.torque is None else args.torque,
+              "damping": args.damping or "steady"} if args.config is None else None
+    sys.stdout.write(cfg.to_toml(cfg.system_to_dict(system, source)))
+    return 0
+
+
+def cmd_modes(args) -> int:
+    from ._modes import modes
+
+    system = build_system(args)
+    dof = 3 if args.model == "3dof" else 2
+    m = modes(system, dof)
+    d = m.to_dict()
+    coords = ["q1", "q2", "xi"][:dof]
+    lines = [f"Linearised {dof}-DOF modes (drive-side contact, mean stiffness):",
+             "  mode  f_n (Hz)   zeta     shape (" + ", ".join(coords) + "), q1 = 1"]
+    for i, (f, z, s) in enumerate(zip(d["frequencies_hz"], d["damping_ratios"], d["mode_shapes"])):
+        lines.append(f"  {i + 1:4d}  {f:9.2f}  {z:7.4f}  [" + ", ".join(f"{v:.4g}" for v in s) + "]")
+    _emit(args, d, "\n".join(lines))
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from ._metrics import steady_metrics
+    from ._model import make_model
+    from ._simulate import simulate
+
+    system = build_system(args, ripple=args.ripple, ze=args.ze)
+    model = make_model(args.model, args.backlash, width=args.width)
+    hist = simulate(system, model, args.rpm, args.duration)
+    m = steady_metrics(hist)
+    payload = {k: m[k] for k in ("rms_um", "mean_force_n", "max_force_ratio", "separated_fraction")}
+    payload["motion"] = m["motion"]
+    text = (f"{args.model} / {args.backlash} backlash at {args.rpm:g} rpm, {args.duration:g} s "
+            f"({hist.num_steps} steps); second half:\n"
+            f"  rms q1, q2      = {m['rms_um'][0]:.4f}, {m['rms_um'][1]:.4f} um\n"
+            f"  mean F1, F2     = {m['mean_force_n'][0]:.1f}, {m['mean_force_n'][1]:.1f} N\n"
+            f"  max |F|/Fbar    = {m['max_force_ratio'][0]:.3f}, {m['max_force_ratio'][1]:.3f}\n"
+            f"  separated frac. = {m['separated_fraction'][0]:.4f}, {m['separated_fraction'][1]:.4f}\n"
+            f"  motion          = {m['motion'][0]}, {m['motion'][1]}")
+    if args.out:
+        from .output import csv_bytes, figure_bytes, write_all
+        from .plotting import time_history_figure
+
+        cols = {"t_s": hist.t, "q1_m": hist.q[:, 0], "q2_m": hist.q[:, 1]}
+        if hist.q.shape[1] == 3:
+            cols["xi_rad"] = hist.q[:, 2]
+        cols.update({"q1dot_m_s": hist.qd[:, 0], "q2dot_m_s": hist.qd[:, 1],
+                     "F1_n": hist.force[:, 0], "F2_n": hist.force[:, 1],
+                     "state1": hist.contact_state[:, 0], "state2": hist.contact_state[:, 1]})
+        fig = time_history_figure(hist, f"{args.model}, {args.rpm:g} rpm")
+        paths = write_all(args.out, {"simulate.csv": csv_bytes(cols),
+                                     "simulate.png": figure_bytes(fig)})
+        text += "\nwrote " + ", ".join(paths)
+    _emit(args, payload, text)
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    c = sub.add_parser("config", help="write the drivetrain as an editable TOML file")
+    _common(c)
+    c.add_argument("--names", action="store_true", help="list the --set short names")
+    c.set_defaults(func=cmd_config)
+
+    c = sub.add_parser("modes", help="natural frequencies, mode shapes, damping ratios")
+    _common(c)
+    c.add_argument("--model", choices=["2dof", "3dof"], default="2dof")
+    c.set_defaults(func=cmd_modes)
+
+    c = sub.add_parser("simulate", help="time history at one speed")
+    _common(c)
+    _model_options(c, default_model="nti")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
+    c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
+    c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
+    c.set_defaults(func=cmd_simulate)
+    return p
+
+
+def _model_options(c, default_model):
+    c.add_argument("--model", choices=["nti", "ntv", "3dof"], default=default_model)
+    c.add_argument("--backlash", choices=["exact", "smooth"], default="exact")
+    c.add_argument("--width", type=float, default=None,
+                   help="smoothing width of --backlash smooth (m, default 0.25e-6)")
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ParameterError as err:
+        print(f"jaxgear {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SolverError as err:
+        print(f"jaxgear {args.command}: solver error: {err}", file=sys.stderr)
+        return EXIT_SOLVER
+    except ValueError as err:
+        print(f"jaxgear {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+

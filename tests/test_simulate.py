@@ -1,0 +1,138 @@
+"""Time simulation: equilibrium, the linear frequency-domain limit, model agreement,
+smoothing convergence, accuracy at contact changes, and failures that must raise."""
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxgear as jg
+
+
+def _quiet(system):
+    """No excitation: constant torque, constant stiffness and deflection."""
+    s = system
+    for j in range(2):
+        m = s.meshes[j]
+        for f in ("kappa", "delta", "upsilon"):
+            s = eqx.tree_at(lambda s, j=j, f=f: getattr(s.meshes[j], f), s, jnp.zeros_like(getattr(m, f)))
+    return eqx.tree_at(lambda s: s.motor.ripple, s, jnp.zeros_like(s.motor.ripple))
+
+
+@pytest.mark.parametrize("name", ["nti", "ntv", "3dof"])
+def test_static_equilibrium_is_reached(train_a200, name):
+    """At constant torque a perturbed state settles to F = (T/r1, T r2/(r1 r3)) and q - b = dbar."""
+    s = _quiet(train_a200)
+    if name == "3dof":
+        s = eqx.tree_at(lambda s: (s.alpha, s.beta), s, (400.0, 2e-6))  # settle the 45 Hz mode too
+    model = jg.make_model(name)
+    y0 = jg.static_equilibrium(model, s)
+    y0 = y0.at[0].add(2e-6).at[1].add(-1e-6)
+    h = jg.simulate(s, model, 6000.0, 0.12 if name == "3dof" else 0.08, y0=y0)
+    r1, r2, r3, _ = np.asarray(s.radii)
+    np.testing.assert_allclose(np.asarray(h.force[-1]), [200 / r1, 200 * r2 / (r1 * r3)], rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(h.q[-1, :2] - s.half_backlash) * 1e6, [10.41, 21.98], rtol=1e-6)
+    if name == "3dof":
+        assert float(h.q[-1, 2]) == pytest.approx(float(s.output_torque() / s.kt), rel=1e-6)
+
+
+@pytest.mark.parametrize("rpm", [4000.0, 7000.0, 12000.0, 20000.0])
+@pytest.mark.parametrize("name, dof", [("nti", 2), ("3dof", 3)])
+def test_time_simulation_matches_frequency_domain(train_a200, rpm, name, dof):
+    """Ripple 0.1, no separations: the time integration equals harmonic superposition."""
+    s = eqx.tree_at(lambda s: s.motor.ripple, train_a200, jnp.array([0.1]))
+    model = jg.make_model(name, stiffness="mean")
+    h = jg.simulate(s, model, rpm, 0.06)
+    m = np.asarray(h.t >= 0.03)
+    assert np.all(np.asarray(h.contact_state)[m] == 1)
+    q = np.asarray(h.q)[m, :2]
+    ql = np.asarray(jg.linear_response(s, rpm, dof)(h.t[m]))[:, :2]
+    rs, rl = q.std(0), ql.std(0)
+    np.testing.assert_allclose(rs, rl, rtol=0.01)
+    # and not only in rms: sample by sample within 1% of the vibration amplitude
+    assert np.max(np.abs(q - ql)) < 0.01 * np.max(np.abs(ql - ql.mean(0)))
+
+
+def test_linear_rms_formula_matches_long_window(train_a200):
+    """sqrt(sum |X|^2 / 2) is the long-time rms of the harmonic sum."""
+    s = eqx.tree_at(lambda s: s.motor.ripple, train_a200, jnp.array([0.1]))
+    lr = jg.linear_response(s, 9000.0, 2)
+    t = jnp.arange(0, 2.0, 1e-5)
+    q = np.asarray(lr(t))
+    np.testing.assert_allclose(q.std(0), np.asarray(lr.rms()), rtol=2e-3)
+
+
+def test_ntv_and_nti_agree(train_a200):
+    """Paper Sec. 2.2: NTV and NTI agree for these helical meshes (kappa/kbar ~ 2%)."""
+    s = eqx.tree_at(lambda s: s.motor.ripple, train_a200, jnp.array([0.3]))
+    out = {}
+    for name in ("nti", "ntv"):
+        h = jg.simulate(s, jg.make_model(name), 6150.0, 0.08)
+        out[name] = np.asarray(jg.steady_metrics(h)["rms_um"])
+    np.testing.assert_allclose(out["ntv"], out["nti"], rtol=0.02)
+
+
+@pytest.fixture(scope="module")
+def impacting():
+    """Ripple 0.6 at 7000 rpm: mesh 1 separates every ripple period (SSI)."""
+    s = eqx.tree_at(lambda s: s.motor.ripple, jg.paper_train("A", 200.0), jnp.array([0.6]))
+    return s, 7000.0, 0.05
+
+
+def test_impacting_case_separates(impacting):
+    s, rpm, dur = impacting
+    m = jg.steady_metrics(jg.simulate(s, jg.make_model("nti"), rpm, dur))
+    assert m["motion"] == ["SSI", "NI"]
+    assert 0.1 < m["separated_fraction"][0] < 0.9
+
+
+def test_smooth_backlash_converges_to_exact(impacting):
+    s, rpm, dur = impacting
+    ref = np.asarray(jg.steady_metrics(jg.simulate(s, jg.make_model("nti"), rpm, dur))["rms_um"])
+    errs = []
+    for w in (2e-6, 0.5e-6, 0.125e-6):
+        h = jg.simulate(s, jg.make_model("nti", "smooth", width=w), rpm, dur)
+        errs.append(np.max(np.abs(np.asarray(jg.steady_metrics(h)["rms_um"]) / ref - 1)))
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[2] < 2e-3
+
+
+def test_exact_backlash_accuracy_through_contact_changes(impacting):
+    """Adaptive steps through the kinks: cutting rtol 100x changes the rms by < 1e-4."""
+    s, rpm, dur = impacting
+    m = jg.make_model("nti")
+    a = np.asarray(jg.steady_metrics(jg.simulate(s, m, rpm, dur, rtol=1e-8, atol=1e-8))["rms_um"])
+    b = np.asarray(jg.steady_metrics(jg.simulate(s, m, rpm, dur, rtol=1e-10, atol=1e-10))["rms_um"])
+    np.testing.assert_allclose(a, b, rtol=1e-4)
+
+
+def test_max_steps_raises(train_a200):
+    with pytest.raises(jg.SolverError, match="max_steps"):
+        jg.simulate(train_a200, jg.make_model("nti"), 6000.0, 0.01, max_steps=50)
+
+
+@pytest.mark.parametrize("kwargs, needle", [
+    (dict(rpm=-100.0, duration=0.01), "rpm = -100.0"),
+    (dict(rpm=float("nan"), duration=0.01), "rpm = nan"),
+    (dict(rpm=6000.0, duration=0.0), "duration = 0.0"),
+])
+def test_bad_run_arguments(train_a200, kwargs, needle):
+    with pytest.raises(jg.ParameterError) as err:
+        jg.simulate(train_a200, jg.make_model("nti"), **kwargs)
+    assert needle in str(err.value)
+
+
+def test_bad_initial_state(train_a200):
+    with pytest.raises(jg.ParameterError, match="y0"):
+        jg.simulate(train_a200, jg.make_model("nti"), 6000.0, 0.01, y0=jnp.full(4, jnp.nan))
+    with pytest.raises(jg.ParameterError, match="shape"):
+        jg.simulate(train_a200, jg.make_model("3dof"), 6000.0, 0.01, y0=jnp.zeros(4))
+
+
+def test_model_names_are_checked():
+    with pytest.raises(ValueError, match="model = 'nit'"):
+        jg.make_model("nit")
+    with pytest.raises(ValueError, match="backlash = 'soft'"):
+        jg.make_model("nti", "soft")
+    with pytest.raises(jg.ParameterError, match="width = -1e-06"):
+        jg.SmoothBacklash(width=-1e-6)
