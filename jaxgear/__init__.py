@@ -37,6 +37,14 @@ from ._params import Motor as Motor  # noqa: E402
 from ._params import base_radius as base_radius  # noqa: E402
 from ._simulate import TimeHistory as TimeHistory  # noqa: E402
 from ._simulate import simulate as simulate  # noqa: E402
+from ._sweep import SweepResult as SweepResult  # noqa: E402
+from ._sweep import Branch as Branch  # noqa: E402
+from ._sweep import Windows as Windows  # noqa: E402
+from ._sweep import choose_windows as choose_windows  # noqa: E402
+from ._sweep import coexistence as coexistence  # noqa: E402
+from ._sweep import record_steady as record_steady  # noqa: E402
+from ._sweep import sweep_continuation as sweep_continuation  # noqa: E402
+from ._sweep import sweep_parallel as sweep_parallel  # noqa: E402
 from .presets import paper_train as paper_train  # noqa: E402
 from . import config as config  # noqa: E402
 

@@ -7,6 +7,7 @@ series is written once.
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 
@@ -37,6 +38,54 @@ def static_deflection(mesh: MeshExcitation, t, wm):
 def unloaded_te(mesh: MeshExcitation, t, wm):
     """Unloaded static transmission error eps_j(t) (m), Eq. (3d)."""
     return fourier_series(t, wm, mesh.upsilon, mesh.theta)
+
+
+class MeshSignals(eqx.Module):
+    """A mesh's excitation signals and their time derivatives at one instant (SI).
+
+    Attributes:
+        k, k_rate: mesh stiffness k(t) (N/m) and k'(t) (N/(m s)), Eq. (3b).
+        qs, qs_rate: static deflection q_s(t) (m) and q_s'(t) (m/s), Eq. (3c).
+        eps_rate, eps_accel: eps'(t) (m/s) and eps''(t) (m/s^2) of the unloaded TE, Eq. (3d).
+    """
+
+    k: jnp.ndarray
+    k_rate: jnp.ndarray
+    qs: jnp.ndarray
+    qs_rate: jnp.ndarray
+    eps_rate: jnp.ndarray
+    eps_accel: jnp.ndarray
+
+
+def _series(amplitudes, phases, c, s, kw):
+    """Value, rate and acceleration of sum_k a_k cos(k w t + p_k) from cos/sin(k w t)."""
+    n = amplitudes.shape[0]
+    if n == 0:
+        z = jnp.zeros((), c.dtype)
+        return z, z, z
+    al = amplitudes * jnp.cos(phases)
+    be = -amplitudes * jnp.sin(phases)
+    c, s, kw = c[:n], s[:n], kw[:n]
+    value = jnp.sum(al * c + be * s)
+    rate = jnp.sum(kw * (be * c - al * s))
+    accel = -jnp.sum(kw ** 2 * (al * c + be * s))
+    return value, rate, accel
+
+
+def mesh_signals(mesh: MeshExcitation, t, wm) -> MeshSignals:
+    """All excitation signals of one mesh at time t (s), mesh frequency wm (rad/s).
+
+    One vector of cosines and sines of k wm t serves the three series of Eq. (3);
+    the derivatives are the series differentiated term by term.
+    """
+    n = max(mesh.kappa.shape[0], mesh.delta.shape[0], mesh.upsilon.shape[0], 1)
+    kw = jnp.arange(1, n + 1, dtype=float) * wm
+    c, s = jnp.cos(kw * t), jnp.sin(kw * t)
+    k, k_rate, _ = _series(mesh.kappa, mesh.phi, c, s, kw)
+    qs, qs_rate, _ = _series(mesh.delta, mesh.psi, c, s, kw)
+    _, eps_rate, eps_accel = _series(mesh.upsilon, mesh.theta, c, s, kw)
+    return MeshSignals(k=mesh.kbar + k, k_rate=k_rate, qs=mesh.dbar + qs, qs_rate=qs_rate,
+                       eps_rate=eps_rate, eps_accel=eps_accel)
 
 
 def mesh_frequencies(system: Drivetrain, w1):

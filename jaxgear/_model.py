@@ -22,16 +22,8 @@ import abc
 import equinox as eqx
 import jax.numpy as jnp
 
-from ._excitation import (
-    mesh_frequencies,
-    mesh_stiffness,
-    motor_torque,
-    static_deflection,
-    unloaded_te,
-    with_rates,
-)
+from ._excitation import mesh_frequencies, mesh_signals, motor_torque
 from ._forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
-from ._mechanics import coordinate_matrix
 from ._params import Drivetrain
 
 
@@ -39,24 +31,24 @@ class AbstractStiffness(eqx.Module):
     """Interface: the mesh stiffness k_j(t) and the displacement excitation e_j(t)."""
 
     @abc.abstractmethod
-    def stiffness_and_excitation(self, mesh, t, wm, fbar):
-        """(k(t) N/m, e(t) m) of one mesh at the static mesh force ``fbar`` (N)."""
+    def stiffness_and_excitation(self, signals, kbar, fbar):
+        """(k N/m, e m, e' m/s) of one mesh from its :class:`MeshSignals` at load ``fbar`` (N)."""
 
 
 class TimeVaryingStiffness(AbstractStiffness):
     """NTV: ``k(t)`` of Eq. (3b) and ``e(t) = q_s(t) - Fbar / k(t)`` (Eq. 6)."""
 
-    def stiffness_and_excitation(self, mesh, t, wm, fbar):
-        k = mesh_stiffness(mesh, t, wm)
-        return k, static_deflection(mesh, t, wm) - fbar / k
+    def stiffness_and_excitation(self, signals, kbar, fbar):
+        k = signals.k
+        return k, signals.qs - fbar / k, signals.qs_rate + fbar * signals.k_rate / k ** 2
 
 
 class MeanStiffness(AbstractStiffness):
     """NTI: ``k = kbar`` and ``e(t) = q_s(t) - Fbar / kbar`` (Eq. 7)."""
 
-    def stiffness_and_excitation(self, mesh, t, wm, fbar):
-        k = jnp.asarray(mesh.kbar, float)
-        return k, static_deflection(mesh, t, wm) - fbar / k
+    def stiffness_and_excitation(self, signals, kbar, fbar):
+        k = jnp.asarray(kbar, float)
+        return k, signals.qs - fbar / k, signals.qs_rate
 
 
 class GearTrainModel(eqx.Module):
@@ -116,45 +108,91 @@ def make_model(name: str = "nti", backlash: str = "exact", *, width: float | Non
                           damping_in_backlash=damping_in_backlash, name=name)
 
 
+class Excitation(eqx.Module):
+    """Everything in the equations of motion that depends on time only (SI units).
+
+    Splitting it from the state lets a fixed-step integrator evaluate it for all
+    stage times at once (vectorised) before stepping; the equations stay written once.
+
+    Attributes:
+        stiffness: k_j(t) (N/m), shape (2,).
+        e: displacement excitation e_j(t) (m), Eqs. (6)-(7).
+        e_rate: e_j'(t) (m/s).
+        eps_rate, eps_accel: unloaded TE rate (m/s) and acceleration (m/s^2).
+        torque: motor torque Te(t) (N m), Eqs. (1), (10).
+    """
+
+    stiffness: jnp.ndarray
+    e: jnp.ndarray
+    e_rate: jnp.ndarray
+    eps_rate: jnp.ndarray
+    eps_accel: jnp.ndarray
+    torque: jnp.ndarray
+
+
+def excitation(model: GearTrainModel, system: Drivetrain, t, w1) -> Excitation:
+    """The time-dependent inputs at time t (s) and nominal input speed w1 (rad/s)."""
+    wm = mesh_frequencies(system, w1)
+    fbar = system.mean_mesh_forces()
+    out = []
+    for j, mesh in enumerate(system.meshes):
+        sig = mesh_signals(mesh, t, wm[j])
+        k, e, e_rate = model.stiffness.stiffness_and_excitation(sig, mesh.kbar, fbar[j])
+        out.append((k, e, e_rate, sig.eps_rate, sig.eps_accel))
+    k, e, e_rate, eps_r, eps_a = (jnp.stack([o[i] for o in out]) for i in range(5))
+    return Excitation(stiffness=k, e=e, e_rate=e_rate, eps_rate=eps_r, eps_accel=eps_a,
+                      torque=motor_torque(system.motor, t, w1))
+
+
 class MeshState(eqx.Module):
-    """Mesh quantities at one instant (SI): forces, contact indicators, excitations."""
+    """Mesh quantities at one instant (SI): forces, contact indicators, relative deflection."""
 
     force: jnp.ndarray          # F_j (N), shape (2,)
     contact: jnp.ndarray        # h_j in [0, 1]
     relative: jnp.ndarray       # q_j - e_j (m)
-    stiffness: jnp.ndarray      # k_j(t) (N/m)
-    eps_rate: jnp.ndarray       # eps_j'(t) (m/s)
-    eps_accel: jnp.ndarray      # eps_j''(t) (m/s^2)
 
 
-def mesh_state(model: GearTrainModel, system: Drivetrain, t, q, qd, w1) -> MeshState:
-    """Mesh forces of Eq. (4) at time t (s) for deflections q (m), rates qd (m/s)."""
-    wm = mesh_frequencies(system, w1)
-    fbar = system.mean_mesh_forces()
-    ks, es, rates, eps_r, eps_a = [], [], [], [], []
-    for j, mesh in enumerate(system.meshes):
-        k = model.stiffness.stiffness_and_excitation(mesh, t, wm[j], fbar[j])[0]
-        e, e_rate, _ = with_rates(
-            lambda tt, m=mesh, j=j: model.stiffness.stiffness_and_excitation(m, tt, wm[j], fbar[j])[1],
-            t,
-        )
-        _, er, ea = with_rates(lambda tt, m=mesh, j=j: unloaded_te(m, tt, wm[j]), t)
-        ks.append(k)
-        es.append(e)
-        rates.append(e_rate)
-        eps_r.append(er)
-        eps_a.append(ea)
-    k = jnp.stack(ks)
-    e = jnp.stack(es)
+def mesh_forces(model: GearTrainModel, system: Drivetrain, q, qd, exc: Excitation) -> MeshState:
+    """Mesh forces of Eq. (4), ``F = k g(q - e) + c h (q' - e')``, for q (m), qd (m/s)."""
     b = system.half_backlash
-    rel = q - e
+    rel = q - exc.e
     g = model.backlash.gap(rel, b)
     h = model.backlash.contact(rel, b)
     h_damp = jnp.ones_like(h) if model.damping_in_backlash else h
     c = system.beta * system.kbar
-    force = k * g + c * h_damp * (qd - jnp.stack(rates))
-    return MeshState(force=force, contact=h, relative=rel, stiffness=k,
-                     eps_rate=jnp.stack(eps_r), eps_accel=jnp.stack(eps_a))
+    force = exc.stiffness * g + c * h_damp * (qd - exc.e_rate)
+    return MeshState(force=force, contact=h, relative=rel)
+
+
+def mesh_state(model: GearTrainModel, system: Drivetrain, t, q, qd, w1) -> MeshState:
+    """Mesh forces at time t (s): :func:`mesh_forces` with the excitation at t."""
+    return mesh_forces(model, system, q, qd, excitation(model, system, t, w1))
+
+
+def dynamics(model: GearTrainModel, system: Drivetrain, y, exc: Excitation):
+    """State derivative y' for state y = (x, x') under the excitation ``exc`` (Eqs. 5-7).
+
+    Written component by component (no small matrix products) so that XLA fuses it
+    into a few kernels; it is the matrix form of the module docstring.
+    """
+    n = model.dof
+    x, v = y[:n], y[n:]
+    ms = mesh_forces(model, system, x[:2], v[:2], exc)
+    f1, f2 = ms.force[0], ms.force[1]
+    r1, r2, r3, r4 = system.radii[0], system.radii[1], system.radii[2], system.radii[3]
+    if n == 3:
+        load = system.kt * x[2] + system.beta * system.kt * v[2]   # driveline spring on g4
+    else:
+        load = system.output_torque()                              # balanced output torque
+    p1 = (exc.torque - r1 * f1) / system.I1                        # phi_1''
+    p23 = (r2 * f1 - r3 * f2) / system.I23                         # phi_23''
+    p4 = (r4 * f2 - load) / system.I4                              # phi_4''
+    a = system.alpha
+    acc = [r1 * p1 - r2 * p23 - a * (v[0] + exc.eps_rate[0]) - exc.eps_accel[0],
+           r3 * p23 - r4 * p4 - a * (v[1] + exc.eps_rate[1]) - exc.eps_accel[1]]
+    if n == 3:
+        acc.append(p4 - a * v[2])
+    return jnp.concatenate([v, jnp.stack(acc)])
 
 
 def vector_field(t, y, args):
@@ -166,25 +204,7 @@ def vector_field(t, y, args):
         args: (model, system, w1) with w1 the nominal input speed (rad/s).
     """
     model, system, w1 = args
-    n = model.dof
-    x, v = y[:n], y[n:]
-    ms = mesh_state(model, system, t, x[:2], v[:2], w1)
-    te = motor_torque(system.motor, t, w1)
-    zero = jnp.zeros_like(te)
-    if n == 3:
-        spring = system.kt * x[2] + system.beta * system.kt * v[2]
-        gen = jnp.concatenate([ms.force, spring[None]])
-        torques = jnp.stack([te, zero, zero])
-        eps_r = jnp.concatenate([ms.eps_rate, zero[None]])
-        eps_a = jnp.concatenate([ms.eps_accel, zero[None]])
-    else:
-        gen = ms.force
-        torques = jnp.stack([te, zero, -system.output_torque()])
-        eps_r, eps_a = ms.eps_rate, ms.eps_accel
-    bmat = coordinate_matrix(system, n)
-    phi_dd = (torques - bmat.T @ gen) / system.inertias
-    acc = bmat @ phi_dd - system.alpha * (v + eps_r) - eps_a
-    return jnp.concatenate([v, acc])
+    return dynamics(model, system, y, excitation(model, system, t, w1))
 
 
 def static_equilibrium(model: GearTrainModel, system: Drivetrain):
@@ -201,6 +221,7 @@ def static_equilibrium(model: GearTrainModel, system: Drivetrain):
 
 __all__ = [
     "AbstractStiffness", "TimeVaryingStiffness", "MeanStiffness", "GearTrainModel",
-    "make_model", "MeshState", "mesh_state", "vector_field", "static_equilibrium",
+    "make_model", "Excitation", "excitation", "MeshState", "mesh_forces", "mesh_state",
+    "dynamics", "vector_field", "static_equilibrium",
     "AbstractBacklash", "ExactBacklash", "SmoothBacklash",
 ]

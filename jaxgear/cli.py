@@ -12,6 +12,8 @@ import argparse
 import json
 import sys
 
+import numpy as np
+
 from . import config as cfg
 from ._errors import ParameterError, SolverError
 from .presets import DAMPING, paper_train
@@ -132,6 +134,85 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from ._model import make_model
+    from ._sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
+
+    system = build_system(args, ripple=args.ripple, ze=args.ze)
+    model = make_model(args.model, args.backlash, width=args.width)
+    rpm = parse_rpm_range(args.rpm)
+    windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
+                             measure_revs=args.measure_revs)
+    res = sweep_continuation(system, model, rpm, direction=args.direction, windows=windows,
+                             progress=terminal_progress(f"sweep {args.direction}"))
+    payload = {"rpm": rpm.tolist()}
+    for lab, br in res.branches.items():
+        payload[lab] = {"rms_um": (br.rms[:, :2].T * 1e6).tolist(), "motion": br.motion_names(),
+                        "max_force_ratio": br.max_force_ratio.T.tolist(),
+                        "separated_fraction": br.separated_fraction.T.tolist()}
+    payload["timing_s"] = {k: round(v, 4) for k, v in res.timing_s.items()}
+    payload["windows"] = windows.note
+    lines = [f"{model.name} / {args.backlash} sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
+             f" {args.direction}: {res.timing_s['total']:.2f} s (compile {res.timing_s['compile']:.2f} s)",
+             f"  windows: {windows.note}"]
+    for lab, br in res.branches.items():
+        i = int(np.argmax(br.rms[:, 0]))
+        sep = br.rpm[br.motion[:, 0] > 0]
+        lines.append(f"  {lab:4s}: peak q1 rms {br.rms[i, 0] * 1e6:.3f} um at {br.rpm[i]:g} rpm;"
+                     f" mesh 1 separates at {sep.size} speeds"
+                     + (f" ({sep.min():g}-{sep.max():g} rpm)" if sep.size else "")
+                     + f"; mesh 2 at {int(np.sum(br.motion[:, 1] > 0))}")
+    if args.direction == "both":
+        for lo, hi in coexistence(res, 0):
+            lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
+    if args.out:
+        from .output import csv_bytes, figure_bytes, write_all
+        from .figures import _curves, _resonances
+        from .plotting import sweep_figure
+
+        cols = {"rpm": rpm}
+        curves = []
+        for lab, br in res.branches.items():
+            for j in range(2):
+                cols[f"{lab}_rms_q{j + 1}_um"] = br.rms[:, j] * 1e6
+            for j in range(2):
+                cols[f"{lab}_p2p_q{j + 1}_um"] = br.p2p[:, j] * 1e6
+                cols[f"{lab}_max_force_ratio{j + 1}"] = br.max_force_ratio[:, j]
+                cols[f"{lab}_separated_fraction{j + 1}"] = br.separated_fraction[:, j]
+                cols[f"{lab}_motion{j + 1}"] = br.motion[:, j]
+        from .plotting import updown_style
+
+        styles = dict(zip(("up", "down"), updown_style("C0")))
+        curves = [(lab, br, styles[lab]) for lab, br in res.branches.items()]
+        ze = float(np.asarray(system.motor.ze))
+        fig = sweep_figure(curves, _resonances(system, ze, (rpm[0], rpm[-1])),
+                           f"{model.name}: {float(np.asarray(system.motor.torque)):g} Nm,"
+                           f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}")
+        paths = write_all(args.out, {"sweep.csv": csv_bytes(cols), "sweep.png": figure_bytes(fig)})
+        lines.append("wrote " + ", ".join(paths))
+    _emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from . import figures
+    from ._sweep import terminal_progress
+    from .output import figure_bytes, write_all
+
+    names = list(figures.FIGURE_NAMES) if args.figure == "all" else [args.figure]
+    summary = {}
+    written = []
+    for name in names:
+        figs, summ = figures.run_figure(name, progress=terminal_progress(name))
+        written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
+        summary[name] = summ
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print("\n".join(f"wrote {p}" for p in written))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -156,6 +237,28 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
     c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
     c.set_defaults(func=cmd_simulate)
+
+    c = sub.add_parser("sweep", help="steady-state forced response over a speed grid")
+    _common(c)
+    _model_options(c, default_model="nti")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--rpm", default="4000:20000:100",
+                   help="speeds in rev/min: start:stop:step (stop included) or a comma list")
+    c.add_argument("--direction", choices=["up", "down", "both"], default="both")
+    c.add_argument("--steps-per-cycle", type=int, default=20,
+                   help="RK4 steps per period of the fastest fundamental excitation (default 20)")
+    c.add_argument("--measure-revs", type=float, default=None,
+                   help="measuring window in revolutions (default: from tau_f, capped at 8)")
+    c.add_argument("--out", metavar="DIR", help="write sweep.csv and sweep.png here")
+    c.set_defaults(func=cmd_sweep)
+
+    c = sub.add_parser("reproduce", help="redraw a figure of the paper from the built-in data")
+    c.add_argument("figure", choices=["all", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8",
+                                      "fig9", "fig10", "fig11", "fig12"])
+    c.add_argument("--out", metavar="DIR", default="figures", help="folder for the PNGs (default figures/)")
+    c.add_argument("--json", action="store_true", help="print the figures' numbers as JSON")
+    c.set_defaults(func=cmd_reproduce)
     return p
 
 

@@ -1,0 +1,533 @@
+"""Steady-state forced response over speed grids (paper Sec. 2.2-3, Figs. 2, 5-12).
+
+Two ways to sweep a grid of input speeds:
+
+* :func:`sweep_parallel` runs every speed at once (``vmap``) from one or several
+  initial states, e.g. the lower branch and an impacting one, to map coexisting
+  motions in one parallel run.
+* :func:`sweep_continuation` sweeps up and/or down, each speed starting from the
+  state reached at the previous one, as the paper does; up and down run side by side
+  as two lanes of one vectorised loop.
+
+Integration: fixed-step classical RK4 on the one vector field
+(:func:`jaxgear.vector_field`), with the step tied to the input-shaft angle,
+``h = 2 pi / (w1 N_rev)``, ``N_rev = steps_per_cycle * max(Z1, Ze)`` steps per
+revolution. Excitations are functions of the shaft angle theta = w1 t, so a speed
+change continues the angle (``t0 = theta / w1``): the excitation phases carry over and
+continuation needs only a short settle. ``tests/test_sweep.py`` checks the result
+against diffrax's adaptive Tsit5 and against the linear frequency-domain response.
+
+Windows (:func:`choose_windows`) come from the physics: settle for a number of the
+slowest gear-mode decay times ``1 / (zeta_i w_i)`` at the highest speed of the grid;
+measure over whole fundamental periods tau_f = 2 pi / (w1 GCD(Z1, Z1 Z3/Z2, Ze))
+(MODEL.md 8) when tau_f is at most ``max_measure_revs`` revolutions, otherwise over
+``max_measure_revs`` revolutions (for the paper's Ze = 12, tau_f = 20.5 revolutions;
+8 revolutions hold the rms of the linear response within 0.4%).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._errors import ParameterError, SolverError, check_positive
+from ._excitation import rpm_to_rad_s
+from ._metrics import GRAZING_DEPTH, MOTION_NAMES
+from ._model import GearTrainModel, dynamics, excitation, mesh_forces, static_equilibrium
+from ._modes import modes
+from ._params import Drivetrain
+
+#: Excitations are evaluated in blocks of steps_per_rev / BLOCKS_PER_REV steps.
+BLOCKS_PER_REV = 8
+
+
+@dataclass(frozen=True)
+class Windows:
+    """Integration windows of a sweep (all counts are per speed).
+
+    Attributes:
+        steps_per_rev: RK4 steps per input revolution.
+        start_revs: settle revolutions from the initial state (first speed, or every
+            speed of a parallel sweep).
+        settle_revs: settle revolutions after each speed change in a continuation.
+        measure_revs: revolutions over which the metrics are taken.
+        note: how they were chosen.
+    """
+
+    steps_per_rev: int
+    start_revs: int
+    settle_revs: int
+    measure_revs: float
+    note: str = ""
+
+    @property
+    def start_blocks(self):
+        return int(self.start_revs * BLOCKS_PER_REV)
+
+    @property
+    def settle_blocks(self):
+        return int(self.settle_revs * BLOCKS_PER_REV)
+
+    @property
+    def measure_blocks(self):
+        return max(1, int(round(self.measure_revs * BLOCKS_PER_REV)))
+
+
+def parse_rpm_range(text: str) -> np.ndarray:
+    """``"start:stop:step"`` (rev/min, stop included) or a comma list, to an array."""
+    usage = f"rpm = {text!r}: write start:stop:step or a comma list (rev/min)"
+    try:
+        parts = [float(p) for p in text.split(":")] if ":" in text else None
+        grid = None if parts else np.array([float(p) for p in text.split(",") if p.strip()])
+    except ValueError:
+        raise ParameterError(usage) from None
+    if parts is not None:
+        if len(parts) != 3:
+            raise ParameterError(usage)
+        start, stop, step = parts
+        if not (step > 0) or not (stop >= start):
+            raise ParameterError(f"rpm = {text!r}: need start <= stop and step > 0 (start:stop:step)")
+        n = int(math.floor((stop - start) / step + 1e-9)) + 1
+        grid = start + step * np.arange(n)
+    return check_rpm_grid(grid)
+
+
+def check_rpm_grid(rpm) -> np.ndarray:
+    rpm = np.atleast_1d(np.asarray(rpm, float))
+    if rpm.size == 0:
+        raise ParameterError("rpm is empty: the speed range holds no speed")
+    check_positive("rpm", rpm, "rev/min")
+    return rpm
+
+
+def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 20,
+                   settle_time_constants: float = 3.0, start_time_constants: float = 10.0,
+                   max_measure_revs: float = 8.0, measure_revs: float | None = None) -> Windows:
+    """Windows from the physics of ``system`` over the speed grid ``rpm`` (rev/min).
+
+    Args:
+        steps_per_cycle: RK4 steps per period of the fastest fundamental excitation
+            (mesh 1 at Z1 or the ripple at Ze per revolution).
+        settle_time_constants: continuation settle, in slowest gear-mode decay times
+            ``1 / (zeta_i w_i)`` at the highest speed.
+        start_time_constants: settle from an initial state, in the same unit.
+        max_measure_revs: cap on the measuring window (revolutions).
+        measure_revs: force the measuring window (revolutions).
+    """
+    rpm = check_rpm_grid(rpm)
+    if steps_per_cycle < 4:
+        raise ParameterError(f"steps_per_cycle = {steps_per_cycle}: need at least 4")
+    ze = float(np.asarray(system.motor.ze))
+    order = max(system.mesh_orders[0], ze)
+    steps_per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
+    m = modes(system, 2)
+    sigma = np.asarray(m.damping_ratios) * 2 * np.pi * np.asarray(m.frequencies_hz)
+    tau = 1.0 / float(np.min(sigma))                      # slowest decay time (s)
+    rev_time = 60.0 / float(np.max(rpm))                  # shortest revolution (s)
+    settle = max(1, int(math.ceil(settle_time_constants * tau / rev_time)))
+    start = max(settle, int(math.ceil(start_time_constants * tau / rev_time)))
+    try:
+        f_order = float(system.fundamental_order(ze))
+        tau_f_revs = 1.0 / f_order if f_order > 0 else math.inf
+    except (ValueError, ZeroDivisionError):
+        tau_f_revs = math.inf
+    if measure_revs is None:
+        if tau_f_revs <= max_measure_revs:
+            measure_revs = tau_f_revs * max(1, math.floor(max_measure_revs / tau_f_revs))
+            how = f"{measure_revs / tau_f_revs:.0f} fundamental period(s) tau_f = {tau_f_revs:g} rev"
+        else:
+            measure_revs = max_measure_revs
+            how = f"capped at {max_measure_revs:g} rev (tau_f = {tau_f_revs:g} rev)"
+    else:
+        check_positive("measure_revs", measure_revs, "rev")
+        how = f"{measure_revs:g} rev as asked (tau_f = {tau_f_revs:g} rev)"
+    note = (f"{steps_per_rev} RK4 steps/rev; decay time {tau * 1e3:.2f} ms; settle {settle} rev"
+            f" per speed ({start} rev from the initial state); measure {how}")
+    measure_revs = max(1, round(measure_revs * BLOCKS_PER_REV)) / BLOCKS_PER_REV
+    return Windows(steps_per_rev=steps_per_rev, start_revs=start, settle_revs=settle,
+                   measure_revs=float(measure_revs), note=note)
+
+
+# ---- the integrator ------------------------------------------------------------------
+
+
+def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, record=False):
+    """Integrate ``n_blocks`` blocks of RK4 steps from shaft angle ``theta`` (rad).
+
+    In each block the time-only inputs (:func:`jaxgear._model.excitation`) are first
+    evaluated for every stage time at once, then the steps run in a ``lax.scan`` over
+    the state-dependent part (:func:`jaxgear._model.dynamics`). With ``measure`` the
+    metrics are accumulated from the states at the end of every step.
+
+    Returns (theta, y, accumulators or None).
+    """
+    block = steps_per_rev // BLOCKS_PER_REV
+    h = 2 * jnp.pi / (w1 * steps_per_rev)
+    t0 = theta / w1
+    n = model.dof
+    ref = static_equilibrium(model, system)[:n]
+    b = system.half_backlash
+    ex_at = jax.vmap(lambda t: excitation(model, system, t, w1))
+
+    def one_block(carry, kb):
+        y, acc = carry
+        ts = t0 + (kb * block + jnp.arange(2 * block + 1) / 2.0) * h
+        ex = ex_at(ts)
+        stages = (jax.tree_util.tree_map(lambda a: a[0:-1:2], ex),
+                  jax.tree_util.tree_map(lambda a: a[1::2], ex),
+                  jax.tree_util.tree_map(lambda a: a[2::2], ex))
+
+        def step(y, e):
+            e0, em, e1 = e
+            k1 = dynamics(model, system, y, e0)
+            k2 = dynamics(model, system, y + h / 2 * k1, em)
+            k3 = dynamics(model, system, y + h / 2 * k2, em)
+            k4 = dynamics(model, system, y + h * k3, e1)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            return y, y
+
+        y, ys = jax.lax.scan(step, y, stages)
+        if measure or record:
+            ms = jax.vmap(lambda yy, e: mesh_forces(model, system, yy[:2], yy[n:n + 2], e))(ys, stages[2])
+        if measure:
+            dq = ys[:, :n] - ref
+            s1, s2, qmax, qmin, fmax, nsep, rmin = acc
+            acc = (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
+                   jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
+                   nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)))
+        return (y, acc), ((ys, ms.force) if record else None)
+
+    z = jnp.zeros(n, y.dtype)
+    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(2), jnp.zeros(2), jnp.full(2, jnp.inf)) if measure else None
+    (y, acc), rec = jax.lax.scan(one_block, (y, acc0), jnp.arange(n_blocks, dtype=float))
+    theta = theta + n_blocks * 2 * jnp.pi / BLOCKS_PER_REV
+    if record:
+        return theta, y, jax.tree_util.tree_map(lambda a: a.reshape((-1,) + a.shape[2:]), rec)
+    return theta, y, acc
+
+
+def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev):
+    theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, False)
+    return theta, y
+
+
+def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
+    """Integrate while accumulating the steady-state metrics of the window."""
+    n = model.dof
+    ref = static_equilibrium(model, system)[:n]
+    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, True)
+    s1, s2, qmax, qmin, fmax, nsep, rmin = acc
+    count = n_blocks * (steps_per_rev // BLOCKS_PER_REV)
+    mean = s1 / count
+    var = jnp.maximum(s2 / count - mean ** 2, 0.0)
+    stats = {
+        "rms": jnp.sqrt(var), "mean": mean + ref, "p2p": qmax - qmin,
+        "max_force_ratio": fmax / system.mean_mesh_forces(),
+        "separated_fraction": nsep / count, "min_relative": rmin,
+    }
+    return theta, y, stats
+
+
+def _motion_code(min_relative, half_backlash, depth=GRAZING_DEPTH):
+    sep = min_relative < half_backlash - depth
+    coast = min_relative < -half_backlash - depth
+    return np.where(coast, 2, np.where(sep, 1, 0))
+
+
+# ---- results -------------------------------------------------------------------------
+@dataclass
+class Branch:
+    """Metrics of one sweep direction or initial state, per speed (numpy arrays).
+
+    Attributes:
+        label: "up", "down", or the initial-state name of a parallel sweep.
+        rpm: speeds in the order they were run (rev/min), shape (S,).
+        rms: rms about the mean of (q1, q2[, xi]) (m[, rad]), shape (S, dof).
+        p2p: peak-to-peak of the same, shape (S, dof).
+        mean: mean of the same, shape (S, dof).
+        max_force_ratio: max |F_j| / Fbar_j, shape (S, 2).
+        separated_fraction: fraction of the window off the drive flank, shape (S, 2).
+        motion: 0 NI, 1 SSI, 2 DSI per mesh (:mod:`jaxgear._metrics`), shape (S, 2).
+        state: state at the end of each speed (SI), shape (S, 2 dof).
+        theta: input-shaft angle at the end of each speed (rad), shape (S,).
+    """
+
+    label: str
+    rpm: np.ndarray
+    rms: np.ndarray
+    p2p: np.ndarray
+    mean: np.ndarray
+    max_force_ratio: np.ndarray
+    separated_fraction: np.ndarray
+    motion: np.ndarray
+    state: np.ndarray
+    theta: np.ndarray
+
+    def sorted(self) -> "Branch":
+        """The same branch with the speeds ascending."""
+        i = np.argsort(self.rpm, kind="stable")
+        return Branch(self.label, *(getattr(self, f)[i] for f in (
+            "rpm", "rms", "p2p", "mean", "max_force_ratio", "separated_fraction", "motion",
+            "state", "theta")))
+
+    def motion_names(self):
+        """Motion types as strings, shape (2, S)."""
+        return [[MOTION_NAMES[int(c)] for c in self.motion[:, j]] for j in range(2)]
+
+    def at(self, rpm: float) -> int:
+        """Index of the speed closest to ``rpm``."""
+        return int(np.argmin(np.abs(self.rpm - rpm)))
+
+
+@dataclass
+class SweepResult:
+    """A sweep: one :class:`Branch` per direction or initial state, and how it was run."""
+
+    branches: dict
+    windows: Windows
+    model: str
+    timing_s: dict = field(default_factory=dict)
+
+    def __getitem__(self, key) -> Branch:
+        return self.branches[key]
+
+
+def _branch(label, rpm, stats, states, thetas, half_backlash) -> Branch:
+    s = {k: np.asarray(v) for k, v in stats.items()}
+    bad = ~np.all(np.isfinite(s["rms"]), axis=-1) | ~np.all(np.isfinite(np.asarray(states)), axis=-1)
+    if np.any(bad):
+        raise SolverError(f"sweep {label}: the state became non-finite at {np.asarray(rpm)[bad][:5]} rpm;"
+                          " use more steps_per_cycle")
+    return Branch(label=label, rpm=np.asarray(rpm), rms=s["rms"], p2p=s["p2p"], mean=s["mean"],
+                  max_force_ratio=s["max_force_ratio"], separated_fraction=s["separated_fraction"],
+                  motion=_motion_code(s["min_relative"], np.asarray(half_backlash)),
+                  state=np.asarray(states), theta=np.asarray(thetas))
+
+
+# ---- parallel sweep ------------------------------------------------------------------
+@eqx.filter_jit
+def _parallel(model, system, w1s, y0s, theta0s, windows):
+    """All speeds at once: vmap over (w1, y0, theta0) of shapes (S,), (S, 2 dof), (S,)."""
+    def one(w1, y0, theta0):
+        theta, y = _advance(model, system, w1, theta0, y0, windows.start_blocks, windows.steps_per_rev)
+        return _measure(model, system, w1, theta, y, windows.measure_blocks, windows.steps_per_rev)
+
+    return jax.vmap(one)(w1s, y0s, theta0s)
+
+
+def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_states=None, *,
+                   windows: Windows | None = None, theta0: float = 0.0) -> SweepResult:
+    """Every speed at once from each initial state (vmap over speeds and states).
+
+    Args:
+        rpm: speeds (rev/min), shape (S,).
+        initial_states: {name: state} with states of shape (2 dof,) or (S, 2 dof)
+            (SI units); default ``{"equilibrium": static_equilibrium}``.
+        windows: default :func:`choose_windows` for the grid.
+        theta0: input-shaft angle at the start (rad), a scalar or one per speed.
+
+    Returns:
+        :class:`SweepResult` with one branch per initial state.
+    """
+    rpm = check_rpm_grid(rpm)
+    windows = windows or choose_windows(system, rpm)
+    if initial_states is None:
+        initial_states = {"equilibrium": static_equilibrium(model, system)}
+    names = list(initial_states)
+    y0 = []
+    for name in names:
+        y = jnp.asarray(initial_states[name], float)
+        if y.ndim == 1:
+            y = jnp.broadcast_to(y, (rpm.size, y.shape[0]))
+        if y.shape != (rpm.size, 2 * model.dof) or not np.all(np.isfinite(np.asarray(y))):
+            raise ParameterError(f"initial state {name!r}: need finite values of shape (2 dof,) or"
+                                 f" ({rpm.size}, {2 * model.dof}), got {tuple(y.shape)}")
+        y0.append(y)
+    w1 = rpm_to_rad_s(jnp.asarray(rpm))
+    t = time.perf_counter()
+    out = {}
+    for name, ys in zip(names, y0):
+        th = jnp.broadcast_to(jnp.asarray(theta0, float), (rpm.size,))
+        thetas, states, stats = _parallel(model, system, w1, ys, th, windows)
+        out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash)
+    return SweepResult(branches=out, windows=windows, model=model.name,
+                       timing_s={"total": time.perf_counter() - t})
+
+
+# ---- continuation --------------------------------------------------------------------
+@eqx.filter_jit
+def _start(model, system, w1, y0, windows):
+    """Settle every lane from its initial state at its first speed; w1 shape (lanes,)."""
+    return jax.vmap(lambda w, y: _advance(model, system, w, jnp.zeros_like(w), y,
+                                          windows.start_blocks, windows.steps_per_rev))(w1, y0)
+
+
+@eqx.filter_jit
+def _continue(model, system, w1s, y, theta, windows):
+    """A chunk of speeds in continuation; w1s has shape (lanes, C), lanes run vmapped."""
+    def lane(w1s, y, theta):
+        def step(carry, w1):
+            theta, y = carry
+            theta, y = _advance(model, system, w1, theta, y, windows.settle_blocks,
+                                windows.steps_per_rev)
+            theta, y, stats = _measure(model, system, w1, theta, y, windows.measure_blocks,
+                                       windows.steps_per_rev)
+            return (theta, y), (y, theta, stats)
+
+        (theta, y), out = jax.lax.scan(step, (theta, y), w1s)
+        return theta, y, out
+
+    return jax.vmap(lane)(w1s, y, theta)
+
+
+def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direction: str = "both",
+                       windows: Windows | None = None, y0=None, chunk: int = 23,
+                       progress=None) -> SweepResult:
+    """Up and/or down sweeps with continuation, as in the paper (Sec. 2.2).
+
+    Each speed starts from the state and shaft angle reached at the previous one; the
+    first speed of each direction starts from ``y0`` (default the static equilibrium)
+    and settles for ``windows.start_revs``.
+
+    Args:
+        rpm: speed grid (rev/min); run ascending for "up", descending for "down".
+        direction: "up", "down" or "both" (both run side by side).
+        windows: default :func:`choose_windows`.
+        y0: initial state (SI), shape (2 dof,).
+        chunk: speeds per compiled call (a progress update after each).
+        progress: callable(done, total) or None.
+
+    Returns:
+        :class:`SweepResult` with branches "up" and/or "down" (speeds ascending).
+    """
+    rpm = np.sort(check_rpm_grid(rpm))
+    if direction not in ("up", "down", "both"):
+        raise ParameterError(f"direction = {direction!r}: choose up, down or both")
+    windows = windows or choose_windows(system, rpm)
+    labels = ["up", "down"] if direction == "both" else [direction]
+    grids = [rpm if lab == "up" else rpm[::-1] for lab in labels]
+    if y0 is None:
+        y0 = static_equilibrium(model, system)
+    y0 = jnp.asarray(y0, float)
+    if y0.shape != (2 * model.dof,) or not np.all(np.isfinite(np.asarray(y0))):
+        raise ParameterError(f"y0: need finite values of shape ({2 * model.dof},), got {tuple(y0.shape)}")
+
+    t_start = time.perf_counter()
+    n = rpm.size
+    c = max(1, min(chunk, n))
+    pad = (-n) % c
+    w1 = rpm_to_rad_s(jnp.asarray(np.stack([np.concatenate([g, np.repeat(g[-1:], pad)])
+                                            for g in grids])))
+    theta, y = _start(model, system, w1[:, 0], jnp.broadcast_to(y0, (len(labels), y0.shape[0])),
+                      windows)
+    jax.block_until_ready(y)
+    t_first = time.perf_counter() - t_start
+    pieces, chunk_times = [], []
+    for k in range(0, n + pad, c):
+        t_chunk = time.perf_counter()
+        theta, y, out = _continue(model, system, w1[:, k:k + c], y, theta, windows)
+        pieces.append(out)
+        jax.block_until_ready(y)
+        chunk_times.append(time.perf_counter() - t_chunk)
+        if progress is not None:
+            progress(min(k + c, n), n)
+    states = jnp.concatenate([p[0] for p in pieces], axis=1)[:, :n]
+    thetas = jnp.concatenate([p[1] for p in pieces], axis=1)[:, :n]
+    stats = {key: jnp.concatenate([p[2][key] for p in pieces], axis=1)[:, :n] for key in pieces[0][2]}
+    branches = {}
+    for i, lab in enumerate(labels):
+        br = _branch(lab, grids[i], {k: v[i] for k, v in stats.items()}, states[i], thetas[i],
+                     system.half_backlash)
+        branches[lab] = br.sorted()
+    total = time.perf_counter() - t_start
+    # first-call overhead: the first chunk and the start settle ran compiled code too;
+    # subtract what they would have cost at the steady rate of the later chunks
+    steady = float(np.median(chunk_times[1:])) if len(chunk_times) > 1 else 0.0
+    start_cost = steady * windows.start_blocks / max(1, c * (windows.settle_blocks + windows.measure_blocks))
+    compile_s = max(0.0, t_first + chunk_times[0] - steady - start_cost) if steady else 0.0
+    return SweepResult(branches=branches, windows=windows, model=model.name,
+                       timing_s={"total": total, "compile": compile_s})
+
+
+@eqx.filter_jit
+def _record(model, system, w1, y, theta, n_blocks, steps_per_rev):
+    def one(w1, y, theta):
+        _, _, (ys, force) = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
+                                    False, record=True)
+        return ys, force
+
+    return jax.vmap(one)(w1, y, theta)
+
+
+def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm, *,
+                  windows: Windows, revs: float | None = None):
+    """Time histories that continue a sweep's steady states at the speeds ``rpm``.
+
+    Starts from the state and shaft angle that ``branch`` reached at each speed
+    (nearest grid point) and integrates ``revs`` more revolutions (default the
+    measuring window) with the sweep's integrator, saving every step.
+
+    Returns (rpm, t, q, force): the grid speeds used (rev/min); times (s) from the
+    start of the record, shape (S, N);
+    coordinates (m[, rad]), shape (S, N, dof); mesh forces (N), shape (S, N, 2).
+    """
+    rpm = check_rpm_grid(rpm)
+    idx = [branch.at(r) for r in rpm]
+    speeds = branch.rpm[idx]
+    revs = windows.measure_revs if revs is None else revs
+    check_positive("revs", revs, "rev")
+    n_blocks = max(1, int(round(revs * BLOCKS_PER_REV)))
+    w1 = rpm_to_rad_s(jnp.asarray(speeds))
+    ys, force = _record(model, system, w1, jnp.asarray(branch.state[idx]),
+                        jnp.asarray(branch.theta[idx]), n_blocks, windows.steps_per_rev)
+    steps = n_blocks * (windows.steps_per_rev // BLOCKS_PER_REV)
+    h = 2 * np.pi / (np.asarray(w1) * windows.steps_per_rev)
+    t = h[:, None] * np.arange(1, steps + 1)[None, :]
+    return speeds, t, np.asarray(ys)[:, :, :model.dof], np.asarray(force)
+
+
+def coexistence(result: SweepResult, coordinate: int = 0, rtol: float = 0.1):
+    """Speed ranges (rev/min) where the up and down sweeps settle on different motions.
+
+    A speed counts when the two rms values of ``coordinate`` differ by more than
+    ``rtol`` of the larger. Returns a list of (first rpm, last rpm).
+    """
+    up, down = result["up"], result["down"]
+    a, b = up.rms[:, coordinate], down.rms[:, coordinate]
+    diff = np.abs(a - b) > rtol * np.maximum(a, b)
+    ranges, start = [], None
+    for i, d in enumerate(diff):
+        if d and start is None:
+            start = i
+        if not d and start is not None:
+            ranges.append((float(up.rpm[start]), float(up.rpm[i - 1])))
+            start = None
+    if start is not None:
+        ranges.append((float(up.rpm[start]), float(up.rpm[-1])))
+    return ranges
+
+
+def terminal_progress(label: str = "sweep", stream=None):
+    """A progress-bar callback that draws on ``stream`` (stderr) when it is a terminal."""
+    stream = stream or sys.stderr
+    if not stream.isatty():
+        return None
+    t0 = time.perf_counter()
+
+    def show(done, total):
+        width = 30
+        full = int(width * done / total)
+        el = time.perf_counter() - t0
+        stream.write(f"\r{label} [{'#' * full}{'.' * (width - full)}] {done}/{total} speeds {el:5.1f} s")
+        if done >= total:
+            stream.write("\n")
+        stream.flush()
+
+    return show

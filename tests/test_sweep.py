@@ -1,0 +1,165 @@
+"""Steady-state sweeps: the paper's Fig. 2, the linear limit, model agreement, and the
+fixed-step integrator against diffrax's adaptive one."""
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxgear as jg
+from jaxgear import figures
+from jaxgear._sweep import parse_rpm_range
+
+
+@pytest.fixture(scope="module")
+def fig2_nti():
+    """The Fig. 2 sweep (A, 200 Nm, That = 0.3, Ze = 12, 4-20 krpm step 100), both ways."""
+    return figures.run_case("nti")
+
+
+def test_fig2_jumps_and_coexistence(fig2_nti):
+    """Sec. 2.2: softening jump at fe = fn1 with two stable motions in ~[6.15, 7.2] krpm."""
+    s, _, res = fig2_nti
+    up, down = res["up"], res["down"]
+    fn1 = float(jg.modes(s).frequencies_hz[0])
+    r_fn1 = 60 * fn1 / 12
+    ranges = jg.coexistence(res, 0)
+    main = max(ranges, key=lambda r: r[1] - r[0])
+    # the wide range sits below fe = fn1 (softening), starting near the paper's 6.15 krpm
+    assert 5800 <= main[0] <= 6500 and 7000 <= main[1] <= r_fn1 + 200, ranges
+    # the up sweep jumps up at the end of the range, the down sweep jumps down at its start
+    i_up = up.at(main[1])
+    assert up.rms[i_up + 1, 0] > 1.5 * up.rms[i_up, 0]
+    i_dn = down.at(main[0])
+    assert down.rms[i_dn, 0] > 1.5 * down.rms[i_dn - 1, 0]
+    # inside the range: down (upper branch) separates on mesh 1 only; up (lower) does not
+    inside = (up.rpm > main[0] + 100) & (up.rpm < main[1] - 100)
+    assert np.all(down.motion[inside, 0] >= 1) and np.all(down.motion[inside, 1] == 0)
+    assert np.all(up.motion[inside] == 0)
+    # the upper branch at the paper's point A (6150 rpm) separates on mesh 1 only
+    assert list(down.motion[down.at(6150.0)]) == [1, 0]
+
+
+def test_fig2_smaller_jump_near_fn2(fig2_nti):
+    """A smaller jump with an asymmetric peak at fe = fn2: mesh 1 starts to separate there,
+    the rms jumps by less than at fn1, and the up/down hysteresis is narrow."""
+    s, _, res = fig2_nti
+    fn2 = float(jg.modes(s).frequencies_hz[1])
+    r_fn2 = 60 * fn2 / 12
+    up = res["up"]
+    near = np.abs(up.rpm - r_fn2) <= 400
+    assert np.any(up.motion[near, 0] == 1) and np.all(up.motion[near, 1] == 0)
+    ratio = up.rms[1:, 0] / up.rms[:-1, 0]
+    main = max(jg.coexistence(res, 0), key=lambda r: r[1] - r[0])
+    jump_fn1 = ratio[up.at(main[1])]
+    jump_fn2 = np.max(ratio[near[:-1]])
+    assert 1.2 < jump_fn2 < jump_fn1
+    assert all(r[1] - r[0] <= 200 for r in jg.coexistence(res, 0, rtol=0.01)
+               if abs(0.5 * (r[0] + r[1]) - r_fn2) < 500)
+    # asymmetric: the rms climbs steeply on the low-speed side and falls off slowly
+    i = int(np.argmax(np.where(near, up.rms[:, 0], 0)))
+    assert up.rms[i, 0] - up.rms[i - 2, 0] > up.rms[i, 0] - up.rms[i + 2, 0]
+
+
+def test_linear_ripple_equals_frequency_domain(train_a200):
+    """Ripple 0.1: no separation, and the sweep equals the harmonic superposition within 1%."""
+    s = eqx.tree_at(lambda s: s.motor.ripple, train_a200, jnp.array([0.1]))
+    rpm = np.arange(4000.0, 20001.0, 1000.0)
+    for name, dof in (("nti", 2), ("3dof", 3)):
+        model = jg.make_model(name, stiffness="mean")
+        res = jg.sweep_continuation(s, model, rpm, direction="up")
+        up = res["up"]
+        assert np.all(up.motion == 0)
+        lin = np.array([np.asarray(jg.linear_response(s, r, dof).rms())[:2] for r in rpm])
+        np.testing.assert_allclose(up.rms[:, :2], lin, rtol=0.01)
+
+
+def test_nti_and_ntv_sweeps_agree(fig2_nti):
+    """Sec. 2.2: NTI and NTV agree (Fig. 2), outside the jump points themselves."""
+    _, _, nti = fig2_nti
+    _, _, ntv = figures.run_case("ntv")
+    for lab in ("up", "down"):
+        a, b = nti[lab].rms[:, :2], ntv[lab].rms[:, :2]
+        rel = np.abs(a / b - 1)
+        assert np.median(rel) < 0.01
+        assert np.mean(rel < 0.05) > 0.95
+    ra = max(jg.coexistence(nti, 0), key=lambda r: r[1] - r[0])
+    rb = max(jg.coexistence(ntv, 0), key=lambda r: r[1] - r[0])
+    assert abs(ra[0] - rb[0]) <= 200 and abs(ra[1] - rb[1]) <= 200
+
+
+@pytest.mark.parametrize("rpm", [6500.0, 12000.0])
+def test_fixed_step_matches_adaptive_diffrax(fig2_nti, rpm):
+    """Continue a swept steady state with diffrax Tsit5 (rtol 1e-9): same rms within 0.5%."""
+    s, m, res = fig2_nti
+    br = res["down"]
+    i = br.at(rpm)
+    _, t, q, _ = jg.record_steady(s, m, br, [rpm], windows=res.windows)
+    w1 = 2 * np.pi * rpm / 60
+    h = jg.simulate(s, m, rpm, float(t[0, -1]), y0=jnp.asarray(br.state[i]), t0=float(br.theta[i] / w1),
+                    rtol=1e-9, atol=1e-9)
+    rms_fixed = q[0, :, :2].std(0)
+    rms_adapt = np.asarray(h.q[1:, :2]).std(0)
+    np.testing.assert_allclose(rms_fixed, rms_adapt, rtol=5e-3)
+
+
+def test_parallel_sweep_maps_both_branches(fig2_nti):
+    """vmapped over speeds from two initial states: the lower branch from equilibrium and
+    the upper one from the down sweep's states; both are steady (they reproduce the
+    continuation's rms) and differ inside the coexistence range."""
+    s, m, res = fig2_nti
+    down = res["down"]
+    sel = [down.at(r) for r in (6400.0, 6600.0, 6800.0)]
+    rpm = down.rpm[sel]
+    out = jg.sweep_parallel(s, m, rpm, {"lower": jg.static_equilibrium(m, s),
+                                        "upper": jnp.asarray(down.state[sel])},
+                            windows=res.windows, theta0=jnp.asarray(down.theta[sel]))
+    np.testing.assert_allclose(out["upper"].rms[:, 0], down.rms[sel, 0], rtol=0.02)
+    assert np.all(out["upper"].motion[:, 0] == 1) and np.all(out["lower"].motion[:, 0] == 0)
+    assert np.all(out["upper"].rms[:, 0] > 2 * out["lower"].rms[:, 0])
+
+
+def test_windows_follow_the_physics(train_a200):
+    w = jg.choose_windows(train_a200, [4000.0, 20000.0])
+    # slowest gear-mode decay time 1/(zeta w) of the 200 Nm system
+    m = jg.modes(train_a200)
+    tau = 1 / np.min(np.asarray(m.damping_ratios) * 2 * np.pi * np.asarray(m.frequencies_hz))
+    assert w.settle_revs * 60 / 20000 >= 3 * tau
+    assert w.measure_revs == 8.0                 # tau_f = 20.5 rev at Ze = 12 is capped
+    s = eqx.tree_at(lambda s: s.motor.ze, train_a200, 10.0)   # GCD(20, 330/41, 10) = 10/41
+    w = jg.choose_windows(s, [4000.0, 20000.0])
+    assert w.measure_revs == pytest.approx(4.1, abs=1 / 16)
+    assert "tau_f = 4.1 rev" in w.note
+
+
+def test_smooth_sweep_is_close_to_exact(train_a200):
+    s = eqx.tree_at(lambda s: s.motor.ripple, train_a200, jnp.array([0.3]))
+    rpm = np.arange(6000.0, 7001.0, 250.0)
+    a = jg.sweep_continuation(s, jg.make_model("nti"), rpm, direction="down")["down"]
+    b = jg.sweep_continuation(s, jg.make_model("nti", "smooth", width=0.1e-6), rpm,
+                              direction="down")["down"]
+    np.testing.assert_allclose(b.rms[:, :2], a.rms[:, :2], rtol=0.01)
+    assert np.array_equal(a.motion, b.motion)
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("5000:4000:100", "start <= stop"),
+    ("4000:5000:0", "step > 0"),
+    ("", "rpm is empty"),
+    ("abc", "start:stop:step"),
+    ("4000:-1:5:3", "start:stop:step"),
+    ("-100,200", "rpm = "),
+])
+def test_bad_speed_ranges(text, needle):
+    with pytest.raises(jg.ParameterError) as err:
+        parse_rpm_range(text)
+    assert needle in str(err.value)
+
+
+def test_rpm_range_includes_stop():
+    assert parse_rpm_range("4000:20000:100").size == 161
+
+
+def test_bad_direction(train_a200):
+    with pytest.raises(jg.ParameterError, match="direction = 'sideways'"):
+        jg.sweep_continuation(train_a200, jg.make_model("nti"), [5000.0], direction="sideways")
