@@ -246,8 +246,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--rpm", default="4000:20000:100",
                    help="speeds in rev/min: start:stop:step (stop included) or a comma list")
     c.add_argument("--direction", choices=["up", "down", "both"], default="both")
-    c.add_argument("--steps-per-cycle", type=int, default=20,
-                   help="RK4 steps per period of the fastest fundamental excitation (default 20)")
+    c.add_argument("--steps-per-cycle", type=int, default=16,
+                   help="RK4 steps per period of the fastest fundamental excitation (default 16)")
     c.add_argument("--measure-revs", type=float, default=None,
                    help="measuring window in revolutions (default: from tau_f, capped at 8)")
     c.add_argument("--out", metavar="DIR", help="write sweep.csv and sweep.png here")

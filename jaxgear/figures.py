@@ -13,7 +13,7 @@ import numpy as np
 from ._metrics import MOTION_NAMES
 from ._model import make_model
 from ._modes import modes
-from ._sweep import coexistence, record_steady, sweep_continuation
+from ._sweep import choose_windows, coexistence, record_steady, sweep_continuation
 from .output import spectrum
 from .presets import INERTIAS, paper_train
 
@@ -34,15 +34,22 @@ def case_system(train="A", torque=200.0, ripple=0.3, ze=12.0, i1_scale=1.0, i23_
     return s
 
 
-def run_case(model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, **case):
-    """Up and down sweeps of one case, cached. Returns (system, model, SweepResult)."""
-    key = (model, tuple(rpm), tuple(sorted(case.items())))
+def run_case(model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, max_measure_revs=8.0,
+             **case):
+    """Up and down sweeps of one case, cached. Returns (system, model, SweepResult).
+
+    ``max_measure_revs`` caps the measuring window (see :func:`jaxgear.choose_windows`);
+    the studies of the ripple order (Figs. 7-10) raise it to 24 so that the window is
+    the whole fundamental period tau_f = 20.5 rev of their long-period motions.
+    """
+    key = (model, tuple(rpm), max_measure_revs, tuple(sorted(case.items())))
     if key not in _CACHE:
         system = case_system(**case)
         m = make_model(model)
         grid = np.arange(rpm[0], rpm[1] + 0.5 * rpm[2], rpm[2])
+        windows = choose_windows(system, grid, max_measure_revs=max_measure_revs)
         _CACHE[key] = (system, m, sweep_continuation(system, m, grid, direction="both",
-                                                     progress=progress))
+                                                     windows=windows, progress=progress))
     return _CACHE[key]
 
 
@@ -126,7 +133,7 @@ def run_figure(name: str, progress=None):
         ripple = 0.1 if name == "fig7" else 0.3
         curves, summ, res_lines = [], {}, []
         for i, ze in enumerate((8.0, 15.0, 36.0)):
-            s, _, res = run_case("nti", ripple=ripple, ze=ze, rpm=(2000.0, 20000.0, 100.0),
+            s, _, res = run_case("nti", ripple=ripple, ze=ze, rpm=(2000.0, 20000.0, 100.0), max_measure_revs=24.0,
                                  progress=progress)
             curves += _curves(f"Ze = {ze:g}", res, f"C{i}")
             summ[f"ze_{ze:g}"] = _summary(res)
@@ -136,7 +143,7 @@ def run_figure(name: str, progress=None):
     if name == "fig9":
         figs, summ = {}, {}
         for ze in (36.0, 15.0, 8.0):
-            s, m, res = run_case("nti", ripple=0.3, ze=ze, rpm=(2000.0, 20000.0, 100.0),
+            s, m, res = run_case("nti", ripple=0.3, ze=ze, rpm=(2000.0, 20000.0, 100.0), max_measure_revs=24.0,
                                  progress=progress)
             fn1 = float(modes(s, 2).frequencies_hz[0])
             center = 60.0 * fn1 / ze
@@ -157,7 +164,7 @@ def run_figure(name: str, progress=None):
                                   "max_harmonic_um": float(peak.max() * 1e6)}
         return figs, summ
     if name == "fig10":
-        s, m, res = run_case("nti", ripple=0.3, ze=8.0, rpm=(2000.0, 20000.0, 100.0),
+        s, m, res = run_case("nti", ripple=0.3, ze=8.0, rpm=(2000.0, 20000.0, 100.0), max_measure_revs=24.0,
                              progress=progress)
         tau_f_revs = 1.0 / float(s.fundamental_order(8.0))
         rpm, t, q, f = record_steady(s, m, res["down"], [10650.0], windows=res.windows,
@@ -196,10 +203,12 @@ def _point_figure(runs, j, title):
                            squeeze=False)
     for row, (model, rpm, t, q, f, s) in zip(ax, runs):
         b = float(s.half_backlash[j])
-        show = t <= 4 * 60.0 / rpm           # four revolutions = 48 ripple periods at Ze = 12
+        show = t <= 60.0 / rpm               # one revolution = 12 ripple periods at Ze = 12
         row[0].plot(t[show] * 1e3, q[show, j] / b, lw=0.7)
+        lo = float(np.min(q[show, j] / b))
         for y in (-1, 1):
-            row[0].axhline(y, color="k", ls="--", lw=0.7)
+            if y >= lo - 0.1:                # the coast boundary only when it is reached
+                row[0].axhline(y, color="k", ls="--", lw=0.7)
         row[0].set_ylabel(f"{model.upper()}: q{j + 1}/b{j + 1}")
         row[0].set_xlabel("t (ms)")
         fr, a = spectrum(q[:, j], t[1] - t[0])

@@ -106,3 +106,33 @@ def test_failed_run_writes_nothing(capsys, tmp_path):
     code, _, err = run(capsys, "simulate", "--rpm", "-5", "--out", str(out_dir))
     assert code == 2 and "rpm = -5.0" in err
     assert not out_dir.exists()
+
+
+def test_sweep_json_and_files(capsys, tmp_path):
+    out_dir = tmp_path / "sw"
+    code, out, _ = run(capsys, "sweep", "--ripple", "0.1", "--ze", "12", "--rpm", "6000:8000:1000",
+                       "--direction", "both", "--json", "--out", str(out_dir))
+    assert code == 0
+    d = json.loads(out)
+    assert d["rpm"] == [6000.0, 7000.0, 8000.0]
+    for lab in ("up", "down"):
+        assert np.shape(d[lab]["rms_um"]) == (2, 3)
+        assert d[lab]["motion"] == [["NI"] * 3, ["NI"] * 3]
+    assert set(d["timing_s"]) == {"total", "compile"}
+    np.testing.assert_allclose(d["up"]["rms_um"], d["down"]["rms_um"], rtol=1e-2)
+    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.png"]
+    header = (out_dir / "sweep.csv").read_text().splitlines()[0].split(",")
+    assert header[:3] == ["rpm", "up_rms_q1_um", "up_rms_q2_um"]
+
+
+def test_sweep_one_direction(capsys):
+    code, out, _ = run(capsys, "sweep", "--rpm", "7000", "--direction", "down", "--json")
+    d = json.loads(out)
+    assert "down" in d and "up" not in d
+
+
+@pytest.mark.parametrize("rpm, needle", [("5000:4000:100", "start <= stop"), ("", "rpm is empty")])
+def test_sweep_bad_range(capsys, tmp_path, rpm, needle):
+    out_dir = tmp_path / "no"
+    code, _, err = run(capsys, "sweep", "--rpm", rpm, "--out", str(out_dir))
+    assert code == 2 and needle in err and not out_dir.exists()

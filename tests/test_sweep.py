@@ -163,3 +163,18 @@ def test_rpm_range_includes_stop():
 def test_bad_direction(train_a200):
     with pytest.raises(jg.ParameterError, match="direction = 'sideways'"):
         jg.sweep_continuation(train_a200, jg.make_model("nti"), [5000.0], direction="sideways")
+
+
+def test_reproduce_fig2_and_fig3(fig2_nti, tmp_path):
+    """`reproduce fig2/fig3` draw from the cached sweeps; fig3's point A is on the upper branch."""
+    figs, summary = figures.run_figure("fig2")
+    assert set(figs) == {"fig2"}
+    lo, hi = summary["nti"]["coexistence_q1_rpm"][0]
+    assert 5800 <= lo <= 6500 and 7000 <= hi <= 7500
+    assert summary["nti"]["impacting_rpm"]["down"]["mesh2"] == []
+    figs, summary = figures.run_figure("fig3")
+    assert summary["nti"]["motion"] == ["SSI", "NI"] and summary["ntv"]["motion"] == ["SSI", "NI"]
+    from jaxgear.output import figure_bytes, write_all
+
+    paths = write_all(tmp_path, {f"{k}.png": figure_bytes(f) for k, f in figs.items()})
+    assert all(open(p, "rb").read(4) == b"\x89PNG" for p in paths)
