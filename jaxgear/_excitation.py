@@ -20,7 +20,11 @@ def rpm_to_rad_s(rpm):
 
 
 def fourier_series(t, w, amplitudes, phases):
-    """``sum_k a_k cos(k w t + p_k)``, k = 1..K (Eq. 3)."""
+    """``sum_k a_k cos(k w t + p_k)``, k = 1..K (Eq. 3).
+
+    The direct form; the model uses :func:`mesh_signals`, and the tests check the two
+    against each other (with the derivatives of this one taken by autodiff).
+    """
     k = jnp.arange(1, amplitudes.shape[0] + 1, dtype=float)
     return jnp.sum(amplitudes * jnp.cos(k * w * t + phases))
 

@@ -104,7 +104,8 @@ def cmd_simulate(args) -> int:
     from ._simulate import simulate
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
-    model = make_model(args.model, args.backlash, width=args.width)
+    model = make_model(args.model, args.backlash, width=args.width,
+                       damping_in_backlash=args.damping_in_backlash)
     hist = simulate(system, model, args.rpm, args.duration)
     m = steady_metrics(hist)
     payload = {k: m[k] for k in ("rms_um", "mean_force_n", "max_force_ratio", "separated_fraction")}
@@ -139,7 +140,8 @@ def cmd_sweep(args) -> int:
     from ._sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
-    model = make_model(args.model, args.backlash, width=args.width)
+    model = make_model(args.model, args.backlash, width=args.width,
+                       damping_in_backlash=args.damping_in_backlash)
     rpm = parse_rpm_range(args.rpm)
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
                              measure_revs=args.measure_revs)
@@ -231,8 +233,6 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("simulate", help="time history at one speed")
     _common(c)
     _model_options(c, default_model="nti")
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
     c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
     c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
     c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
@@ -241,8 +241,6 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("sweep", help="steady-state forced response over a speed grid")
     _common(c)
     _model_options(c, default_model="nti")
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
     c.add_argument("--rpm", default="4000:20000:100",
                    help="speeds in rev/min: start:stop:step (stop included) or a comma list")
     c.add_argument("--direction", choices=["up", "down", "both"], default="both")
@@ -263,10 +261,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _model_options(c, default_model):
+    """Options shared by the commands that integrate a model at a speed."""
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
     c.add_argument("--model", choices=["nti", "ntv", "3dof"], default=default_model)
     c.add_argument("--backlash", choices=["exact", "smooth"], default="exact")
     c.add_argument("--width", type=float, default=None,
                    help="smoothing width of --backlash smooth (m, default 0.25e-6)")
+    c.add_argument("--damping-in-backlash", action="store_true",
+                   help="keep the mesh damper on inside the backlash (default: contact only)")
 
 
 def main(argv=None) -> int:
