@@ -79,12 +79,11 @@ def linear_response(system: Drivetrain, rpm, dof: int = 2) -> LinearResponse:
     jinv_b = bmat / system.inertias[None, :]          # B J^-1, shape (n, 3)
     motor = system.motor
     tbar = motor.torque
-    fbar = system.mean_mesh_forces()
     pad = (lambda v: jnp.concatenate([v, jnp.zeros(1, v.dtype)])) if n == 3 else (lambda v: v)
 
     # static part: A K x0 = B J^-1 [Tbar, 0, -Tout] + A K ebar
     t_load = jnp.stack([tbar, 0.0 * tbar, -system.output_torque() if n == 2 else 0.0 * tbar])
-    ebar = pad(system.dbar - fbar / system.kbar)
+    ebar = pad(system.dbar - system.excitation_loads() / system.kbar)
     x0 = jnp.linalg.solve(a @ k, jinv_b @ t_load + a @ k @ ebar)
     mean = x0 + pad(system.half_backlash)
 

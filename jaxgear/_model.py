@@ -133,7 +133,7 @@ class Excitation(eqx.Module):
 def excitation(model: GearTrainModel, system: Drivetrain, t, w1) -> Excitation:
     """The time-dependent inputs at time t (s) and nominal input speed w1 (rad/s)."""
     wm = mesh_frequencies(system, w1)
-    fbar = system.mean_mesh_forces()
+    fbar = system.excitation_loads()
     out = []
     for j, mesh in enumerate(system.meshes):
         sig = mesh_signals(mesh, t, wm[j])
@@ -208,14 +208,21 @@ def vector_field(t, y, args):
 
 
 def static_equilibrium(model: GearTrainModel, system: Drivetrain):
-    """Static equilibrium on the drive flank at the mean drive torque.
+    """Static equilibrium at the mean motor torque at t = 0, on the flank that carries it.
 
-    ``q_j = b_j + dbar_j`` (both meshes loaded, the tables' deflection), ``xi =
-    Tout / kt``, all rates zero. Returns the state y, shape (2 dof,).
+    ``q_j = s b_j + (dbar_j - L_j / kbar_j) + Fbar_j / kbar_j`` with s = sign of the
+    torque, L_j the load of the mesh series and Fbar_j of MODEL.md 4 (negative in
+    regen); at the tables' own torque this is ``q_j = b_j + dbar_j``. ``xi = Tout / kt``;
+    all rates zero. Returns the state y, shape (2 dof,).
     """
-    q = system.half_backlash + system.dbar
+    from ._excitation import mean_torque
+
+    torque = mean_torque(system.motor, 0.0)
+    side = jnp.where(torque >= 0, 1.0, -1.0)
+    fbar = system.mean_mesh_forces(torque)
+    q = side * system.half_backlash + system.dbar + (fbar - system.excitation_loads()) / system.kbar
     if model.dof == 3:
-        q = jnp.concatenate([q, (system.output_torque() / system.kt)[None]])
+        q = jnp.concatenate([q, (system.output_torque(torque) / system.kt)[None]])
     return jnp.concatenate([q, jnp.zeros_like(q)])
 
 

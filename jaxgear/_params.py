@@ -70,6 +70,10 @@ class MeshExcitation(eqx.Module):
         dbar: mean loaded static deflection (m).
         delta, psi: static-deflection harmonic amplitudes (m) and phases (rad).
         upsilon, theta: unloaded transmission-error harmonics (m) and phases (rad).
+        load: the static mesh force Fbar_j (N) at which the series were computed
+            (Eq. 9: k = Fbar / q_s). It fixes e_j = q_s - Fbar_j / k_j whatever the
+            motor does, so a reversal to regen keeps the same e_j on the coast flank
+            (MODEL.md 4). None: take it from the drivetrain's mean drive torque.
     """
 
     kbar: float
@@ -80,9 +84,11 @@ class MeshExcitation(eqx.Module):
     psi: jnp.ndarray
     upsilon: jnp.ndarray
     theta: jnp.ndarray
+    load: float | None
     name: str = eqx.field(static=True, default="mesh")
 
-    def __init__(self, kbar, kappa, phi, dbar, delta, psi, upsilon=None, theta=None, name="mesh"):
+    def __init__(self, kbar, kappa, phi, dbar, delta, psi, upsilon=None, theta=None, load=None,
+                 name="mesh"):
         n = np.shape(kappa)[0] if np.ndim(kappa) == 1 else None
         if upsilon is None:
             upsilon = np.zeros(n if n is not None else 0)
@@ -97,10 +103,13 @@ class MeshExcitation(eqx.Module):
         self.psi = _as_array(psi)
         self.upsilon = _as_array(upsilon)
         self.theta = _as_array(theta)
+        self.load = load
 
     def __check_init__(self):
         p = self.name
         check_positive(f"{p}.kbar", self.kbar, "N/m")
+        if self.load is not None:
+            check_positive(f"{p}.load", self.load, "N")
         check_positive(f"{p}.dbar", self.dbar, "m")
         for field in ("kappa", "phi", "delta", "psi", "upsilon", "theta"):
             check_finite(f"{p}.{field}", getattr(self, field))
@@ -264,6 +273,12 @@ class Drivetrain(eqx.Module):
         t = self.motor.torque if torque is None else torque
         r1, r2, r3, _ = self.radii
         return jnp.stack([t / r1, t * r2 / (r1 * r3)])
+
+    def excitation_loads(self):
+        """Static mesh forces (N) at which each mesh's series hold (``MeshExcitation.load``)."""
+        drive = self.mean_mesh_forces()
+        return jnp.stack([drive[j] if m.load is None else jnp.asarray(m.load, float)
+                          for j, m in enumerate(self.meshes)])
 
     def output_torque(self, torque=None):
         """Balanced mean torque at g4, ``Tout = T r2 r4 / (r1 r3)`` (N m), Eqs. (6)-(7)."""

@@ -18,6 +18,10 @@ from . import config as cfg
 from ._errors import ParameterError, SolverError
 from .presets import DAMPING, paper_train
 
+STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
+                  "fig12")
+TRANSIENT_FIGURES = ("fig13", "fig14", "fig15")
+ALL_FIGURES = STEADY_FIGURES + TRANSIENT_FIGURES
 EXIT_BAD_INPUT = 2
 EXIT_SOLVER = 3
 
@@ -201,11 +205,14 @@ def cmd_reproduce(args) -> int:
     from ._sweep import terminal_progress
     from .output import figure_bytes, write_all
 
-    names = list(figures.FIGURE_NAMES) if args.figure == "all" else [args.figure]
+    from ._cli_transient import run_transient_figure
+
+    names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
     summary = {}
     written = []
     for name in names:
-        figs, summ = figures.run_figure(name, progress=terminal_progress(name))
+        run = run_transient_figure if name in TRANSIENT_FIGURES else figures.run_figure
+        figs, summ = run(name, progress=terminal_progress(name))
         written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
         summary[name] = summ
     if args.json:
@@ -252,11 +259,14 @@ def _parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_sweep)
 
     c = sub.add_parser("reproduce", help="redraw a figure of the paper from the built-in data")
-    c.add_argument("figure", choices=["all", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8",
-                                      "fig9", "fig10", "fig11", "fig12"])
+    c.add_argument("figure", choices=("all",) + ALL_FIGURES)
     c.add_argument("--out", metavar="DIR", default="figures", help="folder for the PNGs (default figures/)")
     c.add_argument("--json", action="store_true", help="print the figures' numbers as JSON")
     c.set_defaults(func=cmd_reproduce)
+
+    from ._cli_transient import add_transient_command
+
+    add_transient_command(sub, _common)
     return p
 
 

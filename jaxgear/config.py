@@ -59,7 +59,9 @@ MESH_KEYS = {
     "psi": ("rad", "static deflection phases"),
     "upsilon": ("m", "unloaded TE harmonics"),
     "theta": ("rad", "unloaded TE phases"),
+    "load": ("N", "static mesh force at which the series hold (optional)"),
 }
+OPTIONAL_KEYS = {("mesh1", "load"), ("mesh2", "load")}
 SCHEMA["mesh1"] = MESH_KEYS
 SCHEMA["mesh2"] = MESH_KEYS
 SOURCE_KEYS = {"train", "torque_nm", "damping", "fd_hz", "note"}
@@ -105,8 +107,8 @@ def system_to_dict(system: Drivetrain, source: dict | None = None) -> dict:
                   "regen_torque": f(m.regen_torque), "t_star": f(m.t_star), "ramp": f(m.ramp)},
     }
     for j, mesh in enumerate(system.meshes, start=1):
-        d[f"mesh{j}"] = {k: (f(getattr(mesh, k)) if k in ("kbar", "dbar") else lst(getattr(mesh, k)))
-                         for k in MESH_KEYS}
+        d[f"mesh{j}"] = {k: (f(getattr(mesh, k)) if k in ("kbar", "dbar", "load") else lst(getattr(mesh, k)))
+                         for k in MESH_KEYS if not (k == "load" and mesh.load is None)}
     if source:
         d = {"source": dict(source), **d}
     return d
@@ -134,7 +136,7 @@ def system_from_dict(d: dict) -> Drivetrain:
         if table not in d:
             raise ParameterError(f"missing table [{table}]")
         for key in keys:
-            if key not in d[table]:
+            if key not in d[table] and (table, key) not in OPTIONAL_KEYS:
                 raise ParameterError(f"missing key {table}.{key}")
 
     def num(table, key):
@@ -158,7 +160,8 @@ def system_from_dict(d: dict) -> Drivetrain:
         MeshExcitation(
             kbar=num(f"mesh{j}", "kbar"), kappa=arr(f"mesh{j}", "kappa"), phi=arr(f"mesh{j}", "phi"),
             dbar=num(f"mesh{j}", "dbar"), delta=arr(f"mesh{j}", "delta"), psi=arr(f"mesh{j}", "psi"),
-            upsilon=arr(f"mesh{j}", "upsilon"), theta=arr(f"mesh{j}", "theta"), name=f"mesh{j}")
+            upsilon=arr(f"mesh{j}", "upsilon"), theta=arr(f"mesh{j}", "theta"),
+            load=num(f"mesh{j}", "load") if "load" in d[f"mesh{j}"] else None, name=f"mesh{j}")
         for j in (1, 2)
     )
     motor = Motor(

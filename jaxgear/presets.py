@@ -108,12 +108,14 @@ def paper_radii() -> np.ndarray:
 
 
 def table_mesh(train: str, torque: float, mesh: int) -> MeshExcitation:
-    """Mesh ``mesh`` (1 or 2) excitation of Table 2/4, in SI units."""
+    """Mesh ``mesh`` (1 or 2) excitation of Table 2/4, in SI units, with its load Fbar_j."""
     d = _table(train, torque)[mesh - 1]
+    r1, r2, r3, _ = paper_radii()
+    load = torque / r1 if mesh == 1 else torque * r2 / (r1 * r3)
     return MeshExcitation(
         kbar=d["kbar"] * N_PER_UM, kappa=np.array(d["kappa"]) * N_PER_UM, phi=d["phi"],
         dbar=d["dbar"] * UM, delta=np.array(d["delta"]) * UM, psi=d["psi"],
-        upsilon=np.array(d["upsilon"]) * UM, theta=d["theta"], name=f"mesh{mesh}",
+        upsilon=np.array(d["upsilon"]) * UM, theta=d["theta"], load=float(load), name=f"mesh{mesh}",
     )
 
 

@@ -5,24 +5,15 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from _helpers import quiet
 
 import jaxgear as jg
-
-
-def _quiet(system):
-    """No excitation: constant torque, constant stiffness and deflection."""
-    s = system
-    for j in range(2):
-        m = s.meshes[j]
-        for f in ("kappa", "delta", "upsilon"):
-            s = eqx.tree_at(lambda s, j=j, f=f: getattr(s.meshes[j], f), s, jnp.zeros_like(getattr(m, f)))
-    return eqx.tree_at(lambda s: s.motor.ripple, s, jnp.zeros_like(s.motor.ripple))
 
 
 @pytest.mark.parametrize("name", ["nti", "ntv", "3dof"])
 def test_static_equilibrium_is_reached(train_a200, name):
     """At constant torque a perturbed state settles to F = (T/r1, T r2/(r1 r3)) and q - b = dbar."""
-    s = _quiet(train_a200)
+    s = quiet(train_a200)
     if name == "3dof":
         s = eqx.tree_at(lambda s: (s.alpha, s.beta), s, (400.0, 2e-6))  # settle the 45 Hz mode too
     model = jg.make_model(name)
@@ -136,3 +127,22 @@ def test_model_names_are_checked():
         jg.make_model("nti", "soft")
     with pytest.raises(jg.ParameterError, match="width = -1e-06"):
         jg.SmoothBacklash(width=-1e-6)
+
+
+def test_regen_equilibrium_on_the_coast_flank(train_a200):
+    """Constant regen torque (reversal before t = 0): the coast-flank equilibrium holds
+    F = -(T/r1, T r2/(r1 r3)) with the same excitation e_j as in drive (MODEL.md 4)."""
+    s = quiet(train_a200)
+    s = eqx.tree_at(lambda s: (s.motor.regen_torque, s.motor.t_star, s.alpha, s.beta), s,
+                    (-200.0, -1.0, 400.0, 2e-6))
+    model = jg.make_model("3dof")
+    y0 = jg.static_equilibrium(model, s)
+    assert float(y0[0]) < -float(s.half_backlash[0])
+    h = jg.simulate(s, model, 6000.0, 0.1, y0=y0.at[0].add(-1e-6))
+    r1, r2, r3, _ = np.asarray(s.radii)
+    np.testing.assert_allclose(np.asarray(h.force[-1]), [-200 / r1, -200 * r2 / (r1 * r3)], rtol=1e-6)
+    regen = eqx.tree_at(lambda s: (s.motor.regen_torque, s.motor.t_star), train_a200, (-200.0, -1.0))
+    for t in (0.0, 0.0123):
+        a = jg.mesh_state(model, train_a200, t, jnp.zeros(2), jnp.zeros(2), 600.0).relative
+        b = jg.mesh_state(model, regen, t, jnp.zeros(2), jnp.zeros(2), 600.0).relative
+        np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-12)

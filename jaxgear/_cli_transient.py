@@ -1,0 +1,238 @@
+"""Command-line pieces of the drive-regen transient (paper Sec. 4, Figs. 13-15).
+
+``jaxgear/cli.py`` wires them in:
+
+* :func:`add_transient_command` adds ``jaxgear transient`` to the subparsers;
+* :func:`cmd_transient` runs it;
+* :func:`run_transient_figure` / :func:`reproduce_transient` redraw Fig. 13, 14 or 15
+  (``jaxgear reproduce fig13|fig14|fig15``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import copy
+import json
+
+import numpy as np
+
+from ._errors import ParameterError
+
+FIGURES = ("fig13", "fig14", "fig15")
+
+#: Fig. 13/14 case (Sec. 4): train A, 200 / -200 N m, That = 0, 9000 rpm.
+FIG13 = dict(rpm=9000.0, torque=200.0, regen_torque=-200.0, ripple=0.0, t_star=0.05, duration=0.45)
+#: Fig. 15 case: 6800 rpm, That = 0.3, from the upper branch. The branch reached on
+#: the regen side depends on the phase of t*; the reproduction tries t* = 0.05 s plus
+#: k/8 of a ripple period, k = 0..7, and draws the first that lands on the lower
+#: branch (the paper's outcome); the JSON lists every phase tried.
+FIG15 = dict(rpm=6800.0, torque=200.0, regen_torque=-200.0, ripple=0.3, t_star=0.05, duration=0.65,
+             phases=8)
+
+
+def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
+    """Add ``transient`` to ``subparsers``; ``common(parser)`` adds the drivetrain options."""
+    c = subparsers.add_parser(
+        "transient", help="drive-regen torque reversal with vibro-impacts (3-DOF, Sec. 4)",
+        description="Torque reversal of Eq. (10) on the 3-DOF model, from a steady motion at"
+                    " constant speed. Transient damping (alpha 10, beta 28e-7) by default, as in"
+                    " the paper's Sec. 4.")
+    common(c)
+    c.add_argument("--regen-torque", type=float, default=None,
+                   help="mean torque after t* (N m; default minus --torque). Regen-to-drive:"
+                        " --torque -200 --regen-torque 200")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
+    c.add_argument("--tstar", type=float, default=0.05, help="reversal instant t* (s, default 0.05)")
+    c.add_argument("--ramp", type=float, default=0.0, help="reversal duration (s, default 0: a step)")
+    c.add_argument("--back", type=float, default=None, metavar="S",
+                   help="second reversal back to --torque at this time (s): drive-regen-drive")
+    c.add_argument("--duration", type=float, default=0.45, help="recorded time from the steady start (s)")
+    c.add_argument("--start", choices=["lower", "upper"], default="lower",
+                   help="steady motion before t*: lower (from the static equilibrium) or upper"
+                        " (impacting branch, found by kicking the pinion)")
+    c.add_argument("--settle", type=float, default=None,
+                   help="settling time before the record (s, default 0.3)")
+    c.add_argument("--out", metavar="DIR",
+                   help="write transient.csv and transient_{displacements,forces,spectrograms}.png")
+    c.set_defaults(func=cmd_transient, damping="transient")
+    return c
+
+
+def _system_and_scenario(args):
+    from . import cli
+    from ._transient import Scenario
+
+    torque = args.torque
+    if args.config is None and torque is not None and torque < 0:
+        # the paper's tables hold for a positive load; look them up at |torque|
+        a = copy.copy(args)
+        a.torque = -torque
+        system = cli.build_system(a, ripple=args.ripple, ze=args.ze)
+    else:
+        system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+        if torque is None:
+            torque = float(np.asarray(system.motor.torque))
+    regen = -torque if args.regen_torque is None else args.regen_torque
+    if args.back is None:
+        scen = Scenario(torques=(torque, regen), times=(args.tstar,), ramp=args.ramp)
+    else:
+        scen = Scenario(torques=(torque, regen, torque), times=(args.tstar, args.back), ramp=args.ramp)
+    return system, scen
+
+
+def _fmt(v, spec):
+    return "-" if v is None else format(v, spec)
+
+
+def metrics_text(m: dict) -> str:
+    """Plain-text table of :func:`jaxgear._transient.reversal_metrics`."""
+    rows = [("impacts after t*", "impacts", "d"),
+            ("double-sided cycles", "drive_side_returns", "d"),
+            ("peak |F| / Fbar", "peak_force_ratio", ".2f"),
+            ("arrival on new flank (s)", "arrival_time_s", ".4f"),
+            ("settle time (s)", "settle_time_s", ".4f")]
+    lines = [f"  {'':26s} {'mesh 1':>9s} {'mesh 2':>9s}"]
+    for label, key, spec in rows:
+        a, b = m[key]
+        lines.append(f"  {label:26s} {_fmt(a, spec):>9s} {_fmt(b, spec):>9s}")
+    lines.append(f"  {'motion before / after':26s} {m['motion_before'][0] or '-':>4s}/{m['motion_after'][0]:<4s}"
+                 f" {m['motion_before'][1] or '-':>4s}/{m['motion_after'][1]:<4s}")
+    lines.append(f"  xi dominant frequency after t*: {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
+    return "\n".join(lines)
+
+
+def history_columns(result) -> dict:
+    """CSV columns of a transient history (SI units)."""
+    from ._transient import contact_states
+
+    h = result.history
+    st = contact_states(h.relative, h.half_backlash)
+    return {"t_s": h.t, "q1_m": h.q[:, 0], "q2_m": h.q[:, 1], "xi_rad": h.q[:, 2],
+            "q1dot_m_s": h.qd[:, 0], "q2dot_m_s": h.qd[:, 1], "xidot_rad_s": h.qd[:, 2],
+            "rel1_m": h.relative[:, 0], "rel2_m": h.relative[:, 1],
+            "F1_n": h.force[:, 0], "F2_n": h.force[:, 1], "state1": st[:, 0], "state2": st[:, 1]}
+
+
+def result_figures(result, title: str) -> dict:
+    """{stem: Figure} of the three transient figures."""
+    from ._plot_transient import displacement_figure, force_figure, spectrogram_figure
+
+    return {"displacements": displacement_figure(result, title),
+            "forces": force_figure(result, title),
+            "spectrograms": spectrogram_figure(result, title)}
+
+
+def cmd_transient(args) -> int:
+    """``jaxgear transient``: run a reversal, print metrics (``--json``), write ``--out``."""
+    from ._model import make_model
+    from ._transient import JSON_KEYS, run_transient, transient_metrics
+
+    system, scen = _system_and_scenario(args)
+    model = make_model("3dof")
+    kw = {} if args.settle is None else {"settle": args.settle}
+    res = run_transient(system, model, args.rpm, scen, args.duration, start=args.start, **kw)
+    m = transient_metrics(res)
+    payload = {k: m[k] for k in JSON_KEYS}
+    if "reversals" in m:
+        payload["reversals"] = [{k: r[k] for k in JSON_KEYS} for r in m["reversals"]]
+    tq = " -> ".join(f"{t:g}" for t in scen.torques)
+    alpha, beta = float(np.asarray(system.alpha)), float(np.asarray(system.beta))
+    text = [f"3-DOF transient at {args.rpm:g} rpm, {tq} N m, t* = "
+            + ", ".join(f"{t:g}" for t in scen.times) + f" s, ramp {scen.ramp:g} s;"
+            f" start {res.start.branch} ({', '.join(res.start.motion)}), alpha {alpha:g}, beta {beta:g}"
+            f" ({res.history.num_steps} steps)"]
+    blocks = m.get("reversals", [m])
+    for i, r in enumerate(blocks):
+        if len(blocks) > 1:
+            text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
+        text.append(metrics_text(r))
+    if args.out:
+        from .output import csv_bytes, figure_bytes, write_all
+
+        title = f"{args.rpm:g} rpm, {tq} N m"
+        files = {"transient.csv": csv_bytes(history_columns(res))}
+        files.update({f"transient_{k}.png": figure_bytes(f) for k, f in result_figures(res, title).items()})
+        files["transient.json"] = json.dumps(payload, indent=1).encode()
+        text.append("wrote " + ", ".join(write_all(args.out, files)))
+    if args.json:
+        print(json.dumps(payload))
+    else:
+        print("\n".join(text))
+    return 0
+
+
+# ---- the paper's figures -------------------------------------------------------------
+def _paper_system(case):
+    from ._transient import with_ripple
+    from .presets import paper_train
+
+    return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
+
+
+@functools.lru_cache(maxsize=1)
+def _fig13_result():
+    from ._model import make_model
+    from ._transient import reversal, run_transient
+
+    c = FIG13
+    scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
+    return run_transient(_paper_system(c), make_model("3dof"), c["rpm"], scen, c["duration"])
+
+
+def _fig15_result(progress=None):
+    from ._model import make_model
+    from ._transient import scan_reversal_phase, steady_start
+
+    c = FIG15
+    system, model = _paper_system(c), make_model("3dof")
+    start = steady_start(system, model, c["rpm"], "upper")
+    scan = scan_reversal_phase(system, model, c["rpm"], (c["torque"], c["regen_torque"]), c["t_star"],
+                               c["duration"], start=start, phases=c["phases"], progress=progress)
+    tried = [{"t_star_s": ts, "motion_after": m["motion_after"]} for ts, _, m in scan]
+    ts, res, m = scan[-1]
+    if m["motion_after"] != ["NI", "NI"]:
+        raise ParameterError(
+            f"fig15: no t* among {[round(d['t_star_s'], 7) for d in tried]} s settled on the lower branch")
+    return res, m, start, tried
+
+
+def run_transient_figure(name: str, progress=None):
+    """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``.
+
+    fig13: q1/b1, q2/b2 with the backlash boundaries and the t* line, and xi;
+    fig14: the mesh forces; fig15: q1, q2 and their spectrograms at 6800 rpm, That =
+    0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
+    each reversal instant tried for fig15.
+    """
+    from ._plot_transient import displacement_figure, force_figure, spectrogram_figure
+    from ._transient import JSON_KEYS, transient_metrics
+
+    if name not in FIGURES:
+        raise ParameterError(f"figure = {name!r}: choose one of {', '.join(FIGURES)}")
+    if name in ("fig13", "fig14"):
+        res = _fig13_result()
+        m = transient_metrics(res)
+        title = ("Fig. 13" if name == "fig13" else "Fig. 14") + \
+            ": train A, 200 / -200 N m, That = 0, 9000 rpm"
+        fig = displacement_figure(res, title) if name == "fig13" else force_figure(res, title)
+        return {name: fig}, {k: m[k] for k in JSON_KEYS}
+    res, m, start, tried = _fig15_result(progress)
+    ts = float(res.scenario.times[0])
+    fig = spectrogram_figure(res, f"Fig. 15: train A, 200 / -200 N m, That = 0.3, 6800 rpm, from the upper"
+                                  f" branch (kick {start.kick:g} m/s), t* = {ts:.7f} s")
+    summary = {k: m[k] for k in JSON_KEYS}
+    summary.update({"t_star_s": ts, "start_kick_m_s": start.kick, "phases_tried": tried})
+    return {name: fig}, summary
+
+
+def reproduce_transient(name: str, out_dir, progress=None) -> list[str]:
+    """Write ``{name}.png`` and ``{name}.json`` (the metrics) into ``out_dir``; return the paths."""
+    from .output import figure_bytes, write_all
+
+    figs, summary = run_transient_figure(name, progress)
+    files = {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()}
+    files[f"{name}.json"] = json.dumps(summary, indent=1).encode()
+    return write_all(out_dir, files)

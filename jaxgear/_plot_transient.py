@@ -1,0 +1,106 @@
+"""Figures of drive-regen transients in the style of the paper's Figs. 13-15.
+
+Each function takes a finished :class:`jaxgear._transient.TransientResult` and returns
+a matplotlib Figure; nothing here runs a simulation or writes a file.
+
+The mesh panels plot ``(q_j - e_j) / b_j``, the argument of the backlash law over the
+half backlash, so the boundaries at +-1 are exact; ``e_j`` is the static offset of
+Eqs. (6)-(7), below 0.05 um for train A at its table load, so the curves are the
+paper's ``q_j / b_j``.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ._transient import spectrogram  # noqa: E402
+
+
+def _arrays(result):
+    h = result.history
+    return (np.asarray(h.t), np.asarray(h.relative), np.asarray(h.half_backlash),
+            np.asarray(h.q), np.asarray(h.force))
+
+
+def _mark_reversals(ax, result):
+    for ts in result.scenario.times:
+        ax.axvline(float(ts), color="k", ls="--", lw=0.8)
+
+
+def _mesh_panel(ax, t, rel, b, j, result):
+    ax.plot(t, rel[:, j] / b[j], lw=0.6)
+    for y in (-1, 1):
+        ax.axhline(y, color="k", ls="--", lw=0.8)
+    _mark_reversals(ax, result)
+    ax.set_ylabel(f"q{j + 1} / b{j + 1}")
+
+
+def displacement_figure(result, title: str = ""):
+    """Fig. 13: (a) q1/b1, (b) q2/b2 with the backlash boundaries +-1, (c) xi (mrad);
+    dashed verticals at the reversal instants t*."""
+    t, rel, b, q, _ = _arrays(result)
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True, constrained_layout=True)
+    for j in range(2):
+        _mesh_panel(ax[j], t, rel, b, j, result)
+        ax[j].set_title(f"({'ab'[j]})", loc="left", fontsize=9)
+    ax[2].plot(t, q[:, 2] * 1e3, lw=0.7, color="C2")
+    _mark_reversals(ax[2], result)
+    ax[2].set_ylabel("xi (mrad)")
+    ax[2].set_xlabel("t (s)")
+    ax[2].set_title("(c)", loc="left", fontsize=9)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def force_figure(result, title: str = ""):
+    """Fig. 14: mesh forces F1, F2 (kN) with the steady values +-Fbar_j dotted and t* dashed."""
+    t, _, _, _, f = _arrays(result)
+    ref = np.asarray(result.reference_force)
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
+    for j in range(2):
+        ax[j].plot(t, f[:, j] / 1e3, lw=0.6, color="C1")
+        for s in (-1, 1):
+            ax[j].axhline(s * ref[j] / 1e3, color="k", ls=":", lw=0.8)
+        _mark_reversals(ax[j], result)
+        ax[j].set_ylabel(f"F{j + 1} (kN)")
+        ax[j].set_title(f"({'ab'[j]})", loc="left", fontsize=9)
+    ax[1].set_xlabel("t (s)")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def spectrogram_figure(result, title: str = "", *, window_s: float = 0.02, fmax_hz: float = 5000.0,
+                       dynamic_range_db: float = 60.0):
+    """Fig. 15: q_j/b_j (top) and the spectrograms of q_j (bottom), per mesh.
+
+    Args:
+        window_s: spectrogram window (s); 20 ms resolves 50 Hz.
+        fmax_hz: top of the frequency axis (Hz).
+        dynamic_range_db: colour range below the largest amplitude (dB).
+    """
+    t, rel, b, q, _ = _arrays(result)
+    dt = float(t[1] - t[0])
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex="col", constrained_layout=True)
+    for j in range(2):
+        _mesh_panel(ax[0, j], t, rel, b, j, result)
+        ax[0, j].set_title(f"({'ab'[j]}1)", loc="left", fontsize=9)
+        tc, fr, amp = spectrogram(q[:, j], dt, window_s=window_s)
+        keep = fr <= fmax_hz
+        db = 20 * np.log10(amp[keep] / 1e-6 + 1e-30)
+        top = float(np.max(db))
+        mesh = ax[1, j].pcolormesh(t[0] + tc, fr[keep], db, shading="auto", cmap="viridis",
+                                   vmin=top - dynamic_range_db, vmax=top)
+        _mark_reversals(ax[1, j], result)
+        ax[1, j].set_ylabel("frequency (Hz)")
+        ax[1, j].set_xlabel("t (s)")
+        ax[1, j].set_title(f"({'ab'[j]}2) |q{j + 1}|, dB re 1 um", loc="left", fontsize=9)
+        fig.colorbar(mesh, ax=ax[1, j])
+    if title:
+        fig.suptitle(title)
+    return fig
