@@ -46,6 +46,21 @@ from ._sweep import record_steady as record_steady  # noqa: E402
 from ._sweep import sweep_continuation as sweep_continuation  # noqa: E402
 from ._sweep import sweep_parallel as sweep_parallel  # noqa: E402
 from .presets import paper_train as paper_train  # noqa: E402
+from ._transient import Scenario as Scenario  # noqa: E402
+from ._transient import TransientResult as TransientResult  # noqa: E402
+from ._transient import drive_regen_drive as drive_regen_drive  # noqa: E402
+from ._transient import reversal as reversal  # noqa: E402
+from ._transient import run_transient as run_transient  # noqa: E402
+from ._transient import steady_start as steady_start  # noqa: E402
+from ._transient import transient_metrics as transient_metrics  # noqa: E402
+from ._ltca import GearPair as GearPair  # noqa: E402
+from ._ltca import Modifications as Modifications  # noqa: E402
+from ._ltca import ltca_excitation as ltca_excitation  # noqa: E402
+from ._ltca import paper_gear_pair as paper_gear_pair  # noqa: E402
+from ._ltca import paper_train_ltca as paper_train_ltca  # noqa: E402
+from ._ltca import solve_contact as solve_contact  # noqa: E402
+from ._ltca import with_ltca_excitations as with_ltca_excitations  # noqa: E402
+from ._te_import import read_excitation_csv as read_excitation_csv  # noqa: E402
 from . import config as config  # noqa: E402
 
 __version__ = "0.1.0"

@@ -43,7 +43,14 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 
 def build_system(args, *, ripple=None, ze=None):
-    """The drivetrain that the command-line options describe."""
+    """The drivetrain that the command-line options describe (tables or ``--excitation ltca``)."""
+    from ._cli_ltca import build_system_with_excitation
+
+    return build_system_with_excitation(args, _build_tables_system, ripple=ripple, ze=ze)
+
+
+def _build_tables_system(args, *, ripple=None, ze=None):
+    """The drivetrain from the paper's tables or a config file, with the overrides."""
     if args.config is not None:
         if args.train is not None or args.torque is not None:
             raise ParameterError("--config replaces --train/--torque: give one or the other")
@@ -223,6 +230,9 @@ def cmd_reproduce(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from ._cli_ltca import add_excitation_options, add_ltca_command
+    from ._cli_transient import add_transient_command
+
     p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -235,6 +245,7 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("modes", help="natural frequencies, mode shapes, damping ratios")
     _common(c)
     c.add_argument("--model", choices=["2dof", "3dof"], default="2dof")
+    add_excitation_options(c)
     c.set_defaults(func=cmd_modes)
 
     c = sub.add_parser("simulate", help="time history at one speed")
@@ -243,6 +254,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
     c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
     c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
+    add_excitation_options(c)
     c.set_defaults(func=cmd_simulate)
 
     c = sub.add_parser("sweep", help="steady-state forced response over a speed grid")
@@ -256,6 +268,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--measure-revs", type=float, default=None,
                    help="measuring window in revolutions (default: from tau_f, capped at 8)")
     c.add_argument("--out", metavar="DIR", help="write sweep.csv and sweep.png here")
+    add_excitation_options(c)
     c.set_defaults(func=cmd_sweep)
 
     c = sub.add_parser("reproduce", help="redraw a figure of the paper from the built-in data")
@@ -264,9 +277,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the figures' numbers as JSON")
     c.set_defaults(func=cmd_reproduce)
 
-    from ._cli_transient import add_transient_command
-
-    add_transient_command(sub, _common)
+    add_excitation_options(add_transient_command(sub, _common))
+    add_ltca_command(sub, _common)
     return p
 
 

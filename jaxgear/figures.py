@@ -111,7 +111,8 @@ def run_figure(name: str, progress=None):
             out.append((model, rpm[0], t[0], q[0], f[0], s))
             summ[model] = {"rpm": float(rpm[0]),
                            "motion": [MOTION_NAMES[int(c)] for c in res["down"].motion[res["down"].at(6150.0)]]}
-        figs[name] = _point_figure(out, j, f"Fig. {name[3:]}: upper branch at 6150 rpm (point A of Fig. 2)")
+        figs[name] = _point_figure(out, j, f"Fig. {name[3:]}: upper branch at {out[0][1]:g} rpm, the grid"
+                                           " speed nearest the paper's point A (6150 rpm)")
         return figs, summ
     if name == "fig5":
         curves, summ = [], {}
