@@ -108,7 +108,7 @@ def check_rpm_grid(rpm) -> np.ndarray:
 
 
 def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
-                   settle_time_constants: float = 3.0, start_time_constants: float = 10.0,
+                   settle_time_constants: float = 6.0, start_time_constants: float = 10.0,
                    max_measure_revs: float = 8.0, measure_revs: float | None = None) -> Windows:
     """Windows from the physics of ``system`` over the speed grid ``rpm`` (rev/min).
 
