@@ -7,7 +7,7 @@ Two ways to sweep a grid of input speeds:
   motions in one parallel run.
 * :func:`sweep_continuation` sweeps up and/or down, each speed starting from the
   state reached at the previous one, as the paper does; up and down run side by side
-  as two lanes of one vectorised loop.
+  in two threads.
 
 Integration: fixed-step classical RK4 on the one vector field
 (:func:`jaxgear.vector_field`), with the step tied to the input-shaft angle,
@@ -364,27 +364,49 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
 # ---- continuation --------------------------------------------------------------------
 @eqx.filter_jit
 def _start(model, system, w1, y0, windows):
-    """Settle every lane from its initial state at its first speed; w1 shape (lanes,)."""
-    return jax.vmap(lambda w, y: _advance(model, system, w, jnp.zeros_like(w), y,
-                                          windows.start_blocks, windows.steps_per_rev))(w1, y0)
+    """Settle one lane from its initial state at its first speed w1 (rad/s)."""
+    return _advance(model, system, w1, jnp.zeros_like(w1), y0, windows.start_blocks,
+                    windows.steps_per_rev)
 
 
 @eqx.filter_jit
 def _continue(model, system, w1s, y, theta, windows):
-    """A chunk of speeds in continuation; w1s has shape (lanes, C), lanes run vmapped."""
-    def lane(w1s, y, theta):
-        def step(carry, w1):
-            theta, y = carry
-            theta, y = _advance(model, system, w1, theta, y, windows.settle_blocks,
-                                windows.steps_per_rev)
-            theta, y, stats = _measure(model, system, w1, theta, y, windows.measure_blocks,
-                                       windows.steps_per_rev)
-            return (theta, y), (y, theta, stats)
+    """A chunk of speeds w1s (rad/s), shape (C,), in continuation along one lane."""
+    def step(carry, w1):
+        theta, y = carry
+        theta, y = _advance(model, system, w1, theta, y, windows.settle_blocks,
+                            windows.steps_per_rev)
+        theta, y, stats = _measure(model, system, w1, theta, y, windows.measure_blocks,
+                                   windows.steps_per_rev)
+        return (theta, y), (y, theta, stats)
 
-        (theta, y), out = jax.lax.scan(step, (theta, y), w1s)
-        return theta, y, out
+    (theta, y), out = jax.lax.scan(step, (theta, y), w1s)
+    return theta, y, out
 
-    return jax.vmap(lane)(w1s, y, theta)
+
+def _run_lane(model, system, grid, y0, windows, c, lane_done, report, first_chunk_done=None,
+              wait_for=None):
+    """Run one direction chunk by chunk; returns (pieces, timing dict)."""
+    n = grid.size
+    pad = (-n) % c
+    w1 = rpm_to_rad_s(jnp.asarray(np.concatenate([grid, np.repeat(grid[-1:], pad)])))
+    if wait_for is not None:
+        wait_for.wait()
+    t0 = time.perf_counter()
+    theta, y = _start(model, system, w1[0], y0, windows)
+    jax.block_until_ready(y)
+    timing = {"first": time.perf_counter() - t0, "chunks": []}
+    pieces = []
+    for k in range(0, n + pad, c):
+        t_chunk = time.perf_counter()
+        theta, y, out = _continue(model, system, w1[k:k + c], y, theta, windows)
+        jax.block_until_ready(y)
+        timing["chunks"].append(time.perf_counter() - t_chunk)
+        pieces.append(out)
+        if first_chunk_done is not None:
+            first_chunk_done.set()
+        report(lane_done, min(k + c, n))
+    return pieces, timing
 
 
 def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direction: str = "both",
@@ -394,19 +416,24 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
 
     Each speed starts from the state and shaft angle reached at the previous one; the
     first speed of each direction starts from ``y0`` (default the static equilibrium)
-    and settles for ``windows.start_revs``.
+    and settles for ``windows.start_revs``. With ``direction = "both"`` the two
+    directions run in two threads (XLA releases the GIL), so they share the cores; the
+    down sweep starts once the up sweep has compiled its first chunk.
 
     Args:
         rpm: speed grid (rev/min); run ascending for "up", descending for "down".
-        direction: "up", "down" or "both" (both run side by side).
+        direction: "up", "down" or "both".
         windows: default :func:`choose_windows`.
         y0: initial state (SI), shape (2 dof,).
         chunk: speeds per compiled call (a progress update after each).
-        progress: callable(done, total) or None.
+        progress: callable(done, total) or None; done counts the speeds finished in
+            every direction.
 
     Returns:
         :class:`SweepResult` with branches "up" and/or "down" (speeds ascending).
     """
+    import threading
+
     rpm = np.sort(check_rpm_grid(rpm))
     if direction not in ("up", "down", "both"):
         raise ParameterError(f"direction = {direction!r}: choose up, down or both")
@@ -422,36 +449,49 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
     t_start = time.perf_counter()
     n = rpm.size
     c = max(1, min(chunk, n))
-    pad = (-n) % c
-    w1 = rpm_to_rad_s(jnp.asarray(np.stack([np.concatenate([g, np.repeat(g[-1:], pad)])
-                                            for g in grids])))
-    theta, y = _start(model, system, w1[:, 0], jnp.broadcast_to(y0, (len(labels), y0.shape[0])),
-                      windows)
-    jax.block_until_ready(y)
-    t_first = time.perf_counter() - t_start
-    pieces, chunk_times = [], []
-    for k in range(0, n + pad, c):
-        t_chunk = time.perf_counter()
-        theta, y, out = _continue(model, system, w1[:, k:k + c], y, theta, windows)
-        pieces.append(out)
-        jax.block_until_ready(y)
-        chunk_times.append(time.perf_counter() - t_chunk)
-        if progress is not None:
-            progress(min(k + c, n), n)
-    states = jnp.concatenate([p[0] for p in pieces], axis=1)[:, :n]
-    thetas = jnp.concatenate([p[1] for p in pieces], axis=1)[:, :n]
-    stats = {key: jnp.concatenate([p[2][key] for p in pieces], axis=1)[:, :n] for key in pieces[0][2]}
+    done = [0] * len(labels)
+    lock = threading.Lock()
+
+    def report(i, count):
+        with lock:
+            done[i] = count
+            if progress is not None:
+                progress(min(done), n)
+
+    compiled = threading.Event()
+    results, errors = [None] * len(labels), []
+
+    def lane(i):
+        try:
+            results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report,
+                                   first_chunk_done=compiled if i == 0 else None,
+                                   wait_for=compiled if i > 0 else None)
+        except BaseException as err:  # re-raised in the caller's thread
+            compiled.set()
+            errors.append(err)
+
+    threads = [threading.Thread(target=lane, args=(i,), daemon=True) for i in range(len(labels))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
     branches = {}
     for i, lab in enumerate(labels):
-        br = _branch(lab, grids[i], {k: v[i] for k, v in stats.items()}, states[i], thetas[i],
-                     system.half_backlash)
-        branches[lab] = br.sorted()
+        pieces, _ = results[i]
+        states = jnp.concatenate([p[0] for p in pieces])[:n]
+        thetas = jnp.concatenate([p[1] for p in pieces])[:n]
+        stats = {key: jnp.concatenate([p[2][key] for p in pieces])[:n] for key in pieces[0][2]}
+        branches[lab] = _branch(lab, grids[i], stats, states, thetas, system.half_backlash).sorted()
     total = time.perf_counter() - t_start
-    # first-call overhead: the first chunk and the start settle ran compiled code too;
-    # subtract what they would have cost at the steady rate of the later chunks
-    steady = float(np.median(chunk_times[1:])) if len(chunk_times) > 1 else 0.0
+    # first-call overhead of the first lane: its start settle and first chunk ran compiled
+    # code too; subtract what they would have cost at the steady rate of its later chunks
+    timing = results[0][1]
+    chunks = timing["chunks"]
+    steady = float(np.median(chunks[1:])) if len(chunks) > 1 else 0.0
     start_cost = steady * windows.start_blocks / max(1, c * (windows.settle_blocks + windows.measure_blocks))
-    compile_s = max(0.0, t_first + chunk_times[0] - steady - start_cost) if steady else 0.0
+    compile_s = max(0.0, timing["first"] + chunks[0] - steady - start_cost) if steady else 0.0
     return SweepResult(branches=branches, windows=windows, model=model.name,
                        timing_s={"total": total, "compile": compile_s})
 
