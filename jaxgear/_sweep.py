@@ -158,22 +158,30 @@ def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
 # ---- the integrator ------------------------------------------------------------------
 
 
-def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, record=False):
+def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=None, acc0=None,
+            record=False, checkpoint=False):
     """Integrate ``n_blocks`` blocks of RK4 steps from shaft angle ``theta`` (rad).
 
     In each block the time-only inputs (:func:`jaxgear._model.excitation`) are first
     evaluated for every stage time at once, then the steps run in a ``lax.scan`` over
-    the state-dependent part (:func:`jaxgear._model.dynamics`). With ``measure`` the
-    metrics are accumulated from the states at the end of every step.
+    the state-dependent part (:func:`jaxgear._model.dynamics`). This is the one
+    integrator of the sweeps, the recorded histories and the objectives
+    (:mod:`jaxgear._sensitivity`).
 
-    Returns (theta, y, accumulators or None).
+    Args:
+        accumulate: optional ``accumulate(acc, kb, ys, forces) -> acc``, called after
+            every block with the block index ``kb`` (float), the step-end states
+            ``ys`` (block, 2 dof) and their :class:`jaxgear.MeshForces`; ``acc0`` is
+            the initial accumulator.
+        record: also return every step-end state and mesh force.
+        checkpoint: rematerialise each block in reverse mode (memory O(blocks)).
+
+    Returns (theta, y, acc or None), or (theta, y, (states, forces)) with ``record``.
     """
     block = steps_per_rev // BLOCKS_PER_REV
     h = 2 * jnp.pi / (w1 * steps_per_rev)
     t0 = theta / w1
     n = model.dof
-    ref = static_equilibrium(model, system)[:n]
-    b = system.half_backlash
     ex_at = jax.vmap(lambda t: excitation(model, system, t, w1))
 
     def one_block(carry, kb):
@@ -194,18 +202,14 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, recor
             return y, y
 
         y, ys = jax.lax.scan(step, y, stages)
-        if measure or record:
+        if accumulate is not None or record:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, system, yy[:2], yy[n:n + 2], e))(ys, stages[2])
-        if measure:
-            dq = ys[:, :n] - ref
-            s1, s2, qmax, qmin, fmax, nsep, rmin = acc
-            acc = (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
-                   jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
-                   nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)))
+        if accumulate is not None:
+            acc = accumulate(acc, kb, ys, ms)
         return (y, acc), ((ys, ms.force) if record else None)
 
-    z = jnp.zeros(n, y.dtype)
-    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(2), jnp.zeros(2), jnp.full(2, jnp.inf)) if measure else None
+    if checkpoint:
+        one_block = jax.checkpoint(one_block)
     (y, acc), rec = jax.lax.scan(one_block, (y, acc0), jnp.arange(n_blocks, dtype=float))
     theta = theta + n_blocks * 2 * jnp.pi / BLOCKS_PER_REV
     if record:
@@ -214,7 +218,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, recor
 
 
 def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev):
-    theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, False)
+    theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev)
     return theta, y
 
 
@@ -222,7 +226,18 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
     """Integrate while accumulating the steady-state metrics of the window."""
     n = model.dof
     ref = static_equilibrium(model, system)[:n]
-    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, True)
+    b = system.half_backlash
+
+    def accumulate(acc, kb, ys, ms):
+        dq = ys[:, :n] - ref
+        s1, s2, qmax, qmin, fmax, nsep, rmin = acc
+        return (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
+                jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
+                nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)))
+
+    z = jnp.zeros(n, y.dtype)
+    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(2), jnp.zeros(2), jnp.full(2, jnp.inf))
+    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0)
     s1, s2, qmax, qmin, fmax, nsep, rmin = acc
     count = n_blocks * (steps_per_rev // BLOCKS_PER_REV)
     mean = s1 / count
@@ -500,7 +515,7 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
 def _record(model, system, w1, y, theta, n_blocks, steps_per_rev):
     def one(w1, y, theta):
         _, _, (ys, force) = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
-                                    False, record=True)
+                                    record=True)
         return ys, force
 
     return jax.vmap(one)(w1, y, theta)

@@ -180,7 +180,7 @@ def cmd_sweep(args) -> int:
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
     if args.out:
         from .output import csv_bytes, figure_bytes, write_all
-        from .figures import _curves, _resonances
+        from .figures import _resonances
         from .plotting import sweep_figure
 
         cols = {"rpm": rpm}
@@ -231,6 +231,7 @@ def cmd_reproduce(args) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     from ._cli_ltca import add_excitation_options, add_ltca_command
+    from ._cli_sensitivity import add_sensitivity_command
     from ._cli_transient import add_transient_command
 
     p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
@@ -279,6 +280,7 @@ def _parser() -> argparse.ArgumentParser:
 
     add_excitation_options(add_transient_command(sub, _common))
     add_ltca_command(sub, _common)
+    add_excitation_options(add_sensitivity_command(sub, _common))
     return p
 
 

@@ -8,7 +8,6 @@ rates reuse one compilation, so the 9000 rpm cases all use 0.3 s of settling and
 import argparse
 import json
 
-import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 import pytest

@@ -1,0 +1,170 @@
+"""Command-line pieces of ``jaxgear sensitivity`` (exact derivatives of a steady objective).
+
+``jaxgear/cli.py`` wires them in::
+
+    from ._cli_sensitivity import add_sensitivity_command
+    add_sensitivity_command(sub, _common)
+
+Example::
+
+    jaxgear sensitivity --train A --torque 200 --ripple 0.3 --ze 12 --rpm 5000:9000:50 \\
+        --objective band-rms --wrt I1,I23,I4,ze,ripple --json
+
+prints ``{"objective": J, "gradient": {"I1": dJ/dI1, ...}, "elasticity": {"I1":
+d ln J / d ln I1, ...}, ...}`` in SI units (J in m for the rms objectives).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ._errors import ParameterError
+
+OBJECTIVE_HELP = ("rms (one speed: --at, or a single --rpm), band-rms (mean over the speeds),"
+                  " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j)")
+
+
+def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
+    """Add ``sensitivity`` to ``subparsers``; ``common(parser)`` adds the drivetrain options."""
+    c = subparsers.add_parser(
+        "sensitivity", help="exact derivatives of a steady-state objective with respect to the design",
+        description="Objective over the steady response (smoothed backlash, continuation start"
+                    " states) and its derivatives by automatic differentiation, with the"
+                    " elasticities d ln J / d ln p. SI units.")
+    common(c)
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--rpm", default="5000:9000:100",
+                   help="speeds in rev/min: start:stop:step (stop included) or a comma list")
+    c.add_argument("--at", type=float, default=None,
+                   help="for --objective rms: the speed (rev/min) on the --rpm sweep's branch")
+    c.add_argument("--objective", default="band-rms", help=OBJECTIVE_HELP)
+    c.add_argument("--wrt", default="I1,I23,I4,ze,ripple",
+                   help="comma list of parameters: I1, I23, I4, ze, ripple, ripple_phase, b1, b2,"
+                        " alpha, beta, k1, k2, kt (3dof), crown (default I1,I23,I4,ze,ripple)")
+    c.add_argument("--coordinate", type=int, default=1,
+                   help="q_j of the rms objectives, or mesh j of force-peak (1 or 2; 3 = xi in 3dof)")
+    c.add_argument("--branch", choices=["up", "down", "both", "equilibrium"], default="up",
+                   help="start states: continuation sweep up (lower branch), down (upper), both,"
+                        " or every speed from the static equilibrium (default up)")
+    c.add_argument("--model", choices=["nti", "ntv", "3dof"], default="nti")
+    c.add_argument("--backlash", choices=["smooth", "exact"], default="smooth",
+                   help="smooth (default for gradients) or exact (forward mode, only where no"
+                        " mesh separates)")
+    c.add_argument("--width", type=float, default=None,
+                   help="smoothing width of the smooth backlash (m, default 1e-6)")
+    c.add_argument("--mode", choices=["reverse", "forward"], default=None,
+                   help="automatic differentiation mode (default reverse; forward for exact)")
+    c.add_argument("--steps-per-cycle", type=int, default=None,
+                   help="RK4 steps per period of the fastest excitation (default 32)")
+    c.add_argument("--measure-revs", type=float, default=8.0,
+                   help="Hann-weighted measuring window in revolutions (default 8)")
+    c.add_argument("--check-fd", action="store_true",
+                   help="also compute central finite differences and their relative difference")
+    c.set_defaults(func=cmd_sensitivity)
+    return c
+
+
+def _build(args):
+    from . import cli
+    from ._design import check_names, get_params
+    from ._model import make_model
+    from ._sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
+    from ._sweep import parse_rpm_range
+
+    names = check_names(args.wrt)
+    system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    if getattr(args, "excitation", "tables") != "tables":
+        from ._cli_ltca import apply_excitation
+
+        system = apply_excitation(system, args)
+    rpm = parse_rpm_range(args.rpm)
+    get_params(system, names)          # refuses e.g. crown off the family before any run
+    n_coord = 2 if args.objective == "force-peak" else (3 if args.model == "3dof" else 2)
+    if not 1 <= args.coordinate <= n_coord:
+        what = "mesh" if args.objective == "force-peak" else "coordinate (q1, q2[, xi])"
+        raise ParameterError(f"--coordinate {args.coordinate}: choose a {what} 1..{n_coord}")
+    if args.backlash == "smooth":
+        model = make_model(args.model, "smooth", width=GRADIENT_WIDTH if args.width is None else args.width)
+    else:
+        if args.width is not None:
+            raise ParameterError(f"--width {args.width!r}: the width applies to --backlash smooth only")
+        model = make_model(args.model, "exact")
+    if "kt" in names and model.dof == 2:
+        raise ParameterError("--wrt kt: kt enters the 3-DOF model only; add --model 3dof")
+    spc = GRADIENT_STEPS_PER_CYCLE if args.steps_per_cycle is None else args.steps_per_cycle
+    at = args.at
+    if args.objective == "rms" and at is None:
+        if rpm.size != 1:
+            raise ParameterError(f"--objective rms is at one speed: give --at RPM or a single --rpm"
+                                 f" (got {rpm.size} speeds)")
+        at = float(rpm[0])
+    if at is not None and args.objective != "rms":
+        raise ParameterError(f"--at {at!r}: only --objective rms is at one speed")
+    windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
+    objective = make_objective(args.objective, system, model, rpm, coordinate=args.coordinate - 1,
+                               branch=args.branch, at=at, windows=windows)
+    return system, model, objective, names, rpm
+
+
+def run_sensitivity(args) -> dict:
+    """The payload of ``jaxgear sensitivity`` (a dict ready for JSON)."""
+    from ._design import get_param
+    from ._sensitivity import elasticities, exact_is_smooth, finite_differences, value_and_gradient
+
+    system, model, objective, names, rpm = _build(args)
+    mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
+    value, grad = value_and_gradient(objective, system, names, mode=mode)
+    smooth_run, why = exact_is_smooth(objective, system)
+    payload = {
+        "objective": value,
+        "gradient": grad,
+        "elasticity": elasticities(value, grad, system),
+        "unit": objective.unit,
+        "kind": args.objective,
+        "values": {n: float(np.asarray(get_param(system, n))) for n in names},
+        "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size),
+                **({"at": float(objective.starts.rpm[0])} if args.objective == "rms" else {})},
+        "branch": args.branch,
+        "model": f"{args.model}/{args.backlash}" + (f" (width {model.backlash.width:g} m)"
+                                                    if args.backlash == "smooth" else ""),
+        "mode": mode,
+        "separation": not smooth_run,
+        "windows": objective.windows.note,
+    }
+    if args.check_fd:
+        fd = finite_differences(objective, system, names)
+        payload["finite_difference"] = fd
+        payload["fd_relative_difference"] = {n: abs(grad[n] - fd[n]) / max(abs(fd[n]), 1e-300)
+                                             for n in names}
+    return payload
+
+
+def text_report(p: dict) -> str:
+    """Plain-text form of a :func:`run_sensitivity` payload."""
+    unit = p["unit"]
+    scale, shown = (1e6, "um") if unit == "m" else (1.0, unit)
+    where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
+             f"over {p['rpm']['min']:g}-{p['rpm']['max']:g} rpm ({p['rpm']['count']} speeds)")
+    lines = [f"{p['kind']} {where}, {p['branch']} branch, {p['model']}, {p['mode']} mode:"
+             f" J = {p['objective'] * scale:.6g} {shown}"
+             + ("; a mesh separates" if p["separation"] else "; no mesh separates"),
+             f"  windows: {p['windows']}",
+             f"  {'parameter':13s} {'value':>13s} {'dJ/dp (SI)':>14s} {'d ln J/d ln p':>14s}"
+             + ("  FD rel. diff" if "finite_difference" in p else "")]
+    for n, g in p["gradient"].items():
+        row = f"  {n:13s} {p['values'][n]:13.6g} {g:14.6g} {p['elasticity'][n]:14.5f}"
+        if "finite_difference" in p:
+            row += f"  {p['fd_relative_difference'][n]:12.2e}"
+        lines.append(row)
+    return "\n".join(lines)
+
+
+def cmd_sensitivity(args) -> int:
+    """``jaxgear sensitivity``: print the objective, its gradient and elasticities (``--json``)."""
+    payload = run_sensitivity(args)
+    print(json.dumps(payload) if args.json else text_report(payload))
+    return 0
