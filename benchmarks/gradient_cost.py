@@ -77,7 +77,7 @@ def main():
     for k, label in (("reverse_checkpointed", "gradient, reverse (checkpointed)"),
                      ("reverse_plain", "gradient, reverse (no checkpoint)"),
                      ("forward", "gradient, forward (6 tangents)")):
-        print(f"  {label:30s}{out[k + '_s']:8.3f} s   {out[k + '_ratio']:5.2f}x the objective")
+        print(f"  {label:34s}{out[k + '_s']:8.3f} s   {out[k + '_ratio']:5.2f}x the objective")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,19 @@ from ._ltca import paper_train_ltca as paper_train_ltca  # noqa: E402
 from ._ltca import solve_contact as solve_contact  # noqa: E402
 from ._ltca import with_ltca_excitations as with_ltca_excitations  # noqa: E402
 from ._te_import import read_excitation_csv as read_excitation_csv  # noqa: E402
+from ._sensitivity import Objective as Objective  # noqa: E402
+from ._sensitivity import make_objective as make_objective  # noqa: E402
+from ._sensitivity import evaluate as evaluate  # noqa: E402
+from ._sensitivity import value_and_gradient as value_and_gradient  # noqa: E402
+from ._sensitivity import finite_differences as finite_differences  # noqa: E402
+from ._sensitivity import elasticities as elasticities  # noqa: E402
+from ._sensitivity import sensitivity_profile as sensitivity_profile  # noqa: E402
+from ._sensitivity import gradient_model as gradient_model  # noqa: E402
+from ._sensitivity import gradient_windows as gradient_windows  # noqa: E402
+from ._sensitivity import steady_response as steady_response  # noqa: E402
+from ._design import get_params as get_params  # noqa: E402
+from ._design import set_params as set_params  # noqa: E402
+from ._design import with_crown as with_crown  # noqa: E402
 from . import config as config  # noqa: E402
 
 __version__ = "0.1.0"

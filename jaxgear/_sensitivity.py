@@ -52,8 +52,8 @@ and ``benchmarks/gradient_cost.py``):
   smoothing layer must be crossed in a few steps, ``width >~ |q'| h``. At the
   paper's impacting motions (|q1'| ~ 0.15 m/s near fe = fn1) this needs width /
   step pairs such as 1 um with 32 steps per mesh period; see
-  :data:`GRADIENT_WIDTH` and :data:`GRADIENT_STEPS_PER_CYCLE` and the measured
-  table in the README of the notebooks. Without separation the smoothed law equals
+  :data:`GRADIENT_WIDTH` and :data:`GRADIENT_STEPS_PER_CYCLE`, and the table that
+  ``benchmarks/gradient_accuracy.py`` prints. Without separation the smoothed law equals
   the exact one to ``w exp(-d/w)`` (d = 10 um static deflection), i.e. exactly.
 * Exact backlash: forward mode (``mode="forward"``) is well defined where no
   contact changes during the run (both meshes stay loaded: the law is linear
