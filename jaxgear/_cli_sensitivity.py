@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 import numpy as np
 
@@ -105,9 +106,18 @@ def _build(args):
     if at is not None and args.objective != "rms":
         raise ParameterError(f"--at {at!r}: only --objective rms is at one speed")
     windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
+    from ._sweep import terminal_progress
+
+    progress = None if args.branch == "equilibrium" else terminal_progress(f"start states ({args.branch})")
     objective = make_objective(args.objective, system, model, rpm, coordinate=args.coordinate - 1,
-                               branch=args.branch, at=at, windows=windows)
+                               branch=args.branch, at=at, windows=windows, progress=progress)
     return system, model, objective, names, rpm
+
+
+def _status(text: str) -> None:
+    """One line of progress on a terminal's stderr (nothing when stderr is not a terminal)."""
+    if sys.stderr.isatty():
+        print(text, file=sys.stderr, flush=True)
 
 
 def run_sensitivity(args) -> dict:
@@ -117,6 +127,7 @@ def run_sensitivity(args) -> dict:
 
     system, model, objective, names, rpm = _build(args)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
+    _status(f"differentiating ({mode} mode, {objective.starts.size} runs, {len(names)} parameters) ...")
     value, grad = value_and_gradient(objective, system, names, mode=mode)
     smooth_run, why = exact_is_smooth(objective, system)
     payload = {
@@ -136,6 +147,7 @@ def run_sensitivity(args) -> dict:
         "windows": objective.windows.note,
     }
     if args.check_fd:
+        _status(f"central differences ({2 * len(names)} perturbed designs) ...")
         fd = finite_differences(objective, system, names)
         payload["finite_difference"] = fd
         payload["fd_relative_difference"] = {n: abs(grad[n] - fd[n]) / max(abs(fd[n]), 1e-300)

@@ -178,7 +178,7 @@ def starts_from_equilibrium(system: Drivetrain, model: GearTrainModel, rpm) -> S
 
 
 def starts_from_sweep(system: Drivetrain, model: GearTrainModel, rpm, branch: str = "up", *,
-                      windows: Windows | None = None, at=None) -> Starts:
+                      windows: Windows | None = None, at=None, progress=None) -> Starts:
     """Steady states of a continuation sweep (up, down or both) of ``system``, ``model``.
 
     The objective then follows the chosen branch: "up" (from low speed, the lower
@@ -191,11 +191,12 @@ def starts_from_sweep(system: Drivetrain, model: GearTrainModel, rpm, branch: st
         windows: the sweep's windows (default :func:`jaxgear.choose_windows`).
         at: keep only these speeds of the grid (nearest grid points), e.g. one speed
             approached from above on the down branch; default all.
+        progress: passed to :func:`jaxgear.sweep_continuation` (a progress callback).
     """
     rpm = np.sort(check_rpm_grid(rpm))
     if branch not in ("up", "down", "both"):
         raise ParameterError(f"branch = {branch!r}: choose up, down or both")
-    res = sweep_continuation(system, model, rpm, direction=branch, windows=windows)
+    res = sweep_continuation(system, model, rpm, direction=branch, windows=windows, progress=progress)
     labs = ["up", "down"] if branch == "both" else [branch]
     keep = np.arange(rpm.size) if at is None else np.unique(
         [int(np.argmin(np.abs(rpm - r))) for r in np.atleast_1d(np.asarray(at, float))])
@@ -375,7 +376,7 @@ def make_objective(kind: str, system: Drivetrain, model: GearTrainModel | None =
                    coordinate: int = 0, branch: str = "up", at=None, starts: Starts | None = None,
                    windows: Windows | None = None, sweep_windows: Windows | None = None,
                    exponent: float = PEAK_EXPONENT, temperature: float = FORCE_TEMPERATURE,
-                   checkpoint: bool = False) -> Objective:
+                   checkpoint: bool = False, progress=None) -> Objective:
     """Build an objective over the steady response of ``system``.
 
     Args:
@@ -397,6 +398,7 @@ def make_objective(kind: str, system: Drivetrain, model: GearTrainModel | None =
         exponent: p of the smooth peak over speeds ("band-peak", "force-peak").
         temperature: of the smooth max over time ("force-peak").
         checkpoint: rematerialise blocks in reverse mode.
+        progress: progress callback of the continuation sweep that makes the starts.
 
     Raises:
         ParameterError: unknown kind, empty or bad speed range, bad coordinate.
@@ -421,7 +423,7 @@ def make_objective(kind: str, system: Drivetrain, model: GearTrainModel | None =
         if branch == "equilibrium":
             starts = starts_from_equilibrium(system, model, rpm if at is None else at)
         else:
-            starts = starts_from_sweep(system, model, rpm, branch, at=at,
+            starts = starts_from_sweep(system, model, rpm, branch, at=at, progress=progress,
                                        windows=sweep_windows or choose_windows(system, rpm))
     if kind == "rms" and starts.size != 1:
         raise ParameterError(f"objective = 'rms' is at one speed and branch; got {starts.size} runs"
