@@ -545,22 +545,26 @@ def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4) -
     return out
 
 
+def _central_differences(batched, objective, system, names, steps, rel_step):
+    """``(f(p + h e_n) - f(p - h e_n)) / 2h`` per name, all 2 n designs in one ``batched`` call."""
+    names = check_names(names)
+    steps = steps or finite_difference_steps(system, names, rel_step)
+    p0 = {n: float(np.asarray(get_param(system, n))) for n in names}
+    rows = [{m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names}
+            for n in names for sgn in (1.0, -1.0)]
+    batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
+    vals = np.asarray(batched(objective, system, batch))
+    return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
+
+
 def finite_differences(objective: Objective, system: Drivetrain, names, steps: dict | None = None,
                        *, rel_step: float = 1e-4) -> dict:
     """Central differences ``(J(p + h) - J(p - h)) / 2h`` per named parameter.
 
     All 2 n perturbed systems run in one vmapped call. Returns {name: dJ/dp}.
     """
-    names = check_names(names)
-    steps = steps or finite_difference_steps(system, names, rel_step)
-    p0 = {n: float(np.asarray(get_param(system, n))) for n in names}
-    rows = []
-    for n in names:
-        for sgn in (1.0, -1.0):
-            rows.append({m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names})
-    batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
-    vals = np.asarray(_values_batch(objective, system, batch))
-    return {n: float((vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n])) for i, n in enumerate(names)}
+    fd = _central_differences(_values_batch, objective, system, names, steps, rel_step)
+    return {n: float(v) for n, v in fd.items()}
 
 
 @eqx.filter_jit
@@ -572,16 +576,7 @@ def profile_finite_differences(objective: Objective, system: Drivetrain, names, 
                                *, rel_step: float = 1e-4) -> dict:
     """Central differences of the rms of q_j at every start of ``objective`` (the profile of
     :func:`sensitivity_profile`). Returns {name: d rms / dp, shape (S,)}."""
-    names = check_names(names)
-    steps = steps or finite_difference_steps(system, names, rel_step)
-    p0 = {n: float(np.asarray(get_param(system, n))) for n in names}
-    rows = []
-    for n in names:
-        for sgn in (1.0, -1.0):
-            rows.append({m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names})
-    batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
-    vals = np.asarray(_rms_batch(objective, system, batch))
-    return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
+    return _central_differences(_rms_batch, objective, system, names, steps, rel_step)
 
 
 def elasticities(value: float, gradient: dict, system: Drivetrain) -> dict:
