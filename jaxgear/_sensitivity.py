@@ -72,7 +72,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._design import check_names, get_param, set_params
-from ._errors import ParameterError, check_positive
+from ._errors import ParameterError, SolverError, check_positive
 from ._excitation import rpm_to_rad_s
 from ._forcelaw import ExactBacklash
 from ._model import GearTrainModel, make_model, static_equilibrium
@@ -467,9 +467,25 @@ def response(objective: Objective, system: Drivetrain) -> Response:
     return _response(objective, system)
 
 
+def _check_finite(what: str, value, gradient=None):
+    """Raise :class:`SolverError` when a value or a derivative came out non-finite."""
+    if not np.isfinite(value):
+        raise SolverError(f"{what}: the objective is {value} (the integration became non-finite;"
+                          " a smaller step, steps_per_cycle, may help)")
+    bad = [n for n, g in (gradient or {}).items() if not np.isfinite(g)]
+    if bad:
+        raise SolverError(f"{what}: the derivative with respect to {', '.join(bad)} is non-finite")
+
+
 def evaluate(objective: Objective, system: Drivetrain) -> float:
-    """The objective's value at ``system`` (compiled once per objective structure)."""
-    return float(_value(objective, system))
+    """The objective's value at ``system`` (compiled once per objective structure).
+
+    Raises:
+        SolverError: the value is not finite.
+    """
+    v = float(_value(objective, system))
+    _check_finite(objective.kind, v)
+    return v
 
 
 def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode: str = "reverse",
@@ -488,6 +504,10 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
 
     Returns:
         (value, {name: dJ/dp}) as floats, SI units.
+
+    Raises:
+        ParameterError: unknown names or modes; the exact law across a separation.
+        SolverError: the value or a derivative is not finite.
     """
     names = check_names(names)
     if mode not in ("reverse", "forward"):
@@ -503,7 +523,9 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
     p0 = {n: get_param(system, n) for n in names}
     fn = _value_and_grad_reverse if mode == "reverse" else _value_and_grad_forward
     v, g = fn(objective, system, p0)
-    return float(v), {n: float(g[n]) for n in names}
+    v, g = float(v), {n: float(g[n]) for n in names}
+    _check_finite(objective.kind, v, g)
+    return v, g
 
 
 def exact_is_smooth(objective: Objective, system: Drivetrain, margin: float = 0.0):

@@ -232,3 +232,15 @@ def test_command_line_bad_input(argv, match):
     args = _cli(["sensitivity", "--train", "A", "--ripple", "0.3"] + argv)
     with pytest.raises(jg.ParameterError, match=match):
         args.func(args)
+
+
+def test_non_finite_objective_raises(train_a200):
+    """A run that blows up (RK4 at 4 steps per mesh period against a 1e12 N/m mesh: h w ~ 20,
+    far past RK4's stability limit of 2.8) raises SolverError instead of returning NaN."""
+    s = design.set_params(train_a200, {"ripple": 0.1, "k1": 1e12})
+    w = sens.gradient_windows(s, [9000.0], steps_per_cycle=4)
+    obj = sens.make_objective("rms", s, sens.gradient_model(), [9000.0], branch="equilibrium", windows=w)
+    with pytest.raises(jg.SolverError, match="non-finite"):
+        sens.evaluate(obj, s)
+    with pytest.raises(jg.SolverError, match="non-finite"):
+        sens.value_and_gradient(obj, s, ["I1"])
