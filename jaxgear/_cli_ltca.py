@@ -21,6 +21,7 @@ import numpy as np
 
 from ._errors import ParameterError
 from ._ltca import (
+    DEFINITIONS,
     UM,
     Modifications,
     excitation_from_contact,
@@ -56,6 +57,10 @@ def _modification_options(parser) -> None:
     g.add_argument("--tip-relief-length", type=_um_values, default=None, metavar="UM",
                    help="roll length of each relief zone (default (eps_alpha - 1) p_bt)")
     g.add_argument("--tip-relief-shape", choices=["linear", "parabolic"], default="linear")
+    g.add_argument("--ltca-definition", choices=list(DEFINITIONS), default=None,
+                   help="how the loaded TE splits into unloaded TE and deflection: secant (default:"
+                        " eps = TE at vanishing load, k = Fbar/(delta - eps)) or tangent (k = dF/d"
+                        " delta, the small-vibration stiffness; q_s = Fbar/k, eps = delta - q_s)")
 
 
 def modifications_from_args(args, train: str | None = None) -> tuple[Modifications, Modifications]:
@@ -128,10 +133,10 @@ def cmd_ltca(args) -> int:
     pairs = (paper_gear_pair(1), paper_gear_pair(2))
     rb = [np.asarray(p.base_radii) for p in pairs]
     fbar = torque / rb[0][0] if j == 1 else torque * rb[0][1] / (rb[0][0] * rb[1][0])
-    sol = solve_contact(pairs[j - 1], mods, fbar)
+    sol = solve_contact(pairs[j - 1], mods, fbar, definition=args.ltca_definition or "secant")
     ex = excitation_from_contact(sol, args.harmonics, name=f"mesh{j}")
     payload = _ltca_payload(ex)
-    text = _ltca_text(payload, train, torque, j, mods, fbar)
+    text = _ltca_text(payload, train, torque, j, mods, fbar, args.ltca_definition or "secant")
     if args.out:
         from .output import csv_bytes, figure_bytes, write_all
 
@@ -149,7 +154,7 @@ def cmd_ltca(args) -> int:
     return 0
 
 
-def _ltca_text(d, train, torque, j, mods, fbar) -> str:
+def _ltca_text(d, train, torque, j, mods, fbar, definition="secant") -> str:
     def row(v, fmt="{:.4g}"):
         return ", ".join(fmt.format(x) for x in v)
 
@@ -158,6 +163,7 @@ def _ltca_text(d, train, torque, j, mods, fbar) -> str:
         f"  modifications     profile crown {float(np.asarray(mods.profile_crown_m)) / UM:g} um,"
         f" lead crown {float(np.asarray(mods.lead_crown_m)) / UM:g} um,"
         f" tip relief {float(np.asarray(mods.tip_relief_m)) / UM:g} um",
+        f"  definition        {definition} (see --ltca-definition)",
         f"  kbar              {d['kbar_n_per_um']:.2f} N/um",
         f"  kappa (N/um)      {row(d['kappa'])}    phi (rad)   {row(d['phases']['phi'], '{:.3f}')}",
         f"  dbar              {d['dbar_um']:.3f} um",
@@ -225,8 +231,8 @@ def apply_excitation(system, args):
     """
     if getattr(args, "excitation", "tables") != "ltca":
         if any(getattr(args, n, None) is not None for n in
-               ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length")):
-            raise ParameterError("tooth modification options need --excitation ltca")
+               ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length", "ltca_definition")):
+            raise ParameterError("the tooth modification options and --ltca-definition need --excitation ltca")
         return system
     from .presets import paper_radii
 
@@ -239,7 +245,8 @@ def apply_excitation(system, args):
         raise ParameterError(f"motor.torque = {torque} N m: the contact model needs a positive drive"
                              " torque")
     train = getattr(args, "train", None) if getattr(args, "config", None) is None else None
-    return with_ltca_excitations(system, modifications_from_args(args, train))
+    return with_ltca_excitations(system, modifications_from_args(args, train),
+                                 definition=getattr(args, "ltca_definition", None) or "secant")
 
 
 def build_system_with_excitation(args, build_system, **kwargs):

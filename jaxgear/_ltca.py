@@ -60,13 +60,21 @@ of Table 2 in kbar and dbar at 70 and 200 N m; mesh 2 is 18-21% softer than
 Table 2 (the paper's 831 N/um is 24% stiffer per unit face width than its mesh 1 at
 equal line load, which neither this model nor ISO 6336-1 reproduces); both within
 3% of ISO 6336-1. Crowning (trains B, C) lowers kbar and raises dbar as in
-Table 4 but several times more strongly (the Winkler slices); the first harmonics
-of k, q_s and eps are of the paper's order of magnitude.
+Table 4 but several times more strongly with the default "secant" definition of
+k and eps (15-40% against the paper's 1-6%); the first harmonics of k, q_s and eps
+are of the paper's order of magnitude. With ``definition="tangent"`` (k the
+small-vibration stiffness dF/d delta, see :func:`solve_contact`) mesh 1 is within
+3% of Tables 2 and 4 for A at 70 and 200 N m and for B and C, the crowns move kbar
+and dbar by under 1%, and eps of B is within 2-22% of Table 4's first harmonic;
+mesh 2 stays 14-18% softer than the paper.
 
 Outputs over the mesh cycle: loaded static TE ``delta(rho)``, unloaded TE
 ``eps(rho) = min_p g_p`` (the rigid rotation to first contact), the static mesh
 deflection ``q_s = delta - eps`` and the mesh stiffness ``k = Fbar / q_s``
-(paper Eq. 9; the tangent ``dF/d delta`` is reported too). Their Fourier
+(paper Eq. 9; the tangent ``dF/d delta`` is reported too). The "tangent"
+definition instead takes ``k = dF/d delta``, ``q_s = Fbar / k`` and
+``eps = delta - q_s``: the same static position, and the slope of the real contact
+for small vibrations about it. Their Fourier
 coefficients in MODEL.md's convention form a :class:`jaxgear.MeshExcitation`;
 the mean of ``eps`` is dropped (the excitation has harmonics only), which shifts
 the backlash zone by a constant.
@@ -507,6 +515,12 @@ class AbstractHertz(eqx.Module):
     def force(self, u, sc: SliceContact):
         """Load f (N/m of face width) at approach u >= 0 (m); 0 where u <= 0."""
 
+    @abc.abstractmethod
+    def slope(self, u, sc: SliceContact):
+        """df/du (N/m^2) at approach u (m), 0 where u <= 0; written in closed form in f, so
+        that its own derivative is exact (the iterative inversion in ``force`` gives exact
+        first derivatives only)."""
+
 
 class LinearHertz(AbstractHertz):
     """Load-independent contact stiffness of Yang & Lin (1987): ``k_h = pi E L / (4 (1 - nu^2))``."""
@@ -519,6 +533,9 @@ class LinearHertz(AbstractHertz):
 
     def force(self, u, sc):
         return jnp.clip(u, 0.0, None) / self._c(sc)
+
+    def slope(self, u, sc):
+        return jnp.where(u > 0, 1.0 / self._c(sc), 0.0)
 
 
 class WeberHertz(AbstractHertz):
@@ -566,6 +583,12 @@ class WeberHertz(AbstractHertz):
         x = step(sg(x), a, b, lam, lu)           # implicit-function derivative
         return jnp.where(pos, jnp.exp(x), 0.0)
 
+    def slope(self, u, sc):
+        a, b, lam = self._terms(sc)
+        f = self.force(u, sc)
+        lf = jnp.log(jnp.where(u > 0, f, 1.0))
+        return jnp.where(u > 0, 1.0 / (a + b * (lam - lf - 1.0)), 0.0)   # 1 / (du/df)
+
 
 # ---- the contact solve ------------------------------------------------------------
 class ContactSolution(eqx.Module):
@@ -575,7 +598,8 @@ class ContactSolution(eqx.Module):
         cycle: mesh-cycle fractions rho in [0, 1), shape (N,); ``w_m t = 2 pi rho``.
         force: transverse mesh force Fbar along the line of action (N).
         loaded_te: loaded static TE delta(rho) (m): the rigid approach under load.
-        unloaded_te: unloaded TE eps(rho) = min_p g_p (m).
+        unloaded_te: unloaded TE eps(rho) (m): min_p g_p ("secant"), or
+            delta - Fbar / (dF/d delta) ("tangent"); see :func:`solve_contact`.
         deflection: static mesh deflection q_s = delta - eps (m), Eq. (3c).
         stiffness: mesh stiffness k = Fbar / q_s (N/m), Eq. (9).
         tangent_stiffness: dF / d delta at the load (N/m).
@@ -666,14 +690,22 @@ def _solve_approach(force, g, dz, sc: SliceContact, hertz: AbstractHertz, iterat
     g_hi = jnp.max(jnp.where(active, g0, -jnp.inf), axis=-1)
     delta = g_hi + u_hi                                 # every slice carries >= force/width
     delta = jax.lax.fori_loop(0, iterations, lambda i, d: newton(d, g0, dz0, sc0, f0)[0], delta)
-    delta, der = newton(sg(delta), g, dz, sc, force)    # implicit-function derivative
+    delta, _ = newton(sg(delta), g, dz, sc, force)      # implicit-function derivative
+    # the tangent dF/d delta at that delta, from the law's closed-form slope, so that its
+    # own derivative (the tangent definition's d k / d mods) is exact too
+    u = jnp.where(active, delta[:, None] - g, 0.0)
+    der = jnp.sum(dz * hertz.slope(u, sc), axis=-1)
     return delta, der
+
+
+#: How the loaded TE is split into the unloaded TE and the mesh deflection (:func:`solve_contact`).
+DEFINITIONS = ("secant", "tangent")
 
 
 def solve_contact(pair: GearPair, mods: Modifications, force, *, cycle_points: int = 64,
                   line_points: int = 48, hertz: AbstractHertz | None = None,
                   tooth: PotentialEnergyTooth | None = None,
-                  iterations: int = 40) -> ContactSolution:
+                  iterations: int = 40, definition: str = "secant") -> ContactSolution:
     """Loaded tooth contact over one mesh cycle at transverse mesh force ``force`` (N).
 
     Args:
@@ -686,6 +718,19 @@ def solve_contact(pair: GearPair, mods: Modifications, force, *, cycle_points: i
         hertz: contact law, :class:`WeberHertz` (default) or :class:`LinearHertz`.
         tooth: tooth compliance model, default :class:`PotentialEnergyTooth`.
         iterations: Newton iterations of the load sharing (static).
+        definition: how the loaded TE delta splits into eps + q_s (static); both keep
+            Eq. (9), ``k = Fbar / q_s``, and ``delta = eps + q_s`` (the static position):
+
+            * "secant" (default): eps = min_p g_p, the TE at vanishing load (rigid
+              rotation to first contact), ``q_s = delta - eps``; k is then the secant
+              stiffness, which also carries the closing of the crown's gaps.
+            * "tangent": ``k = dF/d delta`` at the load, the stiffness of small
+              vibrations about the loaded state, ``q_s = Fbar / k``, and
+              ``eps = delta - q_s``, the part of the loaded TE that the elastic
+              deflection does not explain (for a linear slice law with every slice in
+              contact, the stiffness-weighted mean initial separation). With it the
+              crowns of trains B and C change kbar and dbar by under 1%, as Table 4
+              does (1-5%), where the secant definition changes them by 15-40%.
 
     Returns:
         :class:`ContactSolution`. Differentiable (``jax.grad``, ``jax.jacfwd``) with
@@ -697,13 +742,16 @@ def solve_contact(pair: GearPair, mods: Modifications, force, *, cycle_points: i
     if cycle_points < 2 or line_points < 1 or iterations < 1:
         raise ParameterError(f"cycle_points = {cycle_points}, line_points = {line_points},"
                              f" iterations = {iterations}: need at least 2, 1 and 1")
+    if definition not in DEFINITIONS:
+        raise ParameterError(f"definition = {definition!r}: choose {' or '.join(DEFINITIONS)}")
     arrays = lambda t: jax.tree_util.tree_map(lambda v: jnp.asarray(v, float), t)  # noqa: E731
     return _solve_contact(arrays(pair), arrays(mods), jnp.asarray(force, float), hertz, tooth,
-                          int(cycle_points), int(line_points), int(iterations))
+                          int(cycle_points), int(line_points), int(iterations), definition)
 
 
 @eqx.filter_jit
-def _solve_contact(pair, mods, force, hertz, tooth, cycle_points, line_points, iterations):
+def _solve_contact(pair, mods, force, hertz, tooth, cycle_points, line_points, iterations,
+                   definition):
     rho, s, z, dz = contact_grid(pair, cycle_points, line_points)
     n = cycle_points
     s2, z2, dz2 = s.reshape(n, -1), z.reshape(n, -1), dz.reshape(n, -1)
@@ -712,12 +760,18 @@ def _solve_contact(pair, mods, force, hertz, tooth, cycle_points, line_points, i
     fvec = jnp.broadcast_to(force, (n,))
     delta, der = _solve_approach(fvec, g, dz2, sc, hertz, iterations)
     active = dz2 > 0
-    eps = jnp.min(jnp.where(active, g, jnp.inf), axis=-1)
     load = hertz.force(jnp.where(active, delta[:, None] - g, 0.0), sc)
-    qs = delta - eps
+    if definition == "tangent":
+        k = der
+        qs = force / k
+        eps = delta - qs
+    else:
+        eps = jnp.min(jnp.where(active, g, jnp.inf), axis=-1)
+        qs = delta - eps
+        k = force / qs
     shape = s.shape
     return ContactSolution(cycle=rho, force=force, loaded_te=delta, unloaded_te=eps,
-                           deflection=qs, stiffness=force / qs, tangent_stiffness=der,
+                           deflection=qs, stiffness=k, tangent_stiffness=der,
                            s=s, z=z, width=dz, load=load.reshape(shape), gap=g.reshape(shape),
                            slices=jax.tree_util.tree_map(lambda a: a.reshape(shape), sc))
 

@@ -191,6 +191,96 @@ def test_tip_relief_has_an_optimum_near_the_deflection(pairs):
     np.testing.assert_allclose(np.asarray(g) / UM, [4.0, 1.0, 0.0], atol=1e-12)
 
 
+# ---- the tangent definition of k, q_s and eps --------------------------------------
+@pytest.fixture(scope="module")
+def tangent(pairs):
+    """As ``paper``, with ``definition="tangent"``."""
+    out = {}
+    for train, torque in (("A", 70.0), ("A", 200.0), ("B", 200.0), ("C", 200.0)):
+        mods = L.table3_modifications(train)
+        for j in (1, 2):
+            sol = L.solve_contact(pairs[j - 1], mods[j - 1], forces(torque)[j - 1], definition="tangent")
+            out[train, torque, j] = (sol, L.excitation_from_contact(sol, name=f"mesh{j}"))
+    return out
+
+
+def test_tangent_definition_is_the_small_vibration_stiffness(tangent, paper, pairs):
+    """k = dF/d delta against a central difference of the loaded TE in the force (train C,
+    where edge slices unload: to 1e-6 at 90% of the cycle points, 5e-4 where a slice enters
+    contact within the step); q_s = Fbar / k and delta = eps + q_s at every cycle point; the
+    loaded TE (the static position) is the secant definition's."""
+    sol, _ = tangent["C", 200.0, 1]
+    sec, _ = paper["C", 200.0, 1]
+    f, h = forces(200.0)[0], 1e-4
+    mods = L.table3_modifications("C")[0]
+    up, dn = (L.solve_contact(pairs[0], mods, f * (1 + e), definition="tangent") for e in (h, -h))
+    fd = 2 * h * f / (np.asarray(up.loaded_te) - np.asarray(dn.loaded_te))
+    rel = np.abs(np.asarray(sol.stiffness) / fd - 1)
+    # where an edge slice enters contact within +-h the difference straddles a kink
+    assert np.mean(rel < 1e-6) > 0.9 and rel.max() < 5e-4
+    np.testing.assert_allclose(np.asarray(sol.stiffness * sol.deflection), f, rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(sol.unloaded_te + sol.deflection), np.asarray(sol.loaded_te),
+                               rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(sol.loaded_te), np.asarray(sec.loaded_te), rtol=1e-12)
+    with pytest.raises(jg.ParameterError, match="definition = 'chord'"):
+        L.solve_contact(pairs[0], mods, f, definition="chord")
+
+
+def test_tangent_eps_is_the_stiffness_weighted_gap_for_a_linear_law(pairs):
+    """Linear slice law (LinearHertz), every slice in contact: delta = (F + sum k_p g_p dz_p) /
+    sum k_p dz_p, so the tangent eps is the stiffness-weighted mean gap, and with no
+    modification it is zero and both definitions coincide."""
+    pair, f = pairs[0], forces(200.0)[0]
+    hz = L.LinearHertz()
+    mods = L.Modifications(profile_crown_m=1.0 * UM, lead_crown_m=2.0 * UM)
+    sol = L.solve_contact(pair, mods, f, hertz=hz, definition="tangent")
+    w, g = np.asarray(sol.width), np.asarray(sol.gap)
+    assert np.all(np.asarray(sol.load)[w > 0] > 0)              # every slice in contact
+    kp = np.asarray(hz.force(jnp.ones_like(sol.gap), sol.slices))   # slope of the linear law
+    want = (w * kp * g).sum(axis=(1, 2)) / (w * kp).sum(axis=(1, 2))
+    np.testing.assert_allclose(np.asarray(sol.unloaded_te), want, rtol=1e-9)
+    plain = [L.solve_contact(pair, L.Modifications(), f, hertz=hz, definition=d) for d in L.DEFINITIONS]
+    np.testing.assert_allclose(np.asarray(plain[1].stiffness), np.asarray(plain[0].stiffness), rtol=1e-9)
+    assert np.max(np.abs(np.asarray(plain[1].unloaded_te))) < 1e-9 * np.max(np.asarray(plain[0].deflection))
+
+
+def test_tangent_definition_against_tables_2_and_4(tangent):
+    """Tangent definition: mesh 1 kbar and dbar within 5% of Table 2 at 70 and 200 N m and of
+    Table 4 (B, C); the crowns move kbar and dbar by under 1.5% (Table 4: 1-6%), where the
+    secant definition moves them by 15-40%; eps of B, C within a factor 3 of Table 4 on its
+    first harmonic. Mesh 2 stays 14-18% softer than the paper (see test_train_a_against_table2)."""
+    for key in (("A", 70.0), ("A", 200.0), ("B", 200.0), ("C", 200.0)):
+        _, ex = tangent[key + (1,)]
+        t = table(*key, 1)
+        assert float(ex.kbar) / 1e6 == pytest.approx(t["kbar"], rel=0.05), key
+        assert float(ex.dbar) / UM == pytest.approx(t["dbar"], rel=0.05), key
+        _, ex2 = tangent[key + (2,)]
+        assert -0.20 < float(ex2.kbar) / 1e6 / table(*key, 2)["kbar"] - 1 < -0.10, key
+    for j in (1, 2):
+        k = [float(tangent[tr, 200.0, j][1].kbar) for tr in "ABC"]
+        d = [float(tangent[tr, 200.0, j][1].dbar) for tr in "ABC"]
+        assert max(abs(x / k[0] - 1) for x in k) < 0.015 and max(abs(x / d[0] - 1) for x in d) < 0.015
+        for tr in "BC":
+            got = float(tangent[tr, 200.0, j][1].upsilon[0]) / UM
+            assert 1 / 3 < got / table(tr, 200.0, j)["upsilon"][0] < 3, (tr, j)
+
+
+def test_tangent_definition_gradient_against_finite_differences(pairs):
+    """d kbar / d crown and d upsilon_1 / d crown of the tangent definition (forward mode
+    through the implicit load sharing and the slice law's slope) against central differences."""
+    pair, f = pairs[0], forces(200.0)[0]
+
+    def out(c):
+        ex = L.ltca_excitation(pair, L.Modifications(profile_crown_m=c, lead_crown_m=c), f,
+                               definition="tangent")
+        return jnp.stack([ex.kbar / 1e6, ex.upsilon[0] / UM, ex.dbar / UM])
+
+    c0, h = 8.0 * UM, 1e-3 * UM
+    jac = np.asarray(jax.jacfwd(out)(c0))
+    fd = (np.asarray(out(c0 + h)) - np.asarray(out(c0 - h))) / (2 * h)
+    np.testing.assert_allclose(jac, fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())
+
+
 # ---- the solve itself ----------------------------------------------------------------
 def test_load_sharing_is_complementary(paper, pairs):
     """Train C: loads >= 0, the loads add up to Fbar, every loaded slice obeys its
