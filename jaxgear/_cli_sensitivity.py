@@ -45,7 +45,9 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--objective", default="band-rms", help=OBJECTIVE_HELP)
     c.add_argument("--wrt", default="I1,I23,I4,ze,ripple",
                    help="comma list of parameters: I1, I23, I4, ze, ripple, ripple_phase, b1, b2,"
-                        " alpha, beta, k1, k2, kt (3dof), crown (default I1,I23,I4,ze,ripple)")
+                        " alpha, beta, k1, k2, kt (3dof), crown (default I1,I23,I4,ze,ripple);"
+                        " with --excitation ltca also profile_crown1/2, lead_crown1/2,"
+                        " tip_relief1/2 (m) in place of k1, k2, crown")
     c.add_argument("--coordinate", type=int, default=1,
                    help="q_j of the rms objectives, or mesh j of force-peak (1 or 2; 3 = xi in 3dof)")
     c.add_argument("--branch", choices=["up", "down", "both", "equilibrium"], default="up",
@@ -76,14 +78,29 @@ def _build(args):
     from ._sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
     from ._sweep import parse_rpm_range
 
-    names = check_names(args.wrt)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    design = None
     if getattr(args, "excitation", "tables") != "tables":
-        from ._cli_ltca import apply_excitation
+        from ._cli_ltca import apply_excitation, modifications_from_args
+        from ._design import ContactDesign
 
         system = apply_excitation(system, args)
+        train = getattr(args, "train", None) if getattr(args, "config", None) is None else None
+        design = ContactDesign(modifications_from_args(args, train),
+                               definition=getattr(args, "ltca_definition", None) or "secant")
+        names = design.check(args.wrt)
+        for n in names:
+            design.get(system, n)
+    else:
+        from ._design import CONTACT_PARAMETERS
+
+        contact = [n.strip() for n in args.wrt.split(",") if n.strip() in CONTACT_PARAMETERS]
+        if contact:
+            raise ParameterError(f"--wrt {contact[0]}: the tooth modifications are parameters of the"
+                                 " contact model: add --excitation ltca")
+        names = check_names(args.wrt)
+        get_params(system, names)      # refuses e.g. crown off the family before any run
     rpm = parse_rpm_range(args.rpm)
-    get_params(system, names)          # refuses e.g. crown off the family before any run
     n_coord = 2 if args.objective == "force-peak" else (3 if args.model == "3dof" else 2)
     if not 1 <= args.coordinate <= n_coord:
         what = "mesh" if args.objective == "force-peak" else "coordinate (q1, q2[, xi])"
@@ -111,7 +128,7 @@ def _build(args):
     progress = None if args.branch == "equilibrium" else terminal_progress(f"start states ({args.branch})")
     objective = make_objective(args.objective, system, model, rpm, coordinate=args.coordinate - 1,
                                branch=args.branch, at=at, windows=windows, progress=progress)
-    return system, model, objective, names, rpm
+    return system, model, objective, names, rpm, design
 
 
 def _status(text: str) -> None:
@@ -125,18 +142,19 @@ def run_sensitivity(args) -> dict:
     from ._design import get_param
     from ._sensitivity import elasticities, exact_is_smooth, finite_differences, value_and_gradient
 
-    system, model, objective, names, rpm = _build(args)
+    system, model, objective, names, rpm, design = _build(args)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
     _status(f"differentiating ({mode} mode, {objective.starts.size} runs, {len(names)} parameters) ...")
-    value, grad = value_and_gradient(objective, system, names, mode=mode)
+    value, grad = value_and_gradient(objective, system, names, mode=mode, design=design)
     smooth_run, why = exact_is_smooth(objective, system)
     payload = {
         "objective": value,
         "gradient": grad,
-        "elasticity": elasticities(value, grad, system),
+        "elasticity": elasticities(value, grad, system, design=design),
         "unit": objective.unit,
         "kind": args.objective,
-        "values": {n: float(np.asarray(get_param(system, n))) for n in names},
+        "values": {n: float(np.asarray(get_param(system, n) if design is None else design.get(system, n)))
+                   for n in names},
         "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size),
                 **({"at": float(objective.starts.rpm[0])} if args.objective == "rms" else {})},
         "branch": args.branch,
@@ -148,7 +166,7 @@ def run_sensitivity(args) -> dict:
     }
     if args.check_fd:
         _status(f"central differences ({2 * len(names)} perturbed designs) ...")
-        fd = finite_differences(objective, system, names)
+        fd = finite_differences(objective, system, names, design=design)
         payload["finite_difference"] = fd
         payload["fd_relative_difference"] = {n: abs(grad[n] - fd[n]) / max(abs(fd[n]), 1e-300)
                                              for n in names}

@@ -379,11 +379,96 @@ def reflected_inertia(system: Drivetrain, I1=None, I23=None, I4=None):
     return i1 + i23 * (r1 / r2) ** 2 + i4 * (r1 * r3 / (r2 * r4)) ** 2
 
 
+# ---- tooth modifications through the contact model ---------------------------------
+#: Tooth-modification parameters of :class:`ContactDesign` (m): name -> (field, mesh index).
+CONTACT_PARAMETERS = {f"{short}{j + 1}": (field, j) for j in range(2) for short, field in (
+    ("profile_crown", "profile_crown_m"), ("lead_crown", "lead_crown_m"), ("tip_relief", "tip_relief_m"))}
+#: Table names that the contact model overrides, so a ContactDesign refuses them.
+_CONTACT_OVERRIDES = ("k1", "k2", "crown")
+
+
+class ContactDesign(eqx.Module):
+    """Design map in which both meshes' excitations come from the tooth contact model.
+
+    The physical counterpart of the crown scale: the names of :data:`CONTACT_PARAMETERS`
+    (``profile_crown1``, ``lead_crown2``, ``tip_relief1``, ..., in m, the pair's combined
+    modification of mesh 1 or 2) and every name of :data:`PARAMETERS` but k1, k2 and
+    crown (which the contact model sets). ``apply`` sets the named values and then
+    recomputes both meshes with :func:`jaxgear.with_ltca_excitations` at the system's
+    drive torque, so an objective of ``apply(system, values)`` is differentiable from
+    the micro-geometry through the load sharing and the dynamics.
+
+    Attributes:
+        modifications: (mesh 1, mesh 2) :class:`jaxgear.Modifications`, the nominal design.
+        definition: the contact model's split of the loaded TE ("secant" or "tangent").
+        pairs: (mesh 1, mesh 2) :class:`jaxgear.GearPair`; default Table 1's (built here,
+            outside any trace, so that their static line counts are known).
+    """
+
+    modifications: tuple
+    pairs: tuple
+    definition: str = eqx.field(static=True)
+
+    def __init__(self, modifications, definition: str = "secant", pairs=None):
+        from ._ltca import DEFINITIONS, paper_gear_pair
+
+        if definition not in DEFINITIONS:
+            raise ParameterError(f"definition = {definition!r}: choose {' or '.join(DEFINITIONS)}")
+        self.modifications = tuple(modifications)
+        self.pairs = (paper_gear_pair(1), paper_gear_pair(2)) if pairs is None else tuple(pairs)
+        self.definition = definition
+
+    def check(self, names) -> list[str]:
+        """``names`` as a list of known, unrepeated names; else :class:`ParameterError`."""
+        if isinstance(names, str):
+            names = [n.strip() for n in names.split(",") if n.strip()]
+        names = list(names)
+        table = [n for n in names if n not in CONTACT_PARAMETERS]
+        bad = [n for n in table if n in _CONTACT_OVERRIDES]
+        if bad:
+            raise ParameterError(f"{bad[0]}: with the excitations from the tooth contact model it is"
+                                 f" not a free parameter; use {', '.join(CONTACT_PARAMETERS)}")
+        if table:
+            check_names(table)
+        elif not names:
+            check_names(names)
+        if len(set(names)) != len(names):
+            raise ParameterError(f"parameters {names}: a name is repeated")
+        return names
+
+    def get(self, system: Drivetrain, name: str):
+        """Value of ``name`` (SI units)."""
+        if name in CONTACT_PARAMETERS:
+            field, j = CONTACT_PARAMETERS[name]
+            return jnp.asarray(getattr(self.modifications[j], field), float)
+        return get_param(system, self.check([name])[0])
+
+    def apply(self, system: Drivetrain, values: dict) -> Drivetrain:
+        """``system`` with ``values`` set and both meshes from the contact model."""
+        from ._ltca import with_ltca_excitations
+
+        mods = list(self.modifications)
+        table = {}
+        for n, v in values.items():
+            if n not in CONTACT_PARAMETERS:
+                table[n] = v
+                continue
+            field, j = CONTACT_PARAMETERS[n]
+            c = _concrete(v)
+            if c is not None and not (np.all(np.isfinite(c)) and np.all(c >= 0)):
+                raise ParameterError(f"{n} = {float(c)!r} m: a modification must be finite and >= 0")
+            mods[j] = eqx.tree_at(lambda m, f=field: getattr(m, f), mods[j], jnp.asarray(v, float))
+        if table:
+            self.check(list(table))
+            system = set_params(system, table)
+        return with_ltca_excitations(system, tuple(mods), pairs=self.pairs, definition=self.definition)
+
+
 #: The paper's inertias (kg m^2), Sec. 2.2, for reference in bounds and budgets.
 PAPER_INERTIAS = dict(INERTIAS)
 
 __all__ = [
     "PARAMETERS", "Parameter", "check_names", "get_param", "get_params", "set_param", "set_params",
     "bounds", "crown_meshes", "crown_coefficients", "with_crown", "crown_of", "lagrange_weights",
-    "reflected_inertia", "CROWN_RANGE", "CROWN_TORQUE",
+    "reflected_inertia", "CROWN_RANGE", "CROWN_TORQUE", "ContactDesign", "CONTACT_PARAMETERS",
 ]

@@ -79,6 +79,20 @@ from ._model import GearTrainModel, make_model, static_equilibrium
 from ._params import Drivetrain
 from ._sweep import BLOCKS_PER_REV, Windows, _blocks, check_rpm_grid, choose_windows, sweep_continuation
 
+def _apply(design, system, values):
+    """``system`` with the named ``values``: :func:`set_params`, or ``design.apply``
+    (e.g. :class:`jaxgear._design.ContactDesign`)."""
+    return set_params(system, values) if design is None else design.apply(system, values)
+
+
+def _names(design, names) -> list[str]:
+    return check_names(names) if design is None else design.check(names)
+
+
+def _get(design, system, name):
+    return get_param(system, name) if design is None else design.get(system, name)
+
+
 #: Default smoothing width (m) of the backlash law used for gradients.
 GRADIENT_WIDTH = 1.0e-6
 #: Default RK4 steps per period of the fastest fundamental excitation, for gradients.
@@ -439,22 +453,22 @@ def _value(objective, system):
 
 
 @eqx.filter_jit
-def _value_and_grad_reverse(objective, system, p0):
-    return jax.value_and_grad(lambda p: objective(set_params(system, p)))(p0)
+def _value_and_grad_reverse(objective, system, p0, design=None):
+    return jax.value_and_grad(lambda p: objective(_apply(design, system, p)))(p0)
 
 
 @eqx.filter_jit
-def _value_and_grad_forward(objective, system, p0):
+def _value_and_grad_forward(objective, system, p0, design=None):
     def f(p):
-        v = objective(set_params(system, p))
+        v = objective(_apply(design, system, p))
         return v, v
     g, v = jax.jacfwd(f, has_aux=True)(p0)
     return v, g
 
 
 @eqx.filter_jit
-def _values_batch(objective, system, batch):
-    return jax.vmap(lambda p: objective(set_params(system, p)))(batch)
+def _values_batch(objective, system, batch, design=None):
+    return jax.vmap(lambda p: objective(_apply(design, system, p)))(batch)
 
 
 @eqx.filter_jit
@@ -489,7 +503,7 @@ def evaluate(objective: Objective, system: Drivetrain) -> float:
 
 
 def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode: str = "reverse",
-                       strict: bool = True):
+                       strict: bool = True, design=None):
     """Objective value and its derivatives with respect to the named parameters.
 
     Args:
@@ -501,6 +515,9 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
             parameters) or "forward" (``jax.jacfwd``: one tangent per parameter).
         strict: with the exact backlash law, refuse (ParameterError) unless the run
             keeps both meshes in contact (see :func:`exact_is_smooth`).
+        design: how named values become a system: None for :func:`set_params` (the
+            Table names), or a :class:`jaxgear._design.ContactDesign` (excitations from
+            the tooth contact model, with the modifications as parameters).
 
     Returns:
         (value, {name: dJ/dp}) as floats, SI units.
@@ -509,7 +526,7 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
         ParameterError: unknown names or modes; the exact law across a separation.
         SolverError: the value or a derivative is not finite.
     """
-    names = check_names(names)
+    names = _names(design, names)
     if mode not in ("reverse", "forward"):
         raise ParameterError(f"mode = {mode!r}: choose reverse or forward")
     if strict and isinstance(objective.model.backlash, ExactBacklash):
@@ -520,9 +537,9 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
     if "kt" in names and objective.model.dof == 2:
         raise ParameterError("kt: the driveline stiffness enters the 3-DOF model only"
                              " (make_model('3dof', ...)); in the 2-DOF models dJ/dkt = 0")
-    p0 = {n: get_param(system, n) for n in names}
+    p0 = {n: _get(design, system, n) for n in names}
     fn = _value_and_grad_reverse if mode == "reverse" else _value_and_grad_forward
-    v, g = fn(objective, system, p0)
+    v, g = fn(objective, system, p0, design)
     v, g = float(v), {n: float(g[n]) for n in names}
     _check_finite(objective.kind, v, g)
     return v, g
@@ -548,17 +565,25 @@ def exact_is_smooth(objective: Objective, system: Drivetrain, margin: float = 0.
 
 #: Default central-difference steps: relative to |p| unless listed here (absolute).
 FD_ABSOLUTE = {"ze": 1e-4, "ripple_phase": 1e-4, "crown": 1e-4}
+#: Absolute central-difference step (m) of the contact model's modifications, at rel_step 1e-4.
+FD_MODIFICATION_M = 1e-9
 
 
-def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4) -> dict:
+def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4, *, design=None) -> dict:
     """Central-difference step per parameter: ``rel_step |p|`` or :data:`FD_ABSOLUTE`.
 
-    The ripple ratio uses ``rel_step max(|That|, 0.01)``.
+    The ripple ratio uses ``rel_step max(|That|, 0.01)``; the contact model's
+    modifications (:class:`jaxgear._design.ContactDesign`) an absolute
+    :data:`FD_MODIFICATION_M` (they may be 0).
     """
+    from ._design import CONTACT_PARAMETERS
+
     out = {}
-    for n in check_names(names):
+    for n in _names(design, names):
         if n in FD_ABSOLUTE:
             out[n] = FD_ABSOLUTE[n] * rel_step / 1e-4
+        elif n in CONTACT_PARAMETERS:
+            out[n] = FD_MODIFICATION_M * rel_step / 1e-4
         else:
             v = abs(float(np.asarray(get_param(system, n))))
             out[n] = rel_step * (max(v, 0.01) if n == "ripple" else v)
@@ -567,43 +592,53 @@ def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4) -
     return out
 
 
-def _central_differences(batched, objective, system, names, steps, rel_step):
-    """``(f(p + h e_n) - f(p - h e_n)) / 2h`` per name, all 2 n designs in one ``batched`` call."""
-    names = check_names(names)
-    steps = steps or finite_difference_steps(system, names, rel_step)
-    p0 = {n: float(np.asarray(get_param(system, n))) for n in names}
+def _central_differences(batched, objective, system, names, steps, rel_step, design):
+    """``(f(p + h e_n) - f(p - h e_n)) / 2h`` per name, all 2 n designs in one ``batched`` call.
+
+    A modification of the contact model must exceed its step (it cannot go negative).
+    """
+    from ._design import CONTACT_PARAMETERS
+
+    names = _names(design, names)
+    steps = steps or finite_difference_steps(system, names, rel_step, design=design)
+    p0 = {n: float(np.asarray(_get(design, system, n))) for n in names}
+    for n in names:
+        if n in CONTACT_PARAMETERS and p0[n] <= steps[n]:
+            raise ParameterError(f"{n} = {p0[n]:g} m: a central difference needs the modification"
+                                 f" above its step {steps[n]:g} m (it cannot go negative)")
     rows = [{m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names}
             for n in names for sgn in (1.0, -1.0)]
     batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
-    vals = np.asarray(batched(objective, system, batch))
+    vals = np.asarray(batched(objective, system, batch, design))
     return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
 
 
 def finite_differences(objective: Objective, system: Drivetrain, names, steps: dict | None = None,
-                       *, rel_step: float = 1e-4) -> dict:
+                       *, rel_step: float = 1e-4, design=None) -> dict:
     """Central differences ``(J(p + h) - J(p - h)) / 2h`` per named parameter.
 
-    All 2 n perturbed systems run in one vmapped call. Returns {name: dJ/dp}.
+    All 2 n perturbed systems run in one vmapped call. ``design`` as in
+    :func:`value_and_gradient`. Returns {name: dJ/dp}.
     """
-    fd = _central_differences(_values_batch, objective, system, names, steps, rel_step)
+    fd = _central_differences(_values_batch, objective, system, names, steps, rel_step, design)
     return {n: float(v) for n, v in fd.items()}
 
 
 @eqx.filter_jit
-def _rms_batch(objective, system, batch):
-    return jax.vmap(lambda p: objective.response(set_params(system, p)).rms[:, objective.index])(batch)
+def _rms_batch(objective, system, batch, design=None):
+    return jax.vmap(lambda p: objective.response(_apply(design, system, p)).rms[:, objective.index])(batch)
 
 
 def profile_finite_differences(objective: Objective, system: Drivetrain, names, steps: dict | None = None,
-                               *, rel_step: float = 1e-4) -> dict:
+                               *, rel_step: float = 1e-4, design=None) -> dict:
     """Central differences of the rms of q_j at every start of ``objective`` (the profile of
     :func:`sensitivity_profile`). Returns {name: d rms / dp, shape (S,)}."""
-    return _central_differences(_rms_batch, objective, system, names, steps, rel_step)
+    return _central_differences(_rms_batch, objective, system, names, steps, rel_step, design)
 
 
-def elasticities(value: float, gradient: dict, system: Drivetrain) -> dict:
+def elasticities(value: float, gradient: dict, system: Drivetrain, *, design=None) -> dict:
     """``d ln J / d ln p = (p / J) dJ/dp`` per parameter (0 where p = 0)."""
-    return {n: float(np.asarray(get_param(system, n))) * g / value for n, g in gradient.items()}
+    return {n: float(np.asarray(_get(design, system, n))) * g / value for n, g in gradient.items()}
 
 
 def sensitivity_profile(system: Drivetrain, model: GearTrainModel, rpm, names, *,

@@ -244,3 +244,36 @@ def test_non_finite_objective_raises(train_a200):
         sens.evaluate(obj, s)
     with pytest.raises(jg.SolverError, match="non-finite"):
         sens.value_and_gradient(obj, s, ["I1"])
+
+
+def test_tooth_modifications_through_the_contact_model(capsys):
+    """``--excitation ltca``: derivatives with respect to the physical modifications (profile and
+    lead crown, tip relief; the contact model's implicit load sharing inside the objective)
+    and an inertia, within 2% of central differences (h = 1 nm) across the fe = fn1 jump."""
+    from jaxgear import cli
+
+    args = cli._parser().parse_args(
+        ["sensitivity", "--train", "B", "--ripple", "0.3", "--rpm", "6000:7000:500", "--excitation",
+         "ltca", "--tip-relief", "5", "--wrt", "profile_crown1,lead_crown2,tip_relief1,I1",
+         "--check-fd", "--json"])
+    assert args.func(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["values"]["lead_crown2"] == pytest.approx(7e-6) and out["separation"] is True
+    for n in ("profile_crown1", "lead_crown2", "tip_relief1", "I1"):
+        assert out["fd_relative_difference"][n] < 0.02, (n, out)
+    assert abs(out["elasticity"]["lead_crown2"]) > 0.01
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--wrt", "profile_crown1"], "add --excitation ltca"),
+    (["--excitation", "ltca", "--wrt", "k1"], "not a free parameter"),
+    (["--excitation", "ltca", "--wrt", "lead_crown3"], "'lead_crown3' is unknown"),
+    (["--excitation", "ltca", "--wrt", "tip_relief1", "--check-fd"], "cannot go negative"),
+])
+def test_contact_model_parameters_bad_input(argv, match):
+    from jaxgear import cli
+
+    args = cli._parser().parse_args(["sensitivity", "--train", "A", "--ripple", "0.3",
+                                     "--rpm", "6000,7000"] + argv)
+    with pytest.raises(jg.ParameterError, match=match):
+        args.func(args)
