@@ -51,7 +51,8 @@ at half the root radius (Sainsot's ``h_f = r_f / r_bore = 2``: a solid blank on 
 shaft of half the root radius); both are fields of :class:`GearPair`.
 
 Limitations: the slices are independent (a Winkler foundation: no plate coupling
-along the face, which overstates how much crowning softens the mesh), the teeth of
+along the face, so a load concentrated by crowning does not soften the tangent
+stiffness as a plate would), the teeth of
 one gear do not interact through the body, and there is no misalignment, friction
 or shaft deflection.
 
