@@ -67,6 +67,8 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
                    help="Hann-weighted measuring window in revolutions (default 8)")
     c.add_argument("--check-fd", action="store_true",
                    help="also compute central finite differences and their relative difference")
+    c.add_argument("--out", metavar="DIR",
+                   help="write sensitivity.json and sensitivity.png (elasticities as bars) here")
     c.set_defaults(func=cmd_sensitivity)
     return c
 
@@ -193,8 +195,41 @@ def text_report(p: dict) -> str:
     return "\n".join(lines)
 
 
+def sensitivity_figure(p: dict):
+    """Bar chart of the elasticities d ln J / d ln p of a :func:`run_sensitivity` payload,
+    with the finite-difference values as markers when they were computed."""
+    import matplotlib.pyplot as plt
+
+    names = list(p["gradient"])
+    el = np.array([p["elasticity"][n] for n in names])
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.8 * len(names) + 2.0), 3.6), constrained_layout=True)
+    x = np.arange(len(names))
+    ax.bar(x, el, color=np.where(el >= 0, "C3", "C0"), width=0.6, label="automatic differentiation")
+    if "finite_difference" in p:
+        fd = [p["values"][n] * p["finite_difference"][n] / p["objective"] for n in names]
+        ax.plot(x, fd, "k_", ms=18, mew=2, label="central differences")
+        ax.legend(fontsize=8)
+    ax.axhline(0.0, color="k", lw=0.7)
+    ax.set_xticks(x, names)
+    ax.set_ylabel("d ln J / d ln p")
+    where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
+             f"{p['rpm']['min']:g}-{p['rpm']['max']:g} rpm")
+    branch = "both branches" if p["branch"] == "both" else f"{p['branch']} branch"
+    ax.set_title(f"{p['kind']} {where}, {branch}", fontsize=10)
+    return fig
+
+
 def cmd_sensitivity(args) -> int:
-    """``jaxgear sensitivity``: print the objective, its gradient and elasticities (``--json``)."""
+    """``jaxgear sensitivity``: print the objective, its gradient and elasticities (``--json``);
+    ``--out`` writes them as JSON and a bar chart."""
     payload = run_sensitivity(args)
-    print(json.dumps(payload) if args.json else text_report(payload))
+    lines = [json.dumps(payload) if args.json else text_report(payload)]
+    if args.out:
+        from .output import figure_bytes, write_all
+
+        paths = write_all(args.out, {"sensitivity.json": json.dumps(payload, indent=1).encode(),
+                                     "sensitivity.png": figure_bytes(sensitivity_figure(payload))})
+        if not args.json:
+            lines.append("wrote " + ", ".join(paths))
+    print("\n".join(lines))
     return 0

@@ -277,3 +277,19 @@ def test_contact_model_parameters_bad_input(argv, match):
                                      "--rpm", "6000,7000"] + argv)
     with pytest.raises(jg.ParameterError, match=match):
         args.func(args)
+
+
+def test_command_line_out_writes_json_and_chart(tmp_path, capsys):
+    """``--out DIR``: sensitivity.json (the printed payload) and sensitivity.png; a run that
+    fails on its input writes nothing."""
+    args = _cli(["sensitivity", "--train", "A", "--ripple", "0.3", "--rpm", "5000,9000", "--branch",
+                 "equilibrium", "--wrt", "I1,ripple", "--json", "--out", str(tmp_path / "a")])
+    assert args.func(args) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert json.loads((tmp_path / "a" / "sensitivity.json").read_text()) == printed
+    assert (tmp_path / "a" / "sensitivity.png").stat().st_size > 1000
+    bad = _cli(["sensitivity", "--train", "A", "--ripple", "0.3", "--rpm", "5000", "--wrt", "I9",
+                "--out", str(tmp_path / "b")])
+    with pytest.raises(jg.ParameterError):
+        bad.func(bad)
+    assert not (tmp_path / "b").exists()
