@@ -428,9 +428,12 @@ class ContactDesign(eqx.Module):
         if bad:
             raise ParameterError(f"{bad[0]}: with the excitations from the tooth contact model it is"
                                  f" not a free parameter; use {', '.join(CONTACT_PARAMETERS)}")
-        if table:
-            check_names(table)
-        elif not names:
+        unknown = [n for n in table if n not in PARAMETERS]
+        if unknown:
+            known = [n for n in PARAMETERS if n not in _CONTACT_OVERRIDES] + list(CONTACT_PARAMETERS)
+            raise ParameterError(f"parameter {unknown[0]!r} is unknown (known with the contact model:"
+                                 f" {', '.join(known)})")
+        if not names:
             check_names(names)
         if len(set(names)) != len(names):
             raise ParameterError(f"parameters {names}: a name is repeated")
