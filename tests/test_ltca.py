@@ -36,16 +36,21 @@ def pairs():
     return L.paper_gear_pair(1), L.paper_gear_pair(2)
 
 
-@pytest.fixture(scope="module")
-def paper(pairs):
-    """Solutions and excitations for Table 2 (A at 70, 200 N m) and Table 4 (B, C at 200 N m)."""
+def _table_solutions(pairs, definition="secant"):
+    """{(train, torque, mesh): (solution, excitation)} for Tables 2 and 4."""
     out = {}
     for train, torque in (("A", 70.0), ("A", 200.0), ("B", 200.0), ("C", 200.0)):
         mods = L.table3_modifications(train)
         for j in (1, 2):
-            sol = L.solve_contact(pairs[j - 1], mods[j - 1], forces(torque)[j - 1])
+            sol = L.solve_contact(pairs[j - 1], mods[j - 1], forces(torque)[j - 1], definition=definition)
             out[train, torque, j] = (sol, L.excitation_from_contact(sol, name=f"mesh{j}"))
     return out
+
+
+@pytest.fixture(scope="module")
+def paper(pairs):
+    """Solutions and excitations for Table 2 (A at 70, 200 N m) and Table 4 (B, C at 200 N m)."""
+    return _table_solutions(pairs)
 
 
 def table(train, torque, j):
@@ -195,13 +200,7 @@ def test_tip_relief_has_an_optimum_near_the_deflection(pairs):
 @pytest.fixture(scope="module")
 def tangent(pairs):
     """As ``paper``, with ``definition="tangent"``."""
-    out = {}
-    for train, torque in (("A", 70.0), ("A", 200.0), ("B", 200.0), ("C", 200.0)):
-        mods = L.table3_modifications(train)
-        for j in (1, 2):
-            sol = L.solve_contact(pairs[j - 1], mods[j - 1], forces(torque)[j - 1], definition="tangent")
-            out[train, torque, j] = (sol, L.excitation_from_contact(sol, name=f"mesh{j}"))
-    return out
+    return _table_solutions(pairs, "tangent")
 
 
 def test_tangent_definition_is_the_small_vibration_stiffness(tangent, paper, pairs):
