@@ -23,7 +23,7 @@ import json
 import numpy as np
 
 import jaxgear as jg
-from jaxgear import _sensitivity as sens
+from jaxgear.analysis import sensitivity as sens
 
 CASES = ((0.1e-6, 16), (0.25e-6, 16), (0.25e-6, 32), (0.5e-6, 32), (1.0e-6, 16), (1.0e-6, 32), (2.0e-6, 32))
 NAMES = ("I1", "ze", "ripple")

@@ -23,8 +23,8 @@ import jax
 import numpy as np
 
 import jaxgear as jg
-from jaxgear import _sensitivity as sens
-from jaxgear._design import get_params, set_params
+from jaxgear.analysis import sensitivity as sens
+from jaxgear.analysis.design import get_params, set_params
 
 NAMES = ("I1", "I23", "I4", "ze", "ripple", "alpha")
 

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ._transient import spectrogram  # noqa: E402
+from .analysis.transient import spectrogram  # noqa: E402
 
 
 def _arrays(result):

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from ._errors import ParameterError
-from ._params import Drivetrain, MeshExcitation, Motor
-from .presets import with_driveline_frequency
+from .model.params import Drivetrain, MeshExcitation, Motor
+from .model.presets import with_driveline_frequency
 
 #: Schema: table -> key -> (unit, comment).  Lists are per harmonic (mesh tables,
 #: ripple) or per gear (teeth, radii).

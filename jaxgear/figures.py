@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._metrics import MOTION_NAMES
-from ._model import make_model
-from ._modes import modes
-from ._sweep import choose_windows, coexistence, record_steady, sweep_continuation
+from .analysis.metrics import MOTION_NAMES
+from .model.equations import make_model
+from .analysis.modes import modes
+from .analysis.sweep import choose_windows, coexistence, record_steady, sweep_continuation
 from .output import spectrum
-from .presets import INERTIAS, paper_train
+from .model.presets import INERTIAS, paper_train
 
 FIGURE_NAMES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10",
                 "fig11", "fig12")

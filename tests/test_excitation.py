@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear import _excitation as ex
+from jaxgear.model import excitation as ex
 
 
 @pytest.mark.parametrize("train", ["A", "C"])
@@ -30,8 +30,8 @@ def test_ntv_excitation_rate_is_the_derivative(train_a200):
     m = jg.make_model("ntv")
     w1 = 2 * np.pi * 9000 / 60
     t = 3.3e-3
-    e, de = jax.jvp(lambda tt: jg._model.excitation(m, train_a200, tt, w1).e, (t,), (1.0,))
-    exc = jg._model.excitation(m, train_a200, t, w1)
+    e, de = jax.jvp(lambda tt: jg.model.equations.excitation(m, train_a200, tt, w1).e, (t,), (1.0,))
+    exc = jg.model.equations.excitation(m, train_a200, t, w1)
     np.testing.assert_allclose(np.asarray(exc.e_rate), np.asarray(de), rtol=1e-10)
 
 
@@ -55,7 +55,7 @@ def test_fundamental_period_covers_every_excitation(train_a200):
     tau_f = 2 * np.pi / (o * w1)
     m = jg.make_model("ntv")
     s = eqx.tree_at(lambda s: (s.motor.ze, s.motor.ripple), train_a200, (8.0, jnp.array([0.3])))
-    a = jg._model.excitation(m, s, 0.0123, w1)
-    b = jg._model.excitation(m, s, 0.0123 + tau_f, w1)
+    a = jg.model.equations.excitation(m, s, 0.0123, w1)
+    b = jg.model.equations.excitation(m, s, 0.0123 + tau_f, w1)
     np.testing.assert_allclose(np.asarray(a.e), np.asarray(b.e), rtol=1e-9)
     assert float(a.torque) == pytest.approx(float(b.torque), rel=1e-9)

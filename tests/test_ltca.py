@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear import _ltca as L
-from jaxgear import presets
-from jaxgear._cli_ltca import add_ltca_command, apply_excitation, modifications_from_args
-from jaxgear._te_import import fit_fourier, read_excitation_csv
+from jaxgear.contact import ltca as L
+from jaxgear.model import presets
+from jaxgear.cli.ltca import add_ltca_command, apply_excitation, modifications_from_args
+from jaxgear.contact.te_import import fit_fourier, read_excitation_csv
 
 UM = 1e-6
 DATA = Path(__file__).parent / "data"
@@ -423,7 +423,7 @@ def test_csv_errors_name_the_problem(tmp_path, text, kwargs, needle):
 
 # ---- command line -------------------------------------------------------------------------
 def _ltca_parser():
-    from jaxgear.cli import _common
+    from jaxgear.cli.common import _common
 
     p = argparse.ArgumentParser(prog="jaxgear")
     add_ltca_command(p.add_subparsers(dest="command", required=True), _common)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear._mechanics import damping_matrix, inverse_mass, stiffness_matrix
+from jaxgear.model.mechanics import damping_matrix, inverse_mass, stiffness_matrix
 
 
 def test_2dof_200nm_matches_paper(train_a200):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear import presets
+from jaxgear.model import presets
 
 
 def test_base_radii_match_model_md():

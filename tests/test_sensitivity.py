@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear import _design as design
-from jaxgear import _sensitivity as sens
-from jaxgear.presets import table_mesh
+from jaxgear.analysis import design as design
+from jaxgear.analysis import sensitivity as sens
+from jaxgear.model.presets import table_mesh
 
 ALL = ("I1", "I23", "I4", "ze", "ripple", "ripple_phase", "b1", "b2", "alpha", "beta", "k1", "k2",
        "kt", "crown")
@@ -191,8 +191,8 @@ def test_exact_backlash_refused_across_separation(points):
 
 # ---- band objectives and the command line -------------------------------------------
 def _cli(argv):
-    from jaxgear import cli
-    from jaxgear._cli_sensitivity import add_sensitivity_command
+    from jaxgear.cli import app as cli
+    from jaxgear.cli.sensitivity import add_sensitivity_command
 
     p = argparse.ArgumentParser(prog="jaxgear")
     add_sensitivity_command(p.add_subparsers(dest="command", required=True), cli._common)
@@ -250,7 +250,7 @@ def test_tooth_modifications_through_the_contact_model(capsys):
     """``--excitation ltca``: derivatives with respect to the physical modifications (profile and
     lead crown, tip relief; the contact model's implicit load sharing inside the objective)
     and an inertia, within 2% of central differences (h = 1 nm) across the fe = fn1 jump."""
-    from jaxgear import cli
+    from jaxgear.cli import app as cli
 
     args = cli._parser().parse_args(
         ["sensitivity", "--train", "B", "--ripple", "0.3", "--rpm", "6000:7000:500", "--excitation",
@@ -271,7 +271,7 @@ def test_tooth_modifications_through_the_contact_model(capsys):
     (["--excitation", "ltca", "--wrt", "tip_relief1", "--check-fd"], "cannot go negative"),
 ])
 def test_contact_model_parameters_bad_input(argv, match):
-    from jaxgear import cli
+    from jaxgear.cli import app as cli
 
     args = cli._parser().parse_args(["sensitivity", "--train", "A", "--ripple", "0.3",
                                      "--rpm", "6000,7000"] + argv)

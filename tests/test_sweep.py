@@ -8,7 +8,7 @@ import pytest
 
 import jaxgear as jg
 from jaxgear import figures
-from jaxgear._sweep import parse_rpm_range
+from jaxgear.analysis.sweep import parse_rpm_range
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ import pytest
 from _helpers import quiet
 
 import jaxgear as jg
-from jaxgear import _transient as tr
+from jaxgear.analysis import transient as tr
 
 B = 169e-6   # half backlash of mesh 1 (m)
 
@@ -270,8 +270,8 @@ def test_fig15_upper_branch_drops_to_the_lower_branch():
 
 # ---- command line -------------------------------------------------------------------------
 def _parser():
-    from jaxgear import cli
-    from jaxgear._cli_transient import add_transient_command
+    from jaxgear.cli import app as cli
+    from jaxgear.cli.transient import add_transient_command
 
     p = argparse.ArgumentParser()
     add_transient_command(p.add_subparsers(dest="command"), cli._common)
@@ -295,7 +295,7 @@ def test_cli_transient_json_and_out(capsys, tmp_path, fig13):
 
 def test_cli_regen_to_drive_builds():
     """--torque -200 looks the tables up at 200 N m and schedules -200 -> 200."""
-    from jaxgear import _cli_transient as ct
+    from jaxgear.cli import transient as ct
 
     args = _parser().parse_args(["transient", "--torque", "-200", "--regen-torque", "200", "--rpm", "9000",
                                  "--back", "0.3"])
@@ -305,7 +305,7 @@ def test_cli_regen_to_drive_builds():
 
 
 def test_unknown_figure():
-    from jaxgear._cli_transient import run_transient_figure
+    from jaxgear.cli.transient import run_transient_figure
 
     with pytest.raises(jg.ParameterError, match="fig99"):
         run_transient_figure("fig99")

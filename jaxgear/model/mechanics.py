@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from ._params import Drivetrain
+from ..model.params import Drivetrain
 
 
 def coordinate_matrix(system: Drivetrain, dof: int):

@@ -15,9 +15,9 @@ import math
 import equinox as eqx
 import numpy as np
 
-from ._errors import ParameterError
-from ._modes import driveline_stiffness_for_frequency
-from ._params import Drivetrain, MeshExcitation, Motor, base_radius
+from .._errors import ParameterError
+from ..analysis.modes import driveline_stiffness_for_frequency
+from ..model.params import Drivetrain, MeshExcitation, Motor, base_radius
 
 UM = 1e-6
 N_PER_UM = 1e6

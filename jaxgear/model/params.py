@@ -18,7 +18,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import (
+from .._errors import (
     ParameterError,
     _concrete,
     check_finite,

@@ -21,10 +21,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, SolverError, check_positive
-from ._excitation import rpm_to_rad_s
-from ._model import GearTrainModel, mesh_state, static_equilibrium, vector_field
-from ._params import Drivetrain
+from .._errors import ParameterError, SolverError, check_positive
+from ..model.excitation import rpm_to_rad_s
+from ..model.equations import GearTrainModel, mesh_state, static_equilibrium, vector_field
+from ..model.params import Drivetrain
 
 LENGTH_SCALE = 1e-6        # m per unit of the integrated deflections
 RATE_SCALE = 1e-6 * 1e4    # m/s per unit of the integrated rates

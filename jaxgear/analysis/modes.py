@@ -11,9 +11,9 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError
-from ._mechanics import damping_matrix, inverse_mass, stiffness_matrix
-from ._params import Drivetrain
+from .._errors import ParameterError
+from ..model.mechanics import damping_matrix, inverse_mass, stiffness_matrix
+from ..model.params import Drivetrain
 
 
 class Modes(eqx.Module):

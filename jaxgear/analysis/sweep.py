@@ -37,12 +37,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, SolverError, check_positive
-from ._excitation import rpm_to_rad_s
-from ._metrics import GRAZING_DEPTH, MOTION_NAMES
-from ._model import GearTrainModel, dynamics, excitation, mesh_forces, static_equilibrium
-from ._modes import modes
-from ._params import Drivetrain
+from .._errors import ParameterError, SolverError, check_positive
+from ..model.excitation import rpm_to_rad_s
+from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES
+from ..model.equations import GearTrainModel, dynamics, excitation, mesh_forces, static_equilibrium
+from ..analysis.modes import modes
+from ..model.params import Drivetrain
 
 #: Excitations are evaluated in blocks of steps_per_rev / BLOCKS_PER_REV steps.
 BLOCKS_PER_REV = 8

@@ -1,6 +1,6 @@
 """Command-line pieces of the drive-regen transient (paper Sec. 4, Figs. 13-15).
 
-``jaxgear/cli.py`` wires them in:
+``jaxgear/cli/app.py`` wires them in:
 
 * :func:`add_transient_command` adds ``jaxgear transient`` to the subparsers;
 * :func:`cmd_transient` runs it;
@@ -17,7 +17,7 @@ import json
 
 import numpy as np
 
-from ._errors import ParameterError
+from .._errors import ParameterError
 
 FIGURES = ("fig13", "fig14", "fig15")
 
@@ -62,8 +62,8 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
 
 
 def _system_and_scenario(args):
-    from . import cli
-    from ._transient import Scenario
+    from . import common as cli
+    from ..analysis.transient import Scenario
 
     torque = args.torque
     if args.config is None and torque is not None and torque < 0:
@@ -106,7 +106,7 @@ def metrics_text(m: dict) -> str:
 
 def history_columns(result) -> dict:
     """CSV columns of a transient history (SI units)."""
-    from ._transient import contact_states
+    from ..analysis.transient import contact_states
 
     h = result.history
     st = contact_states(h.relative, h.half_backlash)
@@ -118,7 +118,7 @@ def history_columns(result) -> dict:
 
 def result_figures(result, title: str) -> dict:
     """{stem: Figure} of the three transient figures."""
-    from ._plot_transient import displacement_figure, force_figure, spectrogram_figure
+    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
 
     return {"displacements": displacement_figure(result, title),
             "forces": force_figure(result, title),
@@ -127,8 +127,8 @@ def result_figures(result, title: str) -> dict:
 
 def cmd_transient(args) -> int:
     """``jaxgear transient``: run a reversal, print metrics (``--json``), write ``--out``."""
-    from ._model import make_model
-    from ._transient import JSON_KEYS, run_transient, transient_metrics
+    from ..model.equations import make_model
+    from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics
 
     system, scen = _system_and_scenario(args)
     model = make_model("3dof")
@@ -150,7 +150,7 @@ def cmd_transient(args) -> int:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
         text.append(metrics_text(r))
     if args.out:
-        from .output import csv_bytes, figure_bytes, write_all
+        from ..output import csv_bytes, figure_bytes, write_all
 
         title = f"{args.rpm:g} rpm, {tq} N m"
         files = {"transient.csv": csv_bytes(history_columns(res))}
@@ -166,16 +166,16 @@ def cmd_transient(args) -> int:
 
 # ---- the paper's figures -------------------------------------------------------------
 def _paper_system(case):
-    from ._transient import with_ripple
-    from .presets import paper_train
+    from ..analysis.transient import with_ripple
+    from ..model.presets import paper_train
 
     return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
 
 
 @functools.lru_cache(maxsize=1)
 def _fig13_result():
-    from ._model import make_model
-    from ._transient import reversal, run_transient
+    from ..model.equations import make_model
+    from ..analysis.transient import reversal, run_transient
 
     c = FIG13
     scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
@@ -183,8 +183,8 @@ def _fig13_result():
 
 
 def _fig15_result(progress=None):
-    from ._model import make_model
-    from ._transient import scan_reversal_phase, steady_start
+    from ..model.equations import make_model
+    from ..analysis.transient import scan_reversal_phase, steady_start
 
     c = FIG15
     system, model = _paper_system(c), make_model("3dof")
@@ -207,8 +207,8 @@ def run_transient_figure(name: str, progress=None):
     0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
     each reversal instant tried for fig15.
     """
-    from ._plot_transient import displacement_figure, force_figure, spectrogram_figure
-    from ._transient import JSON_KEYS, transient_metrics
+    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
+    from ..analysis.transient import JSON_KEYS, transient_metrics
 
     if name not in FIGURES:
         raise ParameterError(f"figure = {name!r}: choose one of {', '.join(FIGURES)}")
@@ -230,7 +230,7 @@ def run_transient_figure(name: str, progress=None):
 
 def reproduce_transient(name: str, out_dir, progress=None) -> list[str]:
     """Write ``{name}.png`` and ``{name}.json`` (the metrics) into ``out_dir``; return the paths."""
-    from .output import figure_bytes, write_all
+    from ..output import figure_bytes, write_all
 
     figs, summary = run_transient_figure(name, progress)
     files = {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()}

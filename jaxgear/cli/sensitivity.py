@@ -1,8 +1,8 @@
 """Command-line pieces of ``jaxgear sensitivity`` (exact derivatives of a steady objective).
 
-``jaxgear/cli.py`` wires them in::
+``jaxgear/cli/app.py`` wires them in::
 
-    from ._cli_sensitivity import add_sensitivity_command
+    from .sensitivity import add_sensitivity_command
     add_sensitivity_command(sub, _common)
 
 Example::
@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from ._errors import ParameterError
+from .._errors import ParameterError
 
 OBJECTIVE_HELP = ("rms (one speed: --at, or a single --rpm), band-rms (mean over the speeds),"
                   " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j)")
@@ -74,17 +74,17 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
 
 
 def _build(args):
-    from . import cli
-    from ._design import check_names, get_params
-    from ._model import make_model
-    from ._sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
-    from ._sweep import parse_rpm_range
+    from . import common as cli
+    from ..analysis.design import check_names, get_params
+    from ..model.equations import make_model
+    from ..analysis.sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
+    from ..analysis.sweep import parse_rpm_range
 
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     design = None
     if getattr(args, "excitation", "tables") != "tables":
-        from ._cli_ltca import apply_excitation, modifications_from_args
-        from ._design import ContactDesign
+        from .ltca import apply_excitation, modifications_from_args
+        from ..analysis.design import ContactDesign
 
         system = apply_excitation(system, args)
         train = getattr(args, "train", None) if getattr(args, "config", None) is None else None
@@ -94,7 +94,7 @@ def _build(args):
         for n in names:
             design.get(system, n)
     else:
-        from ._design import CONTACT_PARAMETERS
+        from ..analysis.design import CONTACT_PARAMETERS
 
         contact = [n.strip() for n in args.wrt.split(",") if n.strip() in CONTACT_PARAMETERS]
         if contact:
@@ -125,7 +125,7 @@ def _build(args):
     if at is not None and args.objective != "rms":
         raise ParameterError(f"--at {at!r}: only --objective rms is at one speed")
     windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
-    from ._sweep import terminal_progress
+    from ..analysis.sweep import terminal_progress
 
     progress = None if args.branch == "equilibrium" else terminal_progress(f"start states ({args.branch})")
     objective = make_objective(args.objective, system, model, rpm, coordinate=args.coordinate - 1,
@@ -141,8 +141,8 @@ def _status(text: str) -> None:
 
 def run_sensitivity(args) -> dict:
     """The payload of ``jaxgear sensitivity`` (a dict ready for JSON)."""
-    from ._design import get_param
-    from ._sensitivity import elasticities, exact_is_smooth, finite_differences, value_and_gradient
+    from ..analysis.design import get_param
+    from ..analysis.sensitivity import elasticities, exact_is_smooth, finite_differences, value_and_gradient
 
     system, model, objective, names, rpm, design = _build(args)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
@@ -225,7 +225,7 @@ def cmd_sensitivity(args) -> int:
     payload = run_sensitivity(args)
     lines = [json.dumps(payload) if args.json else text_report(payload)]
     if args.out:
-        from .output import figure_bytes, write_all
+        from ..output import figure_bytes, write_all
 
         paths = write_all(args.out, {"sensitivity.json": json.dumps(payload, indent=1).encode(),
                                      "sensitivity.png": figure_bytes(sensitivity_figure(payload))})

@@ -11,7 +11,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._params import Drivetrain, MeshExcitation, Motor
+from ..model.params import Drivetrain, MeshExcitation, Motor
 
 
 def rpm_to_rad_s(rpm):

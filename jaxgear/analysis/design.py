@@ -61,9 +61,9 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, _concrete
-from ._params import Drivetrain, MeshExcitation
-from .presets import EXCITATION_TABLES, INERTIAS, N_PER_UM, UM
+from .._errors import ParameterError, _concrete
+from ..model.params import Drivetrain, MeshExcitation
+from ..model.presets import EXCITATION_TABLES, INERTIAS, N_PER_UM, UM
 
 #: Torque (N m) at which the paper tabulates all three trains (Tables 2 and 4).
 CROWN_TORQUE = 200.0
@@ -410,7 +410,7 @@ class ContactDesign(eqx.Module):
     definition: str = eqx.field(static=True)
 
     def __init__(self, modifications, definition: str = "secant", pairs=None):
-        from ._ltca import DEFINITIONS, paper_gear_pair
+        from ..contact.ltca import DEFINITIONS, paper_gear_pair
 
         if definition not in DEFINITIONS:
             raise ParameterError(f"definition = {definition!r}: choose {' or '.join(DEFINITIONS)}")
@@ -448,7 +448,7 @@ class ContactDesign(eqx.Module):
 
     def apply(self, system: Drivetrain, values: dict) -> Drivetrain:
         """``system`` with ``values`` set and both meshes from the contact model."""
-        from ._ltca import with_ltca_excitations
+        from ..contact.ltca import with_ltca_excitations
 
         mods = list(self.modifications)
         table = {}

@@ -103,8 +103,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
-from ._params import Drivetrain, MeshExcitation, Motor
+from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
+from ..model.params import Drivetrain, MeshExcitation, Motor
 
 UM = 1e-6
 
@@ -325,7 +325,7 @@ def paper_gear_pair(mesh: int, **overrides) -> GearPair:
     bores at half the root radius are this module's choices. ``overrides`` replace
     any :class:`GearPair` argument.
     """
-    from .presets import TABLE1
+    from ..model.presets import TABLE1
 
     if mesh not in (1, 2):
         raise ParameterError(f"mesh = {mesh!r}: choose 1 (g1-g2) or 2 (g3-g4)")
@@ -388,7 +388,7 @@ class Modifications(eqx.Module):
 
 def table3_modifications(train: str) -> tuple[Modifications, Modifications]:
     """(mesh 1, mesh 2) modifications of gear train ``train`` ("A", "B", "C") in Table 3."""
-    from .presets import TABLE3
+    from ..model.presets import TABLE3
 
     key = str(train).upper()
     if key not in TABLE3:
@@ -890,7 +890,7 @@ def paper_train_ltca(train: str = "A", torque: float = 200.0, *, modifications=N
         damping, ripple, ze, fd_hz: as :func:`jaxgear.paper_train` (fd default 45 Hz).
         harmonics, solver: as :func:`with_ltca_excitations`.
     """
-    from .presets import DRIVELINE_FREQUENCY_HZ, paper_train, with_driveline_frequency
+    from ..model.presets import DRIVELINE_FREQUENCY_HZ, paper_train, with_driveline_frequency
 
     check_finite("torque", torque, "N m")
     tq = _concrete(torque)

@@ -14,71 +14,11 @@ import sys
 
 import numpy as np
 
-from . import config as cfg
-from ._errors import ParameterError, SolverError
-from .presets import DAMPING, paper_train
-
-STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
-                  "fig12")
-TRANSIENT_FIGURES = ("fig13", "fig14", "fig15")
-ALL_FIGURES = STEADY_FIGURES + TRANSIENT_FIGURES
-EXIT_BAD_INPUT = 2
-EXIT_SOLVER = 3
-
-
-def _common(parser: argparse.ArgumentParser) -> None:
-    g = parser.add_argument_group("drivetrain")
-    g.add_argument("--train", choices=["A", "B", "C"], default=None,
-                   help="gear train of the paper's Table 3 (default A)")
-    g.add_argument("--torque", type=float, default=None,
-                   help="mean motor torque in N m: 70 or 200 for A, 200 for B, C (default 200)")
-    g.add_argument("--config", metavar="FILE", default=None,
-                   help="TOML drivetrain file (from `jaxgear config`) instead of --train/--torque")
-    g.add_argument("--damping", choices=sorted(DAMPING), default=None,
-                   help="Rayleigh damping set: steady (alpha 479, beta 1.4e-7) or transient"
-                        " (alpha 10, beta 28e-7); default steady, or the file's")
-    g.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
-                   help="override one parameter by short name, SI units (repeatable)")
-    parser.add_argument("--json", action="store_true", help="print the result as JSON")
-
-
-def build_system(args, *, ripple=None, ze=None):
-    """The drivetrain that the command-line options describe (tables or ``--excitation ltca``)."""
-    from ._cli_ltca import build_system_with_excitation
-
-    return build_system_with_excitation(args, _build_tables_system, ripple=ripple, ze=ze)
-
-
-def _build_tables_system(args, *, ripple=None, ze=None):
-    """The drivetrain from the paper's tables or a config file, with the overrides."""
-    if args.config is not None:
-        if args.train is not None or args.torque is not None:
-            raise ParameterError("--config replaces --train/--torque: give one or the other")
-        system = cfg.read_config(args.config)
-        if args.damping is not None:
-            system = _with_damping(system, args.damping)
-    else:
-        system = paper_train(args.train or "A", 200.0 if args.torque is None else args.torque,
-                             damping=args.damping or "steady")
-    sets = []
-    if ripple is not None:
-        sets.append(f"ripple={ripple}")
-    if ze is not None:
-        sets.append(f"ze={ze}")
-    return cfg.apply_overrides(system, sets + list(args.overrides))
-
-
-def _with_damping(system, name):
-    alpha, beta = DAMPING[name]
-    return cfg.apply_overrides(system, [f"alpha={alpha}", f"beta={beta}"])
-
-
-def _emit(args, payload: dict, text: str) -> None:
-    if args.json:
-        print(json.dumps(payload))
-    else:
-        print(text)
-
+from .. import config as cfg
+from .._errors import ParameterError, SolverError
+from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, TRANSIENT_FIGURES, _common, _emit,
+                     _model_options,
+                     build_system)
 
 # ---- commands ---------------------------------------------------------------------
 def cmd_config(args) -> int:
@@ -94,7 +34,7 @@ def cmd_config(args) -> int:
 
 
 def cmd_modes(args) -> int:
-    from ._modes import modes
+    from ..analysis.modes import modes
 
     system = build_system(args)
     dof = 3 if args.model == "3dof" else 2
@@ -110,9 +50,9 @@ def cmd_modes(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from ._metrics import steady_metrics
-    from ._model import make_model
-    from ._simulate import simulate
+    from ..analysis.metrics import steady_metrics
+    from ..model.equations import make_model
+    from ..analysis.simulate import simulate
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
@@ -129,8 +69,8 @@ def cmd_simulate(args) -> int:
             f"  separated frac. = {m['separated_fraction'][0]:.4f}, {m['separated_fraction'][1]:.4f}\n"
             f"  motion          = {m['motion'][0]}, {m['motion'][1]}")
     if args.out:
-        from .output import csv_bytes, figure_bytes, write_all
-        from .plotting import time_history_figure
+        from ..output import csv_bytes, figure_bytes, write_all
+        from ..plotting import time_history_figure
 
         cols = {"t_s": hist.t, "q1_m": hist.q[:, 0], "q2_m": hist.q[:, 1]}
         if hist.q.shape[1] == 3:
@@ -147,8 +87,8 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from ._model import make_model
-    from ._sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
+    from ..model.equations import make_model
+    from ..analysis.sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
@@ -179,9 +119,9 @@ def cmd_sweep(args) -> int:
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
     if args.out:
-        from .output import csv_bytes, figure_bytes, write_all
-        from .figures import _resonances
-        from .plotting import sweep_figure
+        from ..output import csv_bytes, figure_bytes, write_all
+        from ..figures import _resonances
+        from ..plotting import sweep_figure
 
         cols = {"rpm": rpm}
         curves = []
@@ -193,7 +133,7 @@ def cmd_sweep(args) -> int:
                 cols[f"{lab}_max_force_ratio{j + 1}"] = br.max_force_ratio[:, j]
                 cols[f"{lab}_separated_fraction{j + 1}"] = br.separated_fraction[:, j]
                 cols[f"{lab}_motion{j + 1}"] = br.motion[:, j]
-        from .plotting import updown_style
+        from ..plotting import updown_style
 
         styles = dict(zip(("up", "down"), updown_style("C0")))
         curves = [(lab, br, styles[lab]) for lab, br in res.branches.items()]
@@ -208,11 +148,11 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from . import figures
-    from ._sweep import terminal_progress
-    from .output import figure_bytes, write_all
+    from .. import figures
+    from ..analysis.sweep import terminal_progress
+    from ..output import figure_bytes, write_all
 
-    from ._cli_transient import run_transient_figure
+    from .transient import run_transient_figure
 
     names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
     summary = {}
@@ -230,9 +170,9 @@ def cmd_reproduce(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from ._cli_ltca import add_excitation_options, add_ltca_command
-    from ._cli_sensitivity import add_sensitivity_command
-    from ._cli_transient import add_transient_command
+    from .ltca import add_excitation_options, add_ltca_command
+    from .sensitivity import add_sensitivity_command
+    from .transient import add_transient_command
 
     p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -282,18 +222,6 @@ def _parser() -> argparse.ArgumentParser:
     add_ltca_command(sub, _common)
     add_excitation_options(add_sensitivity_command(sub, _common))
     return p
-
-
-def _model_options(c, default_model):
-    """Options shared by the commands that integrate a model at a speed."""
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
-    c.add_argument("--model", choices=["nti", "ntv", "3dof"], default=default_model)
-    c.add_argument("--backlash", choices=["exact", "smooth"], default="exact")
-    c.add_argument("--width", type=float, default=None,
-                   help="smoothing width of --backlash smooth (m, default 0.25e-6)")
-    c.add_argument("--damping-in-backlash", action="store_true",
-                   help="keep the mesh damper on inside the backlash (default: contact only)")
 
 
 def main(argv=None) -> int:

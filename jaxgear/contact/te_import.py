@@ -37,8 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._errors import ParameterError, check_positive
-from ._params import MeshExcitation
+from .._errors import ParameterError, check_positive
+from ..model.params import MeshExcitation
 
 _POSITION = {"cycle": None, "roll_deg": math.pi / 180.0, "roll_rad": 1.0}
 _DEFLECTION = {"qs_um": 1e-6, "qs_m": 1.0}

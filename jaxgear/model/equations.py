@@ -22,9 +22,9 @@ import abc
 import equinox as eqx
 import jax.numpy as jnp
 
-from ._excitation import mesh_frequencies, mesh_signals, motor_torque
-from ._forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
-from ._params import Drivetrain
+from ..model.excitation import mesh_frequencies, mesh_signals, motor_torque
+from ..model.forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
+from ..model.params import Drivetrain
 
 
 class AbstractStiffness(eqx.Module):
@@ -215,7 +215,7 @@ def static_equilibrium(model: GearTrainModel, system: Drivetrain):
     regen); at the tables' own torque this is ``q_j = b_j + dbar_j``. ``xi = Tout / kt``;
     all rates zero. Returns the state y, shape (2 dof,).
     """
-    from ._excitation import mean_torque
+    from ..model.excitation import mean_torque
 
     torque = mean_torque(system.motor, 0.0)
     side = jnp.where(torque >= 0, 1.0, -1.0)

@@ -17,10 +17,10 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ._errors import check_positive
-from ._excitation import mesh_frequencies, rpm_to_rad_s
-from ._mechanics import coordinate_matrix, inverse_mass, stiffness_matrix
-from ._params import Drivetrain
+from .._errors import check_positive
+from ..model.excitation import mesh_frequencies, rpm_to_rad_s
+from ..model.mechanics import coordinate_matrix, inverse_mass, stiffness_matrix
+from ..model.params import Drivetrain
 
 
 class LinearResponse(eqx.Module):

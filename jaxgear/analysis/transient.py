@@ -41,12 +41,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, SolverError, check_finite, check_positive
-from ._excitation import rpm_to_rad_s
-from ._metrics import GRAZING_DEPTH, MOTION_NAMES, motion_type
-from ._model import GearTrainModel, mesh_state
-from ._params import Drivetrain
-from ._simulate import TimeHistory, default_sample_rate, simulate
+from .._errors import ParameterError, SolverError, check_finite, check_positive
+from ..model.excitation import rpm_to_rad_s
+from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES, motion_type
+from ..model.equations import GearTrainModel, mesh_state
+from ..model.params import Drivetrain
+from ..analysis.simulate import TimeHistory, default_sample_rate, simulate
 
 #: Pinion velocity kicks q1' (m/s) tried in turn by :func:`steady_start` to reach the
 #: impacting (upper) branch. At 6800 rpm, That = 0.3 (train A, 200 N m, 3-DOF) the

@@ -13,7 +13,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ._errors import check_positive
+from .._errors import check_positive
 
 
 class AbstractBacklash(eqx.Module):

@@ -19,8 +19,8 @@ import json
 
 import numpy as np
 
-from ._errors import ParameterError
-from ._ltca import (
+from .._errors import ParameterError
+from ..contact.ltca import (
     DEFINITIONS,
     UM,
     Modifications,
@@ -138,7 +138,7 @@ def cmd_ltca(args) -> int:
     payload = _ltca_payload(ex)
     text = _ltca_text(payload, train, torque, j, mods, fbar, args.ltca_definition or "secant")
     if args.out:
-        from .output import csv_bytes, figure_bytes, write_all
+        from ..output import csv_bytes, figure_bytes, write_all
 
         fig = ltca_figure(sol, ex, f"train {train}, {torque:g} N m, mesh {j}")
         cols = {"cycle": sol.cycle, "lte_um": np.asarray(sol.loaded_te) / UM,
@@ -234,7 +234,7 @@ def apply_excitation(system, args):
                ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length", "ltca_definition")):
             raise ParameterError("the tooth modification options and --ltca-definition need --excitation ltca")
         return system
-    from .presets import paper_radii
+    from ..model.presets import paper_radii
 
     radii = np.asarray(system.radii)
     if not np.allclose(radii, paper_radii(), rtol=1e-6, atol=0.0):

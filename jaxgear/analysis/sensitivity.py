@@ -71,13 +71,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._design import check_names, get_param, set_params
-from ._errors import ParameterError, SolverError, check_positive
-from ._excitation import rpm_to_rad_s
-from ._forcelaw import ExactBacklash
-from ._model import GearTrainModel, make_model, static_equilibrium
-from ._params import Drivetrain
-from ._sweep import BLOCKS_PER_REV, Windows, _blocks, check_rpm_grid, choose_windows, sweep_continuation
+from ..analysis.design import check_names, get_param, set_params
+from .._errors import ParameterError, SolverError, check_positive
+from ..model.excitation import rpm_to_rad_s
+from ..model.forcelaw import ExactBacklash
+from ..model.equations import GearTrainModel, make_model, static_equilibrium
+from ..model.params import Drivetrain
+from ..analysis.sweep import BLOCKS_PER_REV, Windows, _blocks, check_rpm_grid, choose_windows, sweep_continuation
 
 def _apply(design, system, values):
     """``system`` with the named ``values``: :func:`set_params`, or ``design.apply``
@@ -576,7 +576,7 @@ def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4, *
     modifications (:class:`jaxgear._design.ContactDesign`) an absolute
     :data:`FD_MODIFICATION_M` (they may be 0).
     """
-    from ._design import CONTACT_PARAMETERS
+    from ..analysis.design import CONTACT_PARAMETERS
 
     out = {}
     for n in _names(design, names):
@@ -597,7 +597,7 @@ def _central_differences(batched, objective, system, names, steps, rel_step, des
 
     A modification of the contact model must exceed its step (it cannot go negative).
     """
-    from ._design import CONTACT_PARAMETERS
+    from ..analysis.design import CONTACT_PARAMETERS
 
     names = _names(design, names)
     steps = steps or finite_difference_steps(system, names, rel_step, design=design)

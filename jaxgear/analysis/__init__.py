@@ -1,0 +1,1 @@
+"""Analyses on any drivetrain: modes, linear response, simulation, sweeps, transients, sensitivities."""

@@ -1,0 +1,5 @@
+"""The ``jaxgear`` command line: :func:`main` and one module per command family."""
+
+from .app import main as main
+
+__all__ = ["main"]

@@ -1,0 +1,135 @@
+"""The matrices of the equations of motion of any :class:`GearTrain` (docs/model.md 3).
+
+With body rotations ``phi`` (rad), mesh deflections and shaft twists are linear
+functionals ``z = R phi`` (rows of :meth:`GearTrain.rows`), and the forces act back
+through the transpose:
+
+    J phi'' = e_m Te(t) - e_l T_load - R^T lambda - alpha J phi',
+    lambda  = [F_1 .. F_m, tau_1 .. tau_s]   (mesh forces N, shaft torques N m).
+
+The integrated coordinates are ``x = T phi`` with T a set of independent rows of R
+(for trees, every row: the mesh deflections and shaft twists themselves, the paper's
+``q1, q2[, xi]``); the other rows follow as ``z = Q x`` with ``Q = R T^+``. The
+drive-mode model (``grounded = False``) drops the shafts to ground and puts the
+balanced mean output torque ``T_load`` on the load body; its rigid rotation is then the
+null space of T and does not appear in x. In x:
+
+    x'' = b_m Te(t) - b_l T_load - A_R lambda(Q x, Q x', t) - alpha x',
+    b_m = T J^-1 e_m,  b_l = T J^-1 e_l,  A_R = T J^-1 R^T.
+
+For the paper's train T = R = B of its Eq. (5) and Q = I.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from .._errors import ParameterError
+from .graph import GearTrain
+
+
+class LinearForm(eqx.Module):
+    """Matrices of one train and load model, built once per integration (SI units).
+
+    Attributes:
+        n: number of integrated coordinates (static).
+        n_mesh: number of meshes (static).
+        identity_q: True when ``Q = I`` (static).
+        q: Q, shape (meshes + shafts, n).
+        a_r: A_R, shape (n, meshes + shafts).
+        b_motor: b_m, shape (n,).
+        load: b_l T_load (constant acceleration of the balanced load), shape (n,).
+        shaft_k, shaft_c: shaft stiffness (N m/rad) and damping (N m s/rad).
+        mesh_c: mesh dampers c_j = beta kbar_j (N s/m).
+        alpha: Rayleigh alpha (1/s).
+    """
+
+    n: int = eqx.field(static=True)
+    n_mesh: int = eqx.field(static=True)
+    identity_q: bool = eqx.field(static=True)
+    q: jnp.ndarray
+    a_r: jnp.ndarray
+    t_rows: jnp.ndarray
+    inertia: jnp.ndarray
+    b_motor: jnp.ndarray
+    load: jnp.ndarray
+    shaft_k: jnp.ndarray
+    shaft_c: jnp.ndarray
+    mesh_c: jnp.ndarray
+    alpha: jnp.ndarray
+
+
+def _rows_for(train: GearTrain, grounded: bool):
+    if grounded:
+        if not train.has_ground_shaft():
+            raise ParameterError(f"{train.name}: the general model needs a shaft to ground"
+                                 " that carries the load; this train has a [load] body only"
+                                 " (use the drive-mode model, nti or ntv)")
+        return train.structure.rows_grounded
+    if train.load_body is None:
+        raise ParameterError(f"{train.name}: the drive-mode model (nti, ntv) needs a [load] body;"
+                             " this train's load is carried by a shaft to ground (use 3dof)")
+    return train.structure.rows_free
+
+
+def linear_form(train: GearTrain, grounded: bool) -> LinearForm:
+    """The :class:`LinearForm` of ``train``: general model (shafts to ground carry the
+    load) when ``grounded``, else the drive-mode model (balanced load, paper Eqs. 6-7)."""
+    sel = _rows_for(train, grounded)
+    r = train.rows(grounded)
+    n_r = r.shape[0]
+    identity = tuple(sel) == tuple(range(n_r))
+    t = r if identity else r[jnp.asarray(sel)]
+    q = jnp.eye(n_r) if identity else r @ jnp.linalg.pinv(t)
+    j = train.inertias()
+    tj = t / j[None, :]
+    names = train.body_names
+    b_motor = tj[:, names.index(train.motor_body)]
+    if grounded:
+        load = jnp.zeros(t.shape[0])
+    else:
+        load = tj[:, names.index(train.load_body)] * train.output_torque()
+    return LinearForm(n=t.shape[0], n_mesh=len(train.meshes), identity_q=identity, q=q,
+                      a_r=tj @ r.T, t_rows=t, inertia=j, b_motor=b_motor, load=load,
+                      shaft_k=train.shaft_stiffness(grounded), shaft_c=train.shaft_damping(grounded),
+                      mesh_c=train.beta * train.kbar, alpha=jnp.asarray(train.alpha, float))
+
+
+def apply_q(form: LinearForm, x):
+    """z = Q x: mesh deflections (without the unloaded TE) and shaft twists."""
+    if form.identity_q:
+        return x
+    return jnp.sum(form.q * x[..., None, :], axis=-1)
+
+
+def stiffness_diagonal(train: GearTrain, grounded: bool):
+    """[kbar_1..kbar_m, k_shaft...] (N/m, N m/rad), the mean stiffness of every row."""
+    return jnp.concatenate([train.kbar, train.shaft_stiffness(grounded)])
+
+
+def mass_matrices(train: GearTrain, grounded: bool):
+    """(A, K) in x: inverse mass ``A = T J^-1 T^T`` and mean stiffness ``K = Q^T diag(k) Q``."""
+    form = linear_form(train, grounded)
+    a = form.t_rows / form.inertia[None, :] @ form.t_rows.T
+    k = stiffness_diagonal(train, grounded)
+    kx = form.q.T @ (k[:, None] * form.q)
+    return form, a, kx
+
+
+def static_forces(train: GearTrain, grounded: bool, torque, offsets=None):
+    """Static row forces lambda (mesh forces N, shaft torques N m) and coordinates x.
+
+    Solves ``A Q^T lambda = b_m T - b_l T_load`` with ``lambda = diag(k) (Q x - o)``
+    for the row offsets ``o`` (m; default 0), all meshes in contact with mean stiffness.
+    Returns lambda, shape (meshes + shafts,); with ``offsets`` given, (lambda, x).
+    """
+    form, a, kx = mass_matrices(train, grounded)
+    scale = torque / train.motor.torque
+    rhs = form.b_motor * torque - form.load * scale
+    p = jnp.linalg.solve(a, rhs)                        # Q^T lambda
+    k = stiffness_diagonal(train, grounded)
+    o = jnp.zeros(k.shape[0]) if offsets is None else offsets
+    x = jnp.linalg.solve(kx, p + form.q.T @ (k * o))
+    lam = k * (apply_q(form, x) - o)
+    return lam if offsets is None else (lam, x)
