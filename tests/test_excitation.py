@@ -20,19 +20,19 @@ def test_mesh_signals_match_autodiff_of_the_series(train):
         sig = ex.mesh_signals(mesh, t, wm)
         k, kd, _ = ex.with_rates(lambda tt: ex.mesh_stiffness(mesh, tt, wm), t)
         qs, qsd, _ = ex.with_rates(lambda tt: ex.static_deflection(mesh, tt, wm), t)
-        _, ed, edd = ex.with_rates(lambda tt: ex.unloaded_te(mesh, tt, wm), t)
-        np.testing.assert_allclose([sig.k, sig.k_rate, sig.qs, sig.qs_rate, sig.eps_rate, sig.eps_accel],
-                                   [k, kd, qs, qsd, ed, edd], rtol=1e-10, atol=1e-18)
+        e, ed, _ = ex.with_rates(lambda tt: ex.unloaded_te(mesh, tt, wm), t)
+        np.testing.assert_allclose([sig.k, sig.k_rate, sig.qs, sig.qs_rate, sig.eps, sig.eps_rate],
+                                   [k, kd, qs, qsd, e, ed], rtol=1e-10, atol=1e-18)
 
 
 def test_ntv_excitation_rate_is_the_derivative(train_a200):
-    """NTV: e = q_s - Fbar/k(t); its rate from the model equals d/dt by autodiff."""
+    """NTV: the offset e + eps, e = q_s - Fbar/k(t): its rate from the model equals d/dt by autodiff."""
     m = jg.make_model("ntv")
     w1 = 2 * np.pi * 9000 / 60
     t = 3.3e-3
-    e, de = jax.jvp(lambda tt: jg.model.equations.excitation(m, train_a200, tt, w1).e, (t,), (1.0,))
+    e, de = jax.jvp(lambda tt: jg.model.equations.excitation(m, train_a200, tt, w1).offset, (t,), (1.0,))
     exc = jg.model.equations.excitation(m, train_a200, t, w1)
-    np.testing.assert_allclose(np.asarray(exc.e_rate), np.asarray(de), rtol=1e-10)
+    np.testing.assert_allclose(np.asarray(exc.offset_rate), np.asarray(de), rtol=1e-10)
 
 
 def test_motor_torque_ripple_and_reversal():
@@ -57,5 +57,5 @@ def test_fundamental_period_covers_every_excitation(train_a200):
     s = eqx.tree_at(lambda s: (s.motor.ze, s.motor.ripple), train_a200, (8.0, jnp.array([0.3])))
     a = jg.model.equations.excitation(m, s, 0.0123, w1)
     b = jg.model.equations.excitation(m, s, 0.0123 + tau_f, w1)
-    np.testing.assert_allclose(np.asarray(a.e), np.asarray(b.e), rtol=1e-9)
+    np.testing.assert_allclose(np.asarray(a.offset), np.asarray(b.offset), rtol=1e-9)
     assert float(a.torque) == pytest.approx(float(b.torque), rel=1e-9)

@@ -1,36 +1,43 @@
-"""Linear frequency-domain response: all meshes in contact, mean stiffness.
+"""Linear frequency-domain response of any gear train: every mesh in contact, mean stiffness.
 
-With both meshes on the drive flank and ``k_j = kbar_j``, Eqs. (5)-(7) are linear and
-time-invariant in ``x = (q1 - b1, q2 - b2[, xi])``:
+With every mesh on the drive flank and ``k_j = kbar_j``, the equations of motion
+(:mod:`jaxgear.model.equations`) are linear and time-invariant in the integrated
+coordinates x:
 
-    x'' + (alpha I + A C_m) x' + A K x = B J^-1 T(t) + A (K e + C_m e') - alpha eps' - eps''
+    x'' + (alpha I + A_R diag(c) Q) x' + A_R diag(k) Q x
+        = b_m Te(t) - b_l T_load + A_R (diag(k) o(t) + diag(c) o'(t))
 
-with ``A = B J^-1 B^T``, ``K = diag(kbar[, kt])``, ``C_m = beta K``. Every excitation
-is a sum of harmonics (motor ripple at k Ze w1, static deflection and unloaded TE at
-k w_mj), so the steady response is the superposition of one complex solve per
-harmonic: no time stepping. Engineers use this for whine; jaxgear also uses it as the
-independent check of the time integration.
+with the row offsets ``o = [e_j + eps_j; 0]`` (``e_j = q_sj - Fbar_j / kbar_j``, Eq. 7)
+and ``q = Q x - eps``. Every excitation is a sum of harmonics (motor ripple at
+k Ze w1, static deflection and unloaded TE at k w_mj), so the steady response is the
+superposition of one complex solve per harmonic: no time stepping. Engineers use this
+for whine; jaxgear also uses it as the independent check of the time integration, and
+:func:`linear_sweep` evaluates it over a whole speed grid in one vectorised call.
 """
 
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
+import numpy as np
 
 from .._errors import check_positive
-from ..model.excitation import mesh_frequencies, rpm_to_rad_s
-from ..model.mechanics import coordinate_matrix, inverse_mass, stiffness_matrix
-from ..model.params import Drivetrain
+from ..model.equations import make_model, static_coordinates
+from ..model.excitation import rpm_to_rad_s
+from ..model.graph import as_train
+from ..model.linear_form import linear_form, stiffness_diagonal
+from ..model.mechanics import is_grounded
 
 
 class LinearResponse(eqx.Module):
-    """Steady linear response as harmonics ``x(t) = mean + sum Re[X_i exp(j w_i t)]``.
+    """Steady linear response as harmonics ``z(t) = mean + sum Re[Z_i exp(j w_i t)]``.
 
     Attributes:
-        mean: static coordinates (q1, q2[, xi]) (m[, rad]), shape (n,).
+        mean: static coordinates (mesh deflections m, shaft twists rad), shape (C,).
         frequencies: harmonic angular frequencies w_i (rad/s), shape (H,).
-        amplitudes: complex amplitudes X_i (m[, rad]), shape (H, n).
-        sources: what drives each harmonic: 0 motor ripple, 1 mesh 1, 2 mesh 2.
+        amplitudes: complex amplitudes Z_i (m, rad), shape (H, C).
+        sources: what drives each harmonic: 0 motor ripple, j + 1 mesh j.
     """
 
     mean: jnp.ndarray
@@ -39,13 +46,13 @@ class LinearResponse(eqx.Module):
     sources: jnp.ndarray
 
     def __call__(self, t):
-        """Coordinates at times ``t`` (s): shape (len(t), n)."""
+        """Coordinates at times ``t`` (s): shape (len(t), C)."""
         t = jnp.atleast_1d(t)
         phase = jnp.exp(1j * self.frequencies[None, :] * t[:, None])
         return self.mean[None, :] + jnp.real(phase @ self.amplitudes)
 
     def rms(self):
-        """Long-time rms about the mean, ``sqrt(sum |X_i|^2 / 2)``, per coordinate.
+        """Long-time rms about the mean, ``sqrt(sum |Z_i|^2 / 2)``, per coordinate.
 
         Harmonics at the same frequency are added as complex numbers first.
         """
@@ -57,66 +64,106 @@ class LinearResponse(eqx.Module):
         return jnp.sqrt(jnp.sum(power, axis=0) / 2.0)
 
 
-def linear_response(system: Drivetrain, rpm, dof: int = 2) -> LinearResponse:
+def _harmonic_table(train):
+    """Static description of every harmonic: (source, mesh or -1, order factor, kind, index)."""
+    out = []
+    motor = train.motor
+    for i in range(motor.ripple.shape[0]):
+        out.append((0, -1, i + 1, "ripple", i))
+    for j, m in enumerate(train.meshes):
+        ex = m.excitation
+        for i in range(ex.delta.shape[0]):
+            out.append((j + 1, j, i + 1, "delta", i))
+        for i in range(ex.upsilon.shape[0]):
+            out.append((j + 1, j, i + 1, "upsilon", i))
+    return out
+
+
+def _response(train, grounded, w1):
+    form = linear_form(train, grounded)
+    k = stiffness_diagonal(train, grounded)
+    c = jnp.concatenate([form.mesh_c, form.shaft_c])
+    n_r, m = k.shape[0], form.n_mesh
+    eye = jnp.eye(form.n)
+    a_k = form.a_r @ (k[:, None] * form.q)
+    a_c = form.a_r @ (c[:, None] * form.q)
+    tbar = train.motor.torque
+    freqs, rhs, eps_rows, srcs = [], [], [], []
+    for src, j, order, kind, i in _harmonic_table(train):
+        if kind == "ripple":
+            # Tbar That_k sin(k we t + g_k) = Re[-j Tbar That_k e^{j g_k} e^{j k we t}]
+            w = order * train.motor.ze * w1
+            amp = -1j * tbar * train.motor.ripple[i] * jnp.exp(1j * train.motor.ripple_phase[i])
+            freqs.append(w)
+            rhs.append(form.b_motor * amp)
+            eps_rows.append(jnp.zeros(n_r, complex))
+            srcs.append(0)
+            continue
+        mesh = train.meshes[j]
+        ex = mesh.excitation
+        w = order * train.mesh_orders[j] * w1
+        shift = -order * 2 * jnp.pi * mesh.phase
+        a, p = (ex.delta, ex.psi) if kind == "delta" else (ex.upsilon, ex.theta)
+        o_hat = jnp.zeros(n_r, complex).at[j].set(a[i] * jnp.exp(1j * (p[i] + shift)))
+        freqs.append(w)
+        rhs.append(form.a_r @ ((k + 1j * w * c) * o_hat))
+        eps_rows.append(o_hat if kind == "upsilon" else jnp.zeros(n_r, complex))
+        srcs.append(src)
+    mean = static_coordinates(make_model("3dof" if grounded else "nti"), train)
+    if not freqs:
+        return LinearResponse(mean=mean, frequencies=jnp.zeros(0), amplitudes=jnp.zeros((0, n_r), complex),
+                              sources=jnp.zeros(0, int))
+    freqs = jnp.stack(freqs)
+    rhs = jnp.stack(rhs)
+    eps_rows = jnp.stack(eps_rows)
+
+    def solve(w, f, e):
+        z = -(w ** 2) * eye + 1j * w * (form.alpha * eye + a_c) + a_k
+        x = jnp.linalg.solve(z, f)
+        return form.q @ x - e
+
+    amps = jax.vmap(solve)(freqs, rhs, eps_rows)
+    del m
+    return LinearResponse(mean=mean, frequencies=freqs, amplitudes=amps, sources=jnp.asarray(srcs))
+
+
+def linear_response(system, rpm, dof=None) -> LinearResponse:
     """Frequency-domain steady response of the linearised model at ``rpm`` (rev/min).
 
     Args:
         system: the drivetrain (steady drive: the reversal schedule is ignored).
-        rpm: input speed Omega1 (rev/min).
-        dof: 2 (NTI drive-mode model, Eq. 7) or 3 (general model with k_j = kbar_j).
+        rpm: motor speed Omega1 (rev/min).
+        dof: the load model: 2 / "drive" (the paper's NTI drive-mode model, Eq. 7) or
+            3 / "general" (shafts to ground carry the load, k_j = kbar_j); default
+            the drive-mode model when the train has a load body.
 
     Returns:
-        :class:`LinearResponse`; ``q_j = x_j + b_j`` is added into ``mean``.
+        :class:`LinearResponse` in the reported coordinates (mesh deflections q_j,
+        including the flank offset b_j in ``mean``, then shaft twists).
     """
     check_positive("rpm", rpm, "rev/min")
-    w1 = rpm_to_rad_s(jnp.asarray(rpm, float))
-    n = dof
-    bmat = coordinate_matrix(system, n)
-    a = inverse_mass(system, n)
-    k = stiffness_matrix(system, n)
-    cm = system.beta * k
-    eye = jnp.eye(n)
-    jinv_b = bmat / system.inertias[None, :]          # B J^-1, shape (n, 3)
-    motor = system.motor
-    tbar = motor.torque
-    pad = (lambda v: jnp.concatenate([v, jnp.zeros(1, v.dtype)])) if n == 3 else (lambda v: v)
+    train = as_train(system)
+    return _response(train, is_grounded(train, dof), rpm_to_rad_s(jnp.asarray(rpm, float)))
 
-    # static part: A K x0 = B J^-1 [Tbar, 0, -Tout] + A K ebar
-    t_load = jnp.stack([tbar, 0.0 * tbar, -system.output_torque() if n == 2 else 0.0 * tbar])
-    ebar = pad(system.dbar - system.excitation_loads() / system.kbar)
-    x0 = jnp.linalg.solve(a @ k, jinv_b @ t_load + a @ k @ ebar)
-    mean = x0 + pad(system.half_backlash)
 
-    freqs, rhs, srcs = [], [], []
-    # motor ripple: Tbar That_k sin(k we t + g_k) = Re[-j Tbar That_k e^{j g_k} e^{j k we t}]
-    kk = jnp.arange(1, motor.ripple.shape[0] + 1, dtype=float)
-    amp = -1j * tbar * motor.ripple * jnp.exp(1j * motor.ripple_phase)
-    for i in range(motor.ripple.shape[0]):
-        freqs.append(kk[i] * motor.ze * w1)
-        rhs.append(jinv_b[:, 0] * amp[i])
-        srcs.append(0)
-    wm = mesh_frequencies(system, w1)
-    for j, mesh in enumerate(system.meshes):
-        unit = jnp.zeros(n).at[j].set(1.0)
-        for i in range(mesh.delta.shape[0]):
-            w = (i + 1) * wm[j]
-            e_hat = mesh.delta[i] * jnp.exp(1j * mesh.psi[i]) * unit
-            freqs.append(w)
-            rhs.append(a @ (k @ e_hat + 1j * w * (cm @ e_hat)))
-            srcs.append(j + 1)
-        for i in range(mesh.upsilon.shape[0]):
-            w = (i + 1) * wm[j]
-            eps_hat = mesh.upsilon[i] * jnp.exp(1j * mesh.theta[i]) * unit
-            freqs.append(w)
-            rhs.append(-(1j * w * system.alpha - w ** 2) * eps_hat)
-            srcs.append(j + 1)
-    freqs = jnp.stack(freqs)
-    rhs = jnp.stack(rhs)
+@eqx.filter_jit
+def _rms_over(train, grounded, w1s):
+    return jax.vmap(lambda w: _response(train, grounded, w).rms())(w1s)
 
-    def solve(w, f):
-        z = -(w ** 2) * eye + 1j * w * (system.alpha * eye + a @ cm) + a @ k
-        return jnp.linalg.solve(z, f)
 
-    amps = jnp.stack([solve(freqs[i], rhs[i]) for i in range(freqs.shape[0])])
-    return LinearResponse(mean=mean, frequencies=freqs, amplitudes=amps,
-                          sources=jnp.asarray(srcs))
+def linear_sweep(system, rpm, dof=None) -> np.ndarray:
+    """rms of every coordinate of the linear response over a speed grid, in one vectorised call.
+
+    Args:
+        rpm: speeds (rev/min), shape (S,).
+        dof: load model, as in :func:`linear_response`.
+
+    Returns:
+        numpy array (S, C): rms about the mean (m for meshes, rad for shafts).
+    """
+    from .sweep import check_rpm_grid
+
+    rpm = check_rpm_grid(rpm)
+    train = as_train(system)
+    g = is_grounded(train, dof)
+    return np.asarray(_rms_over(train, g, rpm_to_rad_s(jnp.asarray(rpm))))

@@ -1,8 +1,10 @@
-"""Linearised modal analysis: both meshes in drive-side contact, mean stiffness.
+"""Linearised modal analysis of any gear train: every mesh in drive-side contact, mean stiffness.
 
-The linear model about the static equilibrium is ``M x'' + C x' + K x = f`` with
-``M = (B J^-1 B^T)^-1``, ``K = diag(kbar_1, kbar_2[, kt])`` and Rayleigh damping
-``C = alpha M + beta K`` (paper Eqs. 5-7 with ``k_j(t) = kbar_j``).
+The linear model about the static equilibrium is ``M x'' + C x' + K x = f`` in the
+integrated coordinates (:mod:`jaxgear.model.mechanics`): ``M = (T J^-1 T^T)^-1``,
+``K = Q^T diag(kbar_j, k_shaft) Q`` and ``C = alpha M + Q^T diag(c) Q`` (paper Eqs. 5-7
+with ``k_j(t) = kbar_j``; for the paper's train ``K = diag(kbar_1, kbar_2[, kt])`` and
+``C = alpha M + beta K``). Shapes are reported in the mesh/shaft coordinates and by body.
 """
 
 from __future__ import annotations
@@ -11,9 +13,10 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError
-from ..model.mechanics import damping_matrix, inverse_mass, stiffness_matrix
-from ..model.params import Drivetrain
+from ..model.graph import as_train
+from ..model.mechanics import (damping_matrix, driveline_stiffness_for_frequency, inverse_mass,
+                               is_grounded, stiffness_matrix)
+from ..model.linear_form import linear_form
 
 
 class Modes(eqx.Module):
@@ -21,66 +24,76 @@ class Modes(eqx.Module):
 
     Attributes:
         frequencies_hz: undamped natural frequencies f_n (Hz), ascending, shape (n,).
-        shapes: mode shapes as columns in the model coordinates (q1, q2[, xi]),
-            each scaled so that its q1 entry is 1; shape (n, n).
+        shapes: mode shapes as columns in the coordinates ``names`` (mesh deflections,
+            then shaft twists: (q1, q2[, xi]) for the paper's train), each scaled so that
+            its first entry is 1 (or its largest, where the first is zero); shape (C, n).
+        body_shapes: the same modes as body rotations (rad), columns scaled to a largest
+            entry of +1; for the drive-mode model with zero total angular momentum
+            (no rigid rotation in them); shape (bodies, n).
         damping_ratios: modal damping ratios zeta_i = phi_i^T C phi_i / (2 w_i m_i).
-            Exact for the Rayleigh damping of the model, which is classical.
+        names: coordinate names; bodies: body names (static).
     """
 
     frequencies_hz: jnp.ndarray
     shapes: jnp.ndarray
     damping_ratios: jnp.ndarray
+    body_shapes: jnp.ndarray = None
+    names: tuple = eqx.field(static=True, default=())
+    bodies: tuple = eqx.field(static=True, default=())
 
     def to_dict(self) -> dict:
-        """Plain-Python form: ``{"frequencies_hz", "mode_shapes", "damping_ratios"}``."""
-        return {
+        """Plain-Python form: frequencies_hz, mode_shapes (per mode, by coordinate),
+        body_shapes (per mode, by body), damping_ratios, coordinates, bodies."""
+        out = {
             "frequencies_hz": np.asarray(self.frequencies_hz).tolist(),
-            "mode_shapes": np.asarray(self.shapes).T.tolist(),
+            "mode_shapes": np.round(np.asarray(self.shapes).T, 12).tolist(),
             "damping_ratios": np.asarray(self.damping_ratios).tolist(),
+            "coordinates": list(self.names),
         }
+        if self.body_shapes is not None:
+            out["body_shapes"] = np.round(np.asarray(self.body_shapes).T, 12).tolist()
+            out["bodies"] = list(self.bodies)
+        return out
 
 
-def modes(system: Drivetrain, dof: int = 2) -> Modes:
-    """Modal analysis of the linearised 2-DOF (Eq. 7) or 3-DOF (Eq. 5) model.
+def _first_nonzero_scale(v):
+    """Scale columns so that the first entry of clear size is 1."""
+    big = jnp.abs(v) > 1e-9 * jnp.max(jnp.abs(v), axis=0, keepdims=True)
+    first = jnp.argmax(big, axis=0)
+    return v / v[first, jnp.arange(v.shape[1])][None, :]
+
+
+def modes(system, dof=None) -> Modes:
+    """Modal analysis of the linearised drive-mode (Eqs. 6-7) or general (Eq. 5) model.
 
     Args:
-        system: the drivetrain.
-        dof: 2 for the drive-mode model (q1, q2), 3 for the general model (q1, q2, xi).
+        system: a :class:`jaxgear.GearTrain` or the paper's Drivetrain.
+        dof: the load model (see :mod:`jaxgear.model.mechanics`): 2 / "drive" or
+            3 / "general", or a model; default the drive-mode model when the train has
+            a load body.
 
     Returns:
-        :class:`Modes` with frequencies (Hz), shapes (q1 entry = 1) and damping ratios.
+        :class:`Modes`: frequencies (Hz), shapes, body shapes and damping ratios.
         Differentiable with respect to every leaf of ``system``.
     """
-    a = inverse_mass(system, dof)
-    k = stiffness_matrix(system, dof)
-    ks = jnp.sqrt(jnp.diag(k))
-    s = ks[:, None] * a * ks[None, :]
-    s = 0.5 * (s + s.T)
-    w2, v = jnp.linalg.eigh(s)
+    train = as_train(system)
+    g = is_grounded(train, dof)
+    a = inverse_mass(train, g)
+    k = stiffness_matrix(train, g)
+    lch = jnp.linalg.cholesky(0.5 * (a + a.T))
+    s = lch.T @ k @ lch
+    w2, psi = jnp.linalg.eigh(0.5 * (s + s.T))
     w = jnp.sqrt(w2)
-    phi = v / ks[:, None]                      # A K phi = w^2 phi, phi^T K phi = 1
-    c = damping_matrix(system, dof)
-    zeta = w * jnp.einsum("in,ij,jn->n", phi, c, phi) / 2.0
-    shapes = phi / phi[0:1, :]
-    return Modes(frequencies_hz=w / (2 * jnp.pi), shapes=shapes, damping_ratios=zeta)
+    phi = lch @ psi                               # A K phi = w^2 phi, phi^T M phi = 1
+    c = damping_matrix(train, g)
+    zeta = jnp.einsum("in,ij,jn->n", phi, c, phi) / (2.0 * w)
+    form = linear_form(train, g)
+    z = form.q @ phi
+    bodies = (form.t_rows.T @ jnp.linalg.solve(a, phi)) / form.inertia[:, None]
+    i = jnp.argmax(jnp.abs(bodies), axis=0)
+    bodies = bodies / bodies[i, jnp.arange(bodies.shape[1])][None, :]
+    return Modes(frequencies_hz=w / (2 * jnp.pi), shapes=_first_nonzero_scale(z), damping_ratios=zeta,
+                 body_shapes=bodies, names=train.coordinate_names(g), bodies=train.body_names)
 
 
-def driveline_stiffness_for_frequency(system: Drivetrain, fd_hz: float, *, iterations=60,
-                                      rtol=1e-12) -> float:
-    """The kt (N m/rad) that puts the lowest 3-DOF mode at ``fd_hz`` (MODEL.md 7).
-
-    Fixed-point iteration ``kt <- kt (fd / f1)^2``, which converges because the
-    driveline mode frequency grows as sqrt(kt) while the meshes are much stiffer.
-    """
-    if not np.isfinite(fd_hz) or fd_hz <= 0:
-        raise ParameterError(f"fd = {fd_hz} Hz: must be finite and positive")
-    kt = float(np.asarray(system.kt))
-    for _ in range(iterations):
-        f1 = float(modes(eqx.tree_at(lambda s: s.kt, system, kt), dof=3).frequencies_hz[0])
-        new = kt * (fd_hz / f1) ** 2
-        if abs(new - kt) <= rtol * kt:
-            return new
-        kt = new
-    raise RuntimeError(f"kt for fd = {fd_hz} Hz did not converge (last kt = {kt} N m/rad)")
-
-
+__all__ = ["Modes", "modes", "driveline_stiffness_for_frequency"]

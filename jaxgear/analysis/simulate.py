@@ -23,8 +23,10 @@ import numpy as np
 
 from .._errors import ParameterError, SolverError, check_positive
 from ..model.excitation import rpm_to_rad_s
-from ..model.equations import GearTrainModel, mesh_state, static_equilibrium, vector_field
-from ..model.params import Drivetrain
+from ..model.equations import (GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare,
+                               static_equilibrium)
+from ..model.graph import as_train
+from ..model.linear_form import apply_q
 
 LENGTH_SCALE = 1e-6        # m per unit of the integrated deflections
 RATE_SCALE = 1e-6 * 1e4    # m/s per unit of the integrated rates
@@ -35,12 +37,16 @@ class TimeHistory(eqx.Module):
 
     Attributes:
         t: times (s), shape (N,).
-        q: coordinates (q1, q2[, xi]) (m, m[, rad]), shape (N, dof).
-        qd: their rates (m/s[, rad/s]), shape (N, dof).
-        force: mesh forces F_1, F_2 (N), shape (N, 2).
-        relative: q_j - e_j (m), the argument of the backlash law, shape (N, 2).
-        half_backlash: b_j (m), shape (2,).
-        mean_force: static mesh forces Fbar_j (N), shape (2,).
+        q: coordinates: the mesh deflections q_j (m), then the twist of every shaft of
+            the model (rad): (q1, q2[, xi]) for the paper's train; shape (N, C).
+        qd: their rates (m/s, rad/s), shape (N, C).
+        force: mesh forces F_j (N), shape (N, meshes).
+        relative: q_j - e_j (m), the argument of the backlash law, shape (N, meshes).
+        half_backlash: b_j (m), shape (meshes,).
+        mean_force: static mesh forces Fbar_j (N), shape (meshes,).
+        shaft_torque: dynamic torque in every shaft of the model (N m), shape (N, shafts).
+        names: names of the coordinates (meshes, then shafts).
+        final_state: the integrated state (x, x') at the last sample, to continue from.
         rpm: input speed (rev/min).
         num_steps: accepted solver steps.
     """
@@ -54,6 +60,9 @@ class TimeHistory(eqx.Module):
     mean_force: jnp.ndarray
     rpm: float
     num_steps: int
+    shaft_torque: jnp.ndarray = None
+    names: tuple = eqx.field(static=True, default=())
+    final_state: jnp.ndarray = None
 
     @property
     def contact_state(self):
@@ -67,29 +76,44 @@ class TimeHistory(eqx.Module):
         return self.t >= start
 
 
-def _scale(dof):
-    return jnp.concatenate([jnp.full((dof,), LENGTH_SCALE), jnp.full((dof,), RATE_SCALE)])
+def _scale(n):
+    return jnp.concatenate([jnp.full((n,), LENGTH_SCALE), jnp.full((n,), RATE_SCALE)])
 
 
 def _scaled_field(t, ys, args):
-    model = args[0]
-    s = _scale(model.dof)
-    return vector_field(t, ys * s, args) / s
+    model, train, form, w1 = args
+    s = _scale(form.n)
+    return dynamics(model, form, ys * s, excitation(model, train, t, w1)) / s
 
 
 @eqx.filter_jit
 def _solve(model, system, w1, y0, ts, rtol, atol, max_steps, jump_ts):
-    s = _scale(model.dof)
+    train, form = prepare(model, system)
+    s = _scale(form.n)
     controller = diffrax.PIDController(rtol=rtol, atol=atol, jump_ts=jump_ts)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(_scaled_field), diffrax.Tsit5(), t0=ts[0], t1=ts[-1], dt0=None,
-        y0=y0 / s, args=(model, system, w1), saveat=diffrax.SaveAt(ts=ts),
+        y0=y0 / s, args=(model, train, form, w1), saveat=diffrax.SaveAt(ts=ts),
         stepsize_controller=controller, max_steps=max_steps, throw=False,
     )
     ys = sol.ys * s
-    n = model.dof
-    ms = jax.vmap(lambda t, y: mesh_state(model, system, t, y[:2], y[n:n + 2], w1))(ts, ys)
-    return ys, ms.force, ms.relative, sol.result, sol.stats["num_accepted_steps"]
+
+    def outputs(t, y):
+        exc = excitation(model, train, t, w1)
+        ms = mesh_forces(model, form, y, exc)
+        z = coordinates(form, y, exc)
+        zd = apply_q(form, y[form.n:]).at[:form.n_mesh].add(-eps_rate(model, train, t, w1))
+        m = form.n_mesh
+        tau = form.shaft_k * z[m:] + form.shaft_c * zd[m:]
+        return z, zd, ms.force, ms.relative, tau
+
+    z, zd, force, rel, tau = jax.vmap(outputs)(ts, ys)
+    return z, zd, force, rel, tau, ys[-1], sol.result, sol.stats["num_accepted_steps"]
+
+
+def eps_rate(model, train, t, w1):
+    """Rates of the unloaded TE eps_j'(t) (m/s), one per mesh."""
+    return jax.jvp(lambda tt: excitation(model, train, tt, w1).eps, (t,), (jnp.ones_like(t),))[1]
 
 
 def check_result(result, what: str) -> None:
@@ -102,13 +126,13 @@ def check_result(result, what: str) -> None:
                           " raise max_steps, loosen rtol, or shorten the run")
 
 
-def default_sample_rate(system: Drivetrain, rpm: float) -> float:
-    """Samples per second for saved histories: 64 per mesh-1 period, at least 20 kHz."""
-    fm1 = system.mesh_orders[0] * rpm / 60.0
+def default_sample_rate(system, rpm: float) -> float:
+    """Samples per second for saved histories: 64 per period of the fastest mesh, at least 20 kHz."""
+    fm1 = max(as_train(system).mesh_orders) * rpm / 60.0
     return max(64.0 * fm1, 2.0e4)
 
 
-def simulate(system: Drivetrain, model: GearTrainModel, rpm: float, duration: float, *,
+def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
              y0=None, t0: float = 0.0, sample_rate_hz: float | None = None,
              rtol: float = 1e-8, atol: float = 1e-8, max_steps: int = 4_000_000) -> TimeHistory:
     """Integrate the model at a constant input speed.
@@ -118,7 +142,7 @@ def simulate(system: Drivetrain, model: GearTrainModel, rpm: float, duration: fl
         model: the model (see :func:`jaxgear.make_model`).
         rpm: nominal input-shaft speed Omega1 (rev/min), > 0.
         duration: simulated time (s) after ``t0``, > 0.
-        y0: initial state (x, x') in SI units, shape (2 dof,); default the static
+        y0: initial state (x, x') in SI units, shape (2 n,); default the static
             equilibrium on the drive flank (:func:`static_equilibrium`).
         t0: start time (s); the excitations are phased from t = 0.
         sample_rate_hz: rate of the saved samples (Hz); default 64 per mesh period.
@@ -140,23 +164,24 @@ def simulate(system: Drivetrain, model: GearTrainModel, rpm: float, duration: fl
     if y0 is None:
         y0 = static_equilibrium(model, system)
     y0 = jnp.asarray(y0, float)
-    if y0.shape != (2 * model.dof,):
-        raise ParameterError(f"y0 has shape {y0.shape}: the {model.name or model.dof} model needs ({2 * model.dof},)")
+    train, form = prepare(model, system)
+    if y0.shape != (2 * form.n,):
+        raise ParameterError(f"y0 has shape {y0.shape}: the {model.name} model of this train needs ({2 * form.n},)")
     if not np.all(np.isfinite(np.asarray(y0))):
         raise ParameterError(f"y0 = {np.asarray(y0)}: must be finite")
     jump_ts = _jump_times(system, float(ts[0]), float(ts[-1]))
-    ys, force, rel, result, steps = _solve(model, system, rpm_to_rad_s(jnp.asarray(rpm, float)), y0,
+    q, qd, force, rel, tau, y_end, result, steps = _solve(model, system, rpm_to_rad_s(jnp.asarray(rpm, float)), y0,
                                            ts, rtol, atol, max_steps, jump_ts)
     check_result(result, f"simulate at {rpm} rpm")
-    if not np.all(np.isfinite(np.asarray(ys))):
+    if not np.all(np.isfinite(np.asarray(q))) or not np.all(np.isfinite(np.asarray(qd))):
         raise SolverError(f"simulate at {rpm} rpm: the state became non-finite")
-    d = model.dof
-    return TimeHistory(t=ts, q=ys[:, :d], qd=ys[:, d:], force=force, relative=rel,
-                       half_backlash=system.half_backlash, mean_force=system.mean_mesh_forces(),
-                       rpm=float(rpm), num_steps=int(steps))
+    return TimeHistory(t=ts, q=q, qd=qd, force=force, relative=rel,
+                       half_backlash=train.half_backlash, mean_force=train.mean_mesh_forces(),
+                       rpm=float(rpm), num_steps=int(steps), shaft_torque=tau,
+                       names=train.coordinate_names(model.grounded), final_state=y_end)
 
 
-def _jump_times(system: Drivetrain, t0: float, t1: float):
+def _jump_times(system, t0: float, t1: float):
     """Times where the motor torque is not smooth (start/end of the reversal), or None."""
     try:
         ts = float(np.asarray(system.motor.t_star))

@@ -40,7 +40,9 @@ import numpy as np
 from .._errors import ParameterError, SolverError, check_positive
 from ..model.excitation import rpm_to_rad_s
 from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES
-from ..model.equations import GearTrainModel, dynamics, excitation, mesh_forces, static_equilibrium
+from ..model.equations import (GearTrainModel, coordinate_count, coordinates, dynamics, excitation, mesh_forces, prepare,
+                               static_coordinates, static_equilibrium)
+from ..model.graph import as_train
 from ..analysis.modes import modes
 from ..model.params import Drivetrain
 
@@ -125,9 +127,9 @@ def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
     if steps_per_cycle < 4:
         raise ParameterError(f"steps_per_cycle = {steps_per_cycle}: need at least 4")
     ze = float(np.asarray(system.motor.ze))
-    order = max(system.mesh_orders[0], ze)
+    order = max(max(as_train(system).mesh_orders), ze)
     steps_per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
-    m = modes(system, 2)
+    m = modes(system)
     sigma = np.asarray(m.damping_ratios) * 2 * np.pi * np.asarray(m.frequencies_hz)
     tau = 1.0 / float(np.min(sigma))                      # slowest decay time (s)
     rev_time = 60.0 / float(np.max(rpm))                  # shortest revolution (s)
@@ -169,20 +171,20 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     (:mod:`jaxgear._sensitivity`).
 
     Args:
-        accumulate: optional ``accumulate(acc, kb, ys, forces) -> acc``, called after
-            every block with the block index ``kb`` (float), the step-end states
-            ``ys`` (block, 2 dof) and their :class:`jaxgear.MeshForces`; ``acc0`` is
-            the initial accumulator.
-        record: also return every step-end state and mesh force.
+        accumulate: optional ``accumulate(acc, kb, zs, forces) -> acc``, called after
+            every block with the block index ``kb`` (float), the step-end coordinates
+            ``zs`` (block, C) (mesh deflections q_j, shaft twists: :func:`coordinates`)
+            and their :class:`MeshState`; ``acc0`` is the initial accumulator.
+        record: also return every step-end coordinate vector and mesh force.
         checkpoint: rematerialise each block in reverse mode (memory O(blocks)).
 
-    Returns (theta, y, acc or None), or (theta, y, (states, forces)) with ``record``.
+    Returns (theta, y, acc or None), or (theta, y, (coordinates, forces)) with ``record``.
     """
     block = steps_per_rev // BLOCKS_PER_REV
     h = 2 * jnp.pi / (w1 * steps_per_rev)
     t0 = theta / w1
-    n = model.dof
-    ex_at = jax.vmap(lambda t: excitation(model, system, t, w1))
+    train, form = prepare(model, system)
+    ex_at = jax.vmap(lambda t: excitation(model, train, t, w1))
 
     def one_block(carry, kb):
         y, acc = carry
@@ -194,19 +196,20 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
 
         def step(y, e):
             e0, em, e1 = e
-            k1 = dynamics(model, system, y, e0)
-            k2 = dynamics(model, system, y + h / 2 * k1, em)
-            k3 = dynamics(model, system, y + h / 2 * k2, em)
-            k4 = dynamics(model, system, y + h * k3, e1)
+            k1 = dynamics(model, form, y, e0)
+            k2 = dynamics(model, form, y + h / 2 * k1, em)
+            k3 = dynamics(model, form, y + h / 2 * k2, em)
+            k4 = dynamics(model, form, y + h * k3, e1)
             y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             return y, y
 
         y, ys = jax.lax.scan(step, y, stages)
         if accumulate is not None or record:
-            ms = jax.vmap(lambda yy, e: mesh_forces(model, system, yy[:2], yy[n:n + 2], e))(ys, stages[2])
+            ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
+            zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])
         if accumulate is not None:
-            acc = accumulate(acc, kb, ys, ms)
-        return (y, acc), ((ys, ms.force) if record else None)
+            acc = accumulate(acc, kb, zs, ms)
+        return (y, acc), ((zs, ms.force) if record else None)
 
     if checkpoint:
         one_block = jax.checkpoint(one_block)
@@ -224,19 +227,20 @@ def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev):
 
 def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
     """Integrate while accumulating the steady-state metrics of the window."""
-    n = model.dof
-    ref = static_equilibrium(model, system)[:n]
-    b = system.half_backlash
+    train, form = prepare(model, system)
+    ref = static_coordinates(model, train)
+    n, m = ref.shape[0], form.n_mesh
+    b = train.half_backlash
 
-    def accumulate(acc, kb, ys, ms):
-        dq = ys[:, :n] - ref
+    def accumulate(acc, kb, zs, ms):
+        dq = zs - ref
         s1, s2, qmax, qmin, fmax, nsep, rmin = acc
         return (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
                 jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
                 nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)))
 
     z = jnp.zeros(n, y.dtype)
-    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(2), jnp.zeros(2), jnp.full(2, jnp.inf))
+    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(m), jnp.zeros(m), jnp.full(m, jnp.inf))
     theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0)
     s1, s2, qmax, qmin, fmax, nsep, rmin = acc
     count = n_blocks * (steps_per_rev // BLOCKS_PER_REV)
@@ -244,7 +248,7 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
     var = jnp.maximum(s2 / count - mean ** 2, 0.0)
     stats = {
         "rms": jnp.sqrt(var), "mean": mean + ref, "p2p": qmax - qmin,
-        "max_force_ratio": fmax / system.mean_mesh_forces(),
+        "max_force_ratio": fmax / train.mean_mesh_forces(),
         "separated_fraction": nsep / count, "min_relative": rmin,
     }
     return theta, y, stats
@@ -356,14 +360,15 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
     if initial_states is None:
         initial_states = {"equilibrium": static_equilibrium(model, system)}
     names = list(initial_states)
+    n = coordinate_count(model, system)
     y0 = []
     for name in names:
         y = jnp.asarray(initial_states[name], float)
         if y.ndim == 1:
             y = jnp.broadcast_to(y, (rpm.size, y.shape[0]))
-        if y.shape != (rpm.size, 2 * model.dof) or not np.all(np.isfinite(np.asarray(y))):
-            raise ParameterError(f"initial state {name!r}: need finite values of shape (2 dof,) or"
-                                 f" ({rpm.size}, {2 * model.dof}), got {tuple(y.shape)}")
+        if y.shape != (rpm.size, 2 * n) or not np.all(np.isfinite(np.asarray(y))):
+            raise ParameterError(f"initial state {name!r}: need finite values of shape ({2 * n},) or"
+                                 f" ({rpm.size}, {2 * n}), got {tuple(y.shape)}")
         y0.append(y)
     w1 = rpm_to_rad_s(jnp.asarray(rpm))
     t = time.perf_counter()
@@ -458,8 +463,9 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
     if y0 is None:
         y0 = static_equilibrium(model, system)
     y0 = jnp.asarray(y0, float)
-    if y0.shape != (2 * model.dof,) or not np.all(np.isfinite(np.asarray(y0))):
-        raise ParameterError(f"y0: need finite values of shape ({2 * model.dof},), got {tuple(y0.shape)}")
+    n = coordinate_count(model, system)
+    if y0.shape != (2 * n,) or not np.all(np.isfinite(np.asarray(y0))):
+        raise ParameterError(f"y0: need finite values of shape ({2 * n},), got {tuple(y0.shape)}")
 
     t_start = time.perf_counter()
     n = rpm.size
@@ -531,7 +537,8 @@ def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm
 
     Returns (rpm, t, q, force): the grid speeds used (rev/min); times (s) from the
     start of the record, shape (S, N);
-    coordinates (m[, rad]), shape (S, N, dof); mesh forces (N), shape (S, N, 2).
+    coordinates (mesh deflections m, shaft twists rad), shape (S, N, C); mesh forces (N),
+    shape (S, N, meshes).
     """
     rpm = check_rpm_grid(rpm)
     idx = [branch.at(r) for r in rpm]
@@ -545,7 +552,7 @@ def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm
     steps = n_blocks * (windows.steps_per_rev // BLOCKS_PER_REV)
     h = 2 * np.pi / (np.asarray(w1) * windows.steps_per_rev)
     t = h[:, None] * np.arange(1, steps + 1)[None, :]
-    return speeds, t, np.asarray(ys)[:, :, :model.dof], np.asarray(force)
+    return speeds, t, np.asarray(ys), np.asarray(force)
 
 
 def coexistence(result: SweepResult, coordinate: int = 0, rtol: float = 0.1):

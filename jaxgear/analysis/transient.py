@@ -44,7 +44,9 @@ import numpy as np
 from .._errors import ParameterError, SolverError, check_finite, check_positive
 from ..model.excitation import rpm_to_rad_s
 from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES, motion_type
-from ..model.equations import GearTrainModel, mesh_state
+from ..model.equations import GearTrainModel, excitation, prepare
+from ..model.graph import as_train
+from ..model.linear_form import static_forces
 from ..model.params import Drivetrain
 from ..analysis.simulate import TimeHistory, default_sample_rate, simulate
 
@@ -179,37 +181,33 @@ def _with_schedule(system, torque, regen_torque, t_star, ramp):
 
 
 # ---- steady starting states ---------------------------------------------------------
-def excitation_offset(model: GearTrainModel, system: Drivetrain, t, rpm):
-    """(e_j(t), e_j'(t)) of both meshes (m, m/s), the offsets of Eqs. (4), (6)-(7):
-    ``q_j - e_j`` is the argument of the backlash law. Read off
-    :func:`jaxgear.mesh_state` (``e = q - relative``), its rate by forward-mode
-    differentiation in t."""
+def excitation_offset(model: GearTrainModel, system, t, rpm):
+    """(o_j(t), o_j'(t)) of every mesh (m, m/s): the offsets ``e_j + eps_j`` of Eqs. (4),
+    (6)-(7), so that ``(Q x)_j - o_j = q_j - e_j`` is the argument of the backlash law."""
     w1 = rpm_to_rad_s(jnp.asarray(rpm, float))
-    zero = jnp.zeros(2)
-
-    def e_of(tt):
-        return -mesh_state(model, system, tt, zero, zero, w1).relative
-
-    return jax.jvp(e_of, (jnp.asarray(t, float),), (jnp.ones(()),))
+    exc = excitation(model, as_train(system), jnp.asarray(t, float), w1)
+    return exc.offset, exc.offset_rate
 
 
-def flank_equilibrium(model: GearTrainModel, system: Drivetrain, rpm: float, t: float = 0.0):
+def flank_equilibrium(model: GearTrainModel, system, rpm: float, t: float = 0.0):
     """Static state on the flank that carries the mean motor torque ``system.motor.torque``.
 
     ``q_j - e_j(t) = s b_j + Fbar_j / kbar_j`` with ``s = sign(Tbar)`` (drive +1,
-    coast -1) and ``Fbar_j`` of MODEL.md 4 (negative for regen), ``xi = Tout / kt``,
-    rates equal to those of e_j (so that the mesh damper is at rest). For a positive
-    torque and NTI this is :func:`jaxgear.static_equilibrium` up to the harmonics
-    of q_s. Returns y = (q1, q2, xi, q1', q2', xi'), SI units.
+    coast -1) and ``Fbar_j`` the static mesh forces (negative for regen), every shaft
+    twisted by its static torque, rates equal to those of the offsets (so that the
+    mesh dampers are at rest). For a positive torque and NTI this is
+    :func:`jaxgear.static_equilibrium` up to the harmonics of q_s. Returns y (SI).
     """
     _need_3dof(model)
-    tq = float(np.asarray(system.motor.torque))
+    train, form = prepare(model, system)
+    tq = float(np.asarray(train.motor.torque))
     sign = 1.0 if tq > 0 else -1.0
-    e, er = excitation_offset(model, system, t, rpm)
-    fbar = system.mean_mesh_forces()
-    q = e + sign * system.half_backlash + fbar / system.kbar
-    xi = system.output_torque() / system.kt
-    return jnp.concatenate([q, xi[None], er, jnp.zeros(1)])
+    e, er = excitation_offset(model, train, t, rpm)
+    o = jnp.concatenate([e + sign * train.half_backlash, jnp.zeros(form.shaft_k.shape[0])])
+    _, x = static_forces(train, True, train.motor.torque, o)
+    rates = jnp.concatenate([er, jnp.zeros(form.shaft_k.shape[0])])
+    v = rates if form.identity_q else jnp.linalg.lstsq(form.q, rates)[0]
+    return jnp.concatenate([x, v])
 
 
 class SteadyStart(eqx.Module):
@@ -246,10 +244,11 @@ def _settle(system, model, rpm, y0, settle, rate, rtol, atol, max_steps):
 
 
 def _need_3dof(model: GearTrainModel) -> None:
-    if model.dof != 3:
+    if not model.grounded:
         raise ParameterError(
-            f"model = {model.name or model.dof!r}: transients need the 3-DOF model (make_model('3dof'));"
-            " the 2-DOF model holds the output torque at its drive value")
+            f"model = {model.name!r}: transients need the general model (make_model('3dof')), where"
+            " a shaft to ground carries the load; the drive-mode model holds the output torque at its"
+            " drive value")
 
 
 def steady_start(system: Drivetrain, model: GearTrainModel, rpm: float, branch: str = "lower", *,
@@ -297,12 +296,12 @@ def steady_start(system: Drivetrain, model: GearTrainModel, rpm: float, branch: 
     if not tried:
         raise ParameterError("kicks = (): the upper-branch search needs at least one kick (m/s)")
     for kick in tried:
-        h = _settle(s, model, rpm, y_eq.at[3].add(sign * kick), settle, rate, rtol, atol, max_steps)
+        h = _settle(s, model, rpm, y_eq.at[y_eq.shape[0] // 2].add(sign * kick), settle, rate, rtol, atol, max_steps)
         mask = h.t >= h.t[-1] - check_window
         mt = motion_type(sign * h.relative, h.half_backlash, mask, depth)
         names = tuple(MOTION_NAMES[int(i)] for i in np.asarray(mt))
         if branch == "lower" or names[0] != "NI":
-            y0 = jnp.concatenate([h.q[-1], h.qd[-1]])
+            y0 = h.final_state
             t_end = float(h.t[-1])          # 0 up to rounding of the sample grid
             return SteadyStart(y0=y0, t0=0.0 if abs(t_end) < 1e-12 else t_end, branch=branch,
                                kick=kick, motion=names)
@@ -341,7 +340,11 @@ def _carry_state(model, old, new, t, y, rpm):
     """
     e0, r0 = excitation_offset(model, old, t, rpm)
     e1, r1 = excitation_offset(model, new, t, rpm)
-    return y.at[0:2].add(e1 - e0).at[3:5].add(r1 - r0)
+    _, form = prepare(model, new)
+    pad = jnp.zeros(form.shaft_k.shape[0])
+    dz = jnp.concatenate([e1 - e0, pad, r1 - r0, pad]).reshape(2, -1)
+    dx = dz if form.identity_q else jnp.linalg.lstsq(form.q, dz.T)[0].T
+    return y + dx.reshape(-1)
 
 
 def _concat(histories, mean_force):
@@ -353,7 +356,9 @@ def _concat(histories, mean_force):
 
     return TimeHistory(t=t, q=cat("q"), qd=cat("qd"), force=cat("force"), relative=cat("relative"),
                        half_backlash=histories[0].half_backlash, mean_force=mean_force,
-                       rpm=histories[0].rpm, num_steps=sum(h.num_steps for h in histories))
+                       rpm=histories[0].rpm, num_steps=sum(h.num_steps for h in histories),
+                       shaft_torque=cat("shaft_torque"), names=histories[0].names,
+                       final_state=histories[-1].final_state)
 
 
 def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenario: Scenario,
@@ -400,9 +405,10 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
                              atol=atol, max_steps=max_steps)
     elif not isinstance(start, SteadyStart):
         y0 = jnp.asarray(start, float)
-        if y0.shape != (6,) or not np.all(np.isfinite(np.asarray(y0))):
-            raise ParameterError(f"start = {np.asarray(y0)}: a state y0 must be 6 finite numbers"
-                                 " (q1, q2, xi, q1', q2', xi') in SI units")
+        n = prepare(model, system)[1].n
+        if y0.shape != (2 * n,) or not np.all(np.isfinite(np.asarray(y0))):
+            raise ParameterError(f"start = {np.asarray(y0)}: a state y0 must be {2 * n} finite numbers"
+                                 " (coordinates, then rates) in SI units")
         start = SteadyStart(y0=y0, t0=0.0, branch="given")
     t0 = float(start.t0)
     t_end = t0 + float(duration)
@@ -430,7 +436,7 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
         except SolverError as err:
             raise SolverError(f"transient segment {i + 1} ({cuts[i]:g} s to {cuts[i + 1]:g} s): {err}") from err
         histories.append(h)
-        y = jnp.concatenate([h.q[-1], h.qd[-1]])
+        y = h.final_state
         prev = seg
     hist = _concat(histories, first.mean_mesh_forces())
     tmax = max(abs(float(t)) for t in scenario.torques)
@@ -631,7 +637,7 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
     states = contact_states(rel, b, depth)
     out = {k: [] for k in ("peak_force_ratio", "impacts", "drive_side_returns", "settle_time_s",
                            "arrival_time_s", "motion_before", "motion_after")}
-    for j in range(2):
+    for j in range(rel.shape[1]):
         # include the last sample before t* so that a contact change at t* is seen
         i0 = max(int(np.argmax(after)) - 1, 0)
         sl = slice(i0, int(np.nonzero(after)[0][-1]) + 1)
@@ -661,11 +667,12 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
     mb = motion_type(jnp.asarray(old_sign * rel), jnp.asarray(b), jnp.asarray(before), depth) \
         if np.any(before) else None
     ma = motion_type(jnp.asarray(new_sign * rel), jnp.asarray(b), jnp.asarray(final), depth)
-    out["motion_before"] = [MOTION_NAMES[int(i)] for i in np.asarray(mb)] if mb is not None else [None, None]
+    out["motion_before"] = [MOTION_NAMES[int(i)] for i in np.asarray(mb)] if mb is not None else [None] * rel.shape[1]
     out["motion_after"] = [MOTION_NAMES[int(i)] for i in np.asarray(ma)]
     q = np.asarray(history.q)
-    if q.shape[1] == 3:
-        out["xi_dominant_hz"] = dominant_frequency(q[after, 2], float(t[1] - t[0]))
+    n_mesh = np.shape(history.half_backlash)[0]
+    if q.shape[1] > n_mesh:        # the first shaft's twist (the paper's driveline xi)
+        out["xi_dominant_hz"] = dominant_frequency(q[after, n_mesh], float(t[1] - t[0]))
     else:
         out["xi_dominant_hz"] = None
     return out

@@ -1,18 +1,20 @@
-"""Equations of motion: one vector field for the 3-DOF (Eq. 5), NTV (Eq. 6) and NTI (Eq. 7) models.
+"""Equations of motion: one vector field for every gear train (paper Eqs. 5-7).
 
-The models differ in two things only, and each is a sibling implementation of one
-interface: the mesh stiffness (:class:`TimeVaryingStiffness` for NTV and the general
-model, :class:`MeanStiffness` for NTI) and the coordinates (``dof = 2``: q1, q2 with
-the balanced output torque as a load; ``dof = 3``: q1, q2, xi with the driveline
-spring kt, ct). The backlash force law is a third, independent choice.
+The models differ in three independent choices, each a sibling implementation of one
+interface or a static flag: the mesh stiffness (:class:`TimeVaryingStiffness` for NTV
+and the general model, :class:`MeanStiffness` for NTI), the load (``grounded``: the
+shafts to ground carry it, the general model of Eq. 5; otherwise the balanced mean
+output torque on the load body, the drive-mode model of Eqs. 6-7) and the backlash
+force law.
 
-Vector field, in the model coordinates x (MODEL.md 3):
+Vector field, in the coordinates ``x = T phi`` of :mod:`jaxgear.model.linear_form`
+(for the paper's train, ``x = (q1, q2[, xi]) + eps``):
 
-    phi''  = J^-1 ( [Te(t), 0, -T_load] - B^T [F1, F2(, kt xi + ct xi')] )
-    x''    = B phi'' - alpha (x' + eps') - eps''
-    F_j    = k_j(t) g_j(q_j - e_j) + c_j h_j (q_j' - e_j'),   c_j = beta kbar_j
+    x''  = b_m Te(t) - b_l T_load - A_R [F; tau] - alpha x'
+    F_j  = k_j(t) g_j(q_j - e_j) + c_j h_j (q_j' - e_j'),   c_j = beta kbar_j      (Eq. 4)
+    q_j  = (Q x)_j - eps_j(t),   tau_i = k_i (Q x)_i + c_i (Q x')_i
 
-with T_load = Tout (2-DOF) or 0 (3-DOF, where the spring carries the load).
+with the unloaded transmission error eps_j and ``e_j = q_sj - Fbar_j / k_j`` (Eqs. 6-7).
 """
 
 from __future__ import annotations
@@ -22,9 +24,10 @@ import abc
 import equinox as eqx
 import jax.numpy as jnp
 
-from ..model.excitation import mesh_frequencies, mesh_signals, motor_torque
-from ..model.forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
-from ..model.params import Drivetrain
+from .excitation import mean_torque, mesh_signals, motor_torque
+from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
+from .graph import GearTrain, as_train
+from .linear_form import LinearForm, apply_q, linear_form, static_forces
 
 
 class AbstractStiffness(eqx.Module):
@@ -52,10 +55,12 @@ class MeanStiffness(AbstractStiffness):
 
 
 class GearTrainModel(eqx.Module):
-    """A choice of coordinates, mesh stiffness and backlash law.
+    """A choice of load model, mesh stiffness and backlash law.
 
     Attributes:
-        dof: 2 (drive-mode model, Eqs. 6-7) or 3 (general model, Eq. 5).
+        grounded: True for the general model (Eq. 5): shafts to ground carry the load
+            (the paper's 3-DOF model). False for the drive-mode model (Eqs. 6-7): the
+            load body takes the balanced mean output torque, shafts to ground dropped.
         stiffness: :class:`TimeVaryingStiffness` or :class:`MeanStiffness`.
         backlash: :class:`ExactBacklash` or :class:`SmoothBacklash`.
         damping_in_backlash: if True the mesh damper acts inside the backlash too
@@ -63,15 +68,11 @@ class GearTrainModel(eqx.Module):
         name: "nti", "ntv" or "3dof" (for reports).
     """
 
-    dof: int = eqx.field(static=True)
+    grounded: bool = eqx.field(static=True)
     stiffness: AbstractStiffness
     backlash: AbstractBacklash
     damping_in_backlash: bool = eqx.field(static=True, default=False)
     name: str = eqx.field(static=True, default="")
-
-    def __check_init__(self):
-        if self.dof not in (2, 3):
-            raise ValueError(f"dof = {self.dof}: the model has 2 or 3 degrees of freedom")
 
 
 MODEL_NAMES = ("nti", "ntv", "3dof")
@@ -83,7 +84,9 @@ def make_model(name: str = "nti", backlash: str = "exact", *, width: float | Non
     """Build one of the paper's models by name.
 
     Args:
-        name: "nti" (Eq. 7), "ntv" (Eq. 6) or "3dof" (Eq. 5, time-varying stiffness).
+        name: "nti" (Eq. 7), "ntv" (Eq. 6): drive-mode model with mean or time-varying
+            stiffness; "3dof" (Eq. 5): the general model (shafts to ground carry the
+            load), time-varying stiffness.
         backlash: "exact" or "smooth".
         width: smoothing width (m) of the smoothed law; default 0.25 um.
         damping_in_backlash: mesh damping also inside the backlash zone.
@@ -104,8 +107,19 @@ def make_model(name: str = "nti", backlash: str = "exact", *, width: float | Non
     if stiffness not in ("tv", "mean"):
         raise ValueError(f"stiffness = {stiffness!r}: choose 'tv' or 'mean'")
     stiff = TimeVaryingStiffness() if stiffness == "tv" else MeanStiffness()
-    return GearTrainModel(dof=3 if name == "3dof" else 2, stiffness=stiff, backlash=law,
+    return GearTrainModel(grounded=name == "3dof", stiffness=stiff, backlash=law,
                           damping_in_backlash=damping_in_backlash, name=name)
+
+
+def prepare(model: GearTrainModel, system) -> tuple[GearTrain, LinearForm]:
+    """(train, linear form) of a system (a :class:`GearTrain` or the paper's Drivetrain)."""
+    train = as_train(system)
+    return train, linear_form(train, model.grounded)
+
+
+def coordinate_count(model: GearTrainModel, system) -> int:
+    """Number of integrated coordinates n; the state has 2 n entries."""
+    return prepare(model, system)[1].n
 
 
 class Excitation(eqx.Module):
@@ -115,84 +129,78 @@ class Excitation(eqx.Module):
     stage times at once (vectorised) before stepping; the equations stay written once.
 
     Attributes:
-        stiffness: k_j(t) (N/m), shape (2,).
-        e: displacement excitation e_j(t) (m), Eqs. (6)-(7).
-        e_rate: e_j'(t) (m/s).
-        eps_rate, eps_accel: unloaded TE rate (m/s) and acceleration (m/s^2).
+        stiffness: k_j(t) (N/m), one per mesh.
+        offset: e_j(t) + eps_j(t) (m): subtracted from (Q x)_j in the force law.
+        offset_rate: its rate (m/s).
+        eps: unloaded TE eps_j(t) (m), for the reported deflections q_j.
         torque: motor torque Te(t) (N m), Eqs. (1), (10).
     """
 
     stiffness: jnp.ndarray
-    e: jnp.ndarray
-    e_rate: jnp.ndarray
-    eps_rate: jnp.ndarray
-    eps_accel: jnp.ndarray
+    offset: jnp.ndarray
+    offset_rate: jnp.ndarray
+    eps: jnp.ndarray
     torque: jnp.ndarray
 
 
-def excitation(model: GearTrainModel, system: Drivetrain, t, w1) -> Excitation:
-    """The time-dependent inputs at time t (s) and nominal input speed w1 (rad/s)."""
-    wm = mesh_frequencies(system, w1)
-    fbar = system.excitation_loads()
+def excitation(model: GearTrainModel, system, t, w1) -> Excitation:
+    """The time-dependent inputs at time t (s) and nominal motor speed w1 (rad/s)."""
+    train = as_train(system)
+    fbar = train.excitation_loads()
     out = []
-    for j, mesh in enumerate(system.meshes):
-        sig = mesh_signals(mesh, t, wm[j])
-        k, e, e_rate = model.stiffness.stiffness_and_excitation(sig, mesh.kbar, fbar[j])
-        out.append((k, e, e_rate, sig.eps_rate, sig.eps_accel))
-    k, e, e_rate, eps_r, eps_a = (jnp.stack([o[i] for o in out]) for i in range(5))
-    return Excitation(stiffness=k, e=e, e_rate=e_rate, eps_rate=eps_r, eps_accel=eps_a,
-                      torque=motor_torque(system.motor, t, w1))
+    for j, mesh in enumerate(train.meshes):
+        sig = mesh_signals(mesh.excitation, t, train.mesh_orders[j] * w1, mesh.phase)
+        k, e, e_rate = model.stiffness.stiffness_and_excitation(sig, mesh.excitation.kbar, fbar[j])
+        out.append((k, e + sig.eps, e_rate + sig.eps_rate, sig.eps))
+    k, off, off_rate, eps = (jnp.stack([o[i] for o in out]) for i in range(4))
+    return Excitation(stiffness=k, offset=off, offset_rate=off_rate, eps=eps,
+                      torque=motor_torque(train.motor, t, w1))
 
 
 class MeshState(eqx.Module):
     """Mesh quantities at one instant (SI): forces, contact indicators, relative deflection."""
 
-    force: jnp.ndarray          # F_j (N), shape (2,)
+    force: jnp.ndarray          # F_j (N), one per mesh
     contact: jnp.ndarray        # h_j in [0, 1]
     relative: jnp.ndarray       # q_j - e_j (m)
 
 
-def mesh_forces(model: GearTrainModel, system: Drivetrain, q, qd, exc: Excitation) -> MeshState:
-    """Mesh forces of Eq. (4), ``F = k g(q - e) + c h (q' - e')``, for q (m), qd (m/s)."""
-    b = system.half_backlash
-    rel = q - exc.e
+def _form(model, system):
+    return system if isinstance(system, LinearForm) else prepare(model, system)[1]
+
+
+def mesh_forces(model: GearTrainModel, form, y, exc: Excitation) -> MeshState:
+    """Mesh forces of Eq. (4), ``F = k g(q - e) + c h (q' - e')``, for the state y (SI)."""
+    form = _form(model, form)
+    n, m = form.n, form.n_mesh
+    z, zd = apply_q(form, y[:n])[:m], apply_q(form, y[n:])[:m]
+    b = form.half_backlash
+    rel = z - exc.offset
     g = model.backlash.gap(rel, b)
     h = model.backlash.contact(rel, b)
     h_damp = jnp.ones_like(h) if model.damping_in_backlash else h
-    c = system.beta * system.kbar
-    force = exc.stiffness * g + c * h_damp * (qd - exc.e_rate)
+    force = exc.stiffness * g + form.mesh_c * h_damp * (zd - exc.offset_rate)
     return MeshState(force=force, contact=h, relative=rel)
 
 
-def mesh_state(model: GearTrainModel, system: Drivetrain, t, q, qd, w1) -> MeshState:
-    """Mesh forces at time t (s): :func:`mesh_forces` with the excitation at t."""
-    return mesh_forces(model, system, q, qd, excitation(model, system, t, w1))
-
-
-def dynamics(model: GearTrainModel, system: Drivetrain, y, exc: Excitation):
+def dynamics(model: GearTrainModel, form, y, exc: Excitation):
     """State derivative y' for state y = (x, x') under the excitation ``exc`` (Eqs. 5-7).
 
-    Written component by component (no small matrix products) so that XLA fuses it
-    into a few kernels; it is the matrix form of the module docstring.
+    ``form`` is the train's :class:`LinearForm` (or the train itself). The small
+    matrix products are written as broadcast sums, which XLA fuses into a few kernels.
     """
-    n = model.dof
+    form = _form(model, form)
+    n, m = form.n, form.n_mesh
     x, v = y[:n], y[n:]
-    ms = mesh_forces(model, system, x[:2], v[:2], exc)
-    f1, f2 = ms.force[0], ms.force[1]
-    r1, r2, r3, r4 = system.radii[0], system.radii[1], system.radii[2], system.radii[3]
-    if n == 3:
-        load = system.kt * x[2] + system.beta * system.kt * v[2]   # driveline spring on g4
+    ms = mesh_forces(model, form, y, exc)
+    if form.shaft_k.shape[0]:
+        z, zd = apply_q(form, x)[m:], apply_q(form, v)[m:]
+        lam = jnp.concatenate([ms.force, form.shaft_k * z + form.shaft_c * zd])
     else:
-        load = system.output_torque()                              # balanced output torque
-    p1 = (exc.torque - r1 * f1) / system.I1                        # phi_1''
-    p23 = (r2 * f1 - r3 * f2) / system.I23                         # phi_23''
-    p4 = (r4 * f2 - load) / system.I4                              # phi_4''
-    a = system.alpha
-    acc = [r1 * p1 - r2 * p23 - a * (v[0] + exc.eps_rate[0]) - exc.eps_accel[0],
-           r3 * p23 - r4 * p4 - a * (v[1] + exc.eps_rate[1]) - exc.eps_accel[1]]
-    if n == 3:
-        acc.append(p4 - a * v[2])
-    return jnp.concatenate([v, jnp.stack(acc)])
+        lam = ms.force
+    acc = form.b_motor * exc.torque - form.load - jnp.sum(form.a_r * lam[None, :], axis=1) \
+        - form.alpha * v
+    return jnp.concatenate([v, acc])
 
 
 def vector_field(t, y, args):
@@ -200,35 +208,54 @@ def vector_field(t, y, args):
 
     Args:
         t: time (s).
-        y: state, shape (2 dof,): deflections (m[, rad]) then their rates.
-        args: (model, system, w1) with w1 the nominal input speed (rad/s).
+        y: state, shape (2 n,): coordinates (m[, rad]) then their rates.
+        args: (model, system, w1) with w1 the nominal motor speed (rad/s).
     """
     model, system, w1 = args
-    return dynamics(model, system, y, excitation(model, system, t, w1))
+    train, form = prepare(model, system)
+    return dynamics(model, form, y, excitation(model, train, t, w1))
 
 
-def static_equilibrium(model: GearTrainModel, system: Drivetrain):
+def coordinates(form: LinearForm, y, exc: Excitation):
+    """Reported coordinates: mesh deflections q_j (m) then shaft twists (rad)."""
+    z = apply_q(form, y[..., :form.n])
+    return z.at[..., :form.n_mesh].add(-exc.eps)
+
+
+def mesh_state(model: GearTrainModel, system, t, y, w1) -> MeshState:
+    """Mesh forces at time t (s) for the state y: :func:`mesh_forces` with the excitation at t."""
+    train, form = prepare(model, system)
+    return mesh_forces(model, form, y, excitation(model, train, t, w1))
+
+
+def static_equilibrium(model: GearTrainModel, system):
     """Static equilibrium at the mean motor torque at t = 0, on the flank that carries it.
 
-    ``q_j = s b_j + (dbar_j - L_j / kbar_j) + Fbar_j / kbar_j`` with s = sign of the
-    torque, L_j the load of the mesh series and Fbar_j of MODEL.md 4 (negative in
-    regen); at the tables' own torque this is ``q_j = b_j + dbar_j``. ``xi = Tout / kt``;
-    all rates zero. Returns the state y, shape (2 dof,).
+    Every mesh sits at ``q_j = s b_j + (dbar_j - L_j / kbar_j) + F_j / kbar_j`` with s the
+    sign of the torque, L_j the load of the mesh series and F_j the static mesh force
+    (negative in regen); at the tables' own torque this is ``q_j = b_j + dbar_j``.
+    Shafts twist by their static torque over their stiffness. All rates zero.
+    Returns the state y, shape (2 n,).
     """
-    from ..model.excitation import mean_torque
-
-    torque = mean_torque(system.motor, 0.0)
+    train, form = prepare(model, system)
+    torque = mean_torque(train.motor, 0.0)
     side = jnp.where(torque >= 0, 1.0, -1.0)
-    fbar = system.mean_mesh_forces(torque)
-    q = side * system.half_backlash + system.dbar + (fbar - system.excitation_loads()) / system.kbar
-    if model.dof == 3:
-        q = jnp.concatenate([q, (system.output_torque(torque) / system.kt)[None]])
-    return jnp.concatenate([q, jnp.zeros_like(q)])
+    o_mesh = side * train.half_backlash + train.dbar - train.excitation_loads() / train.kbar
+    o = jnp.concatenate([o_mesh, jnp.zeros(form.shaft_k.shape[0])])
+    _, x = static_forces(train, model.grounded, torque, o)
+    return jnp.concatenate([x, jnp.zeros_like(x)])
 
 
 __all__ = [
     "AbstractStiffness", "TimeVaryingStiffness", "MeanStiffness", "GearTrainModel",
-    "make_model", "Excitation", "excitation", "MeshState", "mesh_forces", "mesh_state",
-    "dynamics", "vector_field", "static_equilibrium",
+    "make_model", "prepare", "coordinate_count", "Excitation", "excitation", "MeshState",
+    "mesh_forces", "mesh_state", "dynamics", "vector_field", "coordinates", "static_equilibrium",
+    "static_coordinates",
     "AbstractBacklash", "ExactBacklash", "SmoothBacklash",
 ]
+
+
+def static_coordinates(model: GearTrainModel, system):
+    """Reported coordinates (mesh deflections m, shaft twists rad) of :func:`static_equilibrium`."""
+    _, form = prepare(model, system)
+    return apply_q(form, static_equilibrium(model, system)[:form.n])

@@ -11,7 +11,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from ..model.params import Drivetrain, MeshExcitation, Motor
+from .params import MeshExcitation, Motor
 
 
 def rpm_to_rad_s(rpm):
@@ -50,15 +50,15 @@ class MeshSignals(eqx.Module):
     Attributes:
         k, k_rate: mesh stiffness k(t) (N/m) and k'(t) (N/(m s)), Eq. (3b).
         qs, qs_rate: static deflection q_s(t) (m) and q_s'(t) (m/s), Eq. (3c).
-        eps_rate, eps_accel: eps'(t) (m/s) and eps''(t) (m/s^2) of the unloaded TE, Eq. (3d).
+        eps, eps_rate: eps(t) (m) and eps'(t) (m/s) of the unloaded TE, Eq. (3d).
     """
 
     k: jnp.ndarray
     k_rate: jnp.ndarray
     qs: jnp.ndarray
     qs_rate: jnp.ndarray
+    eps: jnp.ndarray
     eps_rate: jnp.ndarray
-    eps_accel: jnp.ndarray
 
 
 def _series(amplitudes, phases, c, s, kw):
@@ -76,26 +76,28 @@ def _series(amplitudes, phases, c, s, kw):
     return value, rate, accel
 
 
-def mesh_signals(mesh: MeshExcitation, t, wm) -> MeshSignals:
+def mesh_signals(mesh: MeshExcitation, t, wm, phase=0.0) -> MeshSignals:
     """All excitation signals of one mesh at time t (s), mesh frequency wm (rad/s).
 
-    One vector of cosines and sines of k wm t serves the three series of Eq. (3);
-    the derivatives are the series differentiated term by term.
+    One vector of cosines and sines of k (wm t - 2 pi phase) serves the three series
+    of Eq. (3); ``phase`` is the mesh phase in mesh periods (planet meshes, Parker &
+    Lin 2004). The derivatives are the series differentiated term by term.
     """
     n = max(mesh.kappa.shape[0], mesh.delta.shape[0], mesh.upsilon.shape[0], 1)
-    kw = jnp.arange(1, n + 1, dtype=float) * wm
-    c, s = jnp.cos(kw * t), jnp.sin(kw * t)
+    ks = jnp.arange(1, n + 1, dtype=float)
+    kw = ks * wm
+    arg = kw * t - ks * (2 * jnp.pi * phase)
+    c, s = jnp.cos(arg), jnp.sin(arg)
     k, k_rate, _ = _series(mesh.kappa, mesh.phi, c, s, kw)
     qs, qs_rate, _ = _series(mesh.delta, mesh.psi, c, s, kw)
-    _, eps_rate, eps_accel = _series(mesh.upsilon, mesh.theta, c, s, kw)
+    eps, eps_rate, _ = _series(mesh.upsilon, mesh.theta, c, s, kw)
     return MeshSignals(k=mesh.kbar + k, k_rate=k_rate, qs=mesh.dbar + qs, qs_rate=qs_rate,
-                       eps_rate=eps_rate, eps_accel=eps_accel)
+                       eps=eps, eps_rate=eps_rate)
 
 
-def mesh_frequencies(system: Drivetrain, w1):
-    """Mesh frequencies (w_m1, w_m2) = (Z1 w1, Z1 Z3 / Z2 w1) (rad/s)."""
-    o1, o2 = system.mesh_orders
-    return jnp.stack([o1 * w1, o2 * w1])
+def mesh_frequencies(system, w1):
+    """Mesh frequencies w_mj = order_j w1 (rad/s): (Z1 w1, Z1 Z3 / Z2 w1) for the paper."""
+    return jnp.stack([o * w1 for o in system.mesh_orders])
 
 
 def mean_torque(motor: Motor, t):

@@ -530,3 +530,46 @@ def _static_signs(train, kin, idx, pseudo):
             raise ParameterError(f"mesh.{m.name}: carries no mean load from the motor")
         signs.append(1.0 if fj > 0 else -1.0)
     return tuple(signs)
+
+
+# ---- the paper's train as a graph ----------------------------------------------------------
+#: Body, mesh and shaft names of the paper's train (Fig. 1): motor + g1, countershaft
+#: g2 + g3 (one body), output gear g4, driveline shaft from g4 to the vehicle.
+PAPER_BODIES = ("g1", "g23", "g4")
+PAPER_MESHES = ("m1", "m2")
+PAPER_SHAFT = "driveline"
+
+_PAPER_STRUCTURES: dict = {}
+
+
+def paper_graph(system) -> GearTrain:
+    """The paper's :class:`jaxgear.Drivetrain` as a :class:`GearTrain` (docs/model.md 1).
+
+    Bodies g1 (I1), g23 (I23), g4 (I4); meshes m1 = g1-g23 (r1, r2, b1) and
+    m2 = g23-g4 (r3, r4, b2); shaft "driveline" from g4 to ground (kt, damping
+    ``beta kt``); motor on g1, balanced load on g4. Every leaf of ``system`` maps to
+    a leaf of the graph, so gradients pass through; works under ``jit``.
+    """
+    r = system.radii
+    hb = system.half_backlash
+    z = system.teeth
+    bodies = (Body("g1", system.I1), Body("g23", system.I23), Body("g4", system.I4))
+    meshes = (Mesh("m1", ("g1", "g23"), (z[0], z[1]), r[0:2], hb[0], system.meshes[0]),
+              Mesh("m2", ("g23", "g4"), (z[2], z[3]), r[2:4], hb[1], system.meshes[1]))
+    shafts = (Shaft(PAPER_SHAFT, ("g4", GROUND), system.kt),)
+    structure = _PAPER_STRUCTURES.get(z)
+    train = GearTrain(bodies, meshes, shafts, system.motor, "g1", "g4", system.alpha, system.beta,
+                      name="paper train", structure=structure)
+    _PAPER_STRUCTURES.setdefault(z, train.structure)
+    return train
+
+
+def as_train(system) -> GearTrain:
+    """``system`` as a :class:`GearTrain` (the paper's Drivetrain is converted)."""
+    if isinstance(system, GearTrain):
+        return system
+    from .params import Drivetrain
+
+    if isinstance(system, Drivetrain):
+        return paper_graph(system)
+    raise TypeError(f"expected a GearTrain or Drivetrain, got {type(system).__name__}")

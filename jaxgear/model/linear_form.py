@@ -42,6 +42,7 @@ class LinearForm(eqx.Module):
         load: b_l T_load (constant acceleration of the balanced load), shape (n,).
         shaft_k, shaft_c: shaft stiffness (N m/rad) and damping (N m s/rad).
         mesh_c: mesh dampers c_j = beta kbar_j (N s/m).
+        half_backlash: b_j (m).
         alpha: Rayleigh alpha (1/s).
     """
 
@@ -57,6 +58,7 @@ class LinearForm(eqx.Module):
     shaft_k: jnp.ndarray
     shaft_c: jnp.ndarray
     mesh_c: jnp.ndarray
+    half_backlash: jnp.ndarray
     alpha: jnp.ndarray
 
 
@@ -93,7 +95,8 @@ def linear_form(train: GearTrain, grounded: bool) -> LinearForm:
     return LinearForm(n=t.shape[0], n_mesh=len(train.meshes), identity_q=identity, q=q,
                       a_r=tj @ r.T, t_rows=t, inertia=j, b_motor=b_motor, load=load,
                       shaft_k=train.shaft_stiffness(grounded), shaft_c=train.shaft_damping(grounded),
-                      mesh_c=train.beta * train.kbar, alpha=jnp.asarray(train.alpha, float))
+                      mesh_c=train.beta * train.kbar,
+                      half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float))
 
 
 def apply_q(form: LinearForm, x):

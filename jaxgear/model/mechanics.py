@@ -1,48 +1,95 @@
-"""Kinematic and linear matrices of the torsional model (MODEL.md 2-3, paper Eq. 5).
+"""Linear matrices of the torsional model of any gear train (docs/model.md 3, paper Eq. 5).
 
-Coordinates: the 2-DOF drive-mode models use ``x = (q1, q2)``; the general model
-uses ``x = (q1, q2, xi)``. Both are ``x = B phi`` of the vibratory rotations
-``phi = (phi_1, phi_23, phi_4)`` less the unloaded transmission errors, with
+In the integrated coordinates ``x = T phi`` (:mod:`jaxgear.model.linear_form`; for the
+paper's train ``T = B = [[r1, -r2, 0], [0, r3, -r4], [0, 0, 1]]``, the last row only in
+the general model) the linearised model about the loaded state is
+``M x'' + C x' + K x = f`` with ``M = A^-1``, ``A = T J^-1 T^T``, ``K = Q^T diag(k) Q``
+and ``C = alpha M + Q^T diag(c) Q`` (mesh dampers ``beta kbar_j``, shaft dampers).
 
-    B = [[r1, -r2,   0],
-         [ 0,  r3, -r4],
-         [ 0,   0,   1]]       (the last row only in the 3-DOF model).
+Every function takes ``dof``: which load model. 2 or "drive": the drive-mode model
+(balanced load, shafts to ground dropped); 3 or "general": the shafts to ground carry
+the load; a :class:`GearTrainModel` gives its own; None: the drive-mode model when the
+train has a load body, else the general one.
 """
 
 from __future__ import annotations
 
+import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 
-from ..model.params import Drivetrain
-
-
-def coordinate_matrix(system: Drivetrain, dof: int):
-    """The matrix B mapping rotations (rad) to coordinates (m, m[, rad]); shape (dof, 3)."""
-    r1, r2, r3, r4 = system.radii
-    z = jnp.zeros_like(r1)
-    rows = [jnp.stack([r1, -r2, z]), jnp.stack([z, r3, -r4])]
-    if dof == 3:
-        rows.append(jnp.stack([z, z, jnp.ones_like(r1)]))
-    elif dof != 2:
-        raise ValueError(f"dof = {dof}: the model has 2 or 3 degrees of freedom")
-    return jnp.stack(rows)
+from .._errors import ParameterError
+from .graph import as_train
+from .linear_form import linear_form, stiffness_diagonal
 
 
-def inverse_mass(system: Drivetrain, dof: int):
-    """A = B J^-1 B^T, the inverse mass matrix in the model coordinates."""
-    b = coordinate_matrix(system, dof)
-    return (b / system.inertias[None, :]) @ b.T
+def is_grounded(system, dof=None) -> bool:
+    """True for the general model, False for the drive-mode model (see the module doc)."""
+    if dof is None:
+        return as_train(system).load_body is None
+    if isinstance(dof, (bool, np.bool_)):
+        return bool(dof)
+    if hasattr(dof, "grounded"):
+        return bool(dof.grounded)
+    if dof in (2, "drive", "2dof"):
+        return False
+    if dof in (3, "general", "3dof"):
+        return True
+    raise ParameterError(f"dof = {dof!r}: choose 2 / 'drive' (drive-mode model) or 3 / 'general'")
 
 
-def stiffness_matrix(system: Drivetrain, dof: int):
-    """Mean stiffness K = diag(kbar_1, kbar_2[, kt]) (N/m, N/m[, N m/rad])."""
-    k = [system.kbar[0], system.kbar[1]]
-    if dof == 3:
-        k.append(jnp.asarray(system.kt, float))
-    return jnp.diag(jnp.stack(k))
+def coordinate_matrix(system, dof=None):
+    """T: rotations (rad) to integrated coordinates (m, rad); shape (n, bodies)."""
+    return linear_form(as_train(system), is_grounded(system, dof)).t_rows
 
 
-def damping_matrix(system: Drivetrain, dof: int):
-    """Rayleigh damping C = alpha M + beta K in the model coordinates (Eq. 5k)."""
+def inverse_mass(system, dof=None):
+    """A = T J^-1 T^T, the inverse mass matrix in the integrated coordinates."""
+    form = linear_form(as_train(system), is_grounded(system, dof))
+    return (form.t_rows / form.inertia[None, :]) @ form.t_rows.T
+
+
+def stiffness_matrix(system, dof=None):
+    """Mean stiffness K = Q^T diag(kbar_j, k_shaft) Q; diag(kbar_1, kbar_2[, kt]) for the paper."""
+    train = as_train(system)
+    g = is_grounded(system, dof)
+    form = linear_form(train, g)
+    k = stiffness_diagonal(train, g)
+    return form.q.T @ (k[:, None] * form.q)
+
+
+def damping_matrix(system, dof=None):
+    """C = alpha M + Q^T diag(c) Q with c = (beta kbar_j, shaft dampers) (Eq. 5k)."""
+    train = as_train(system)
+    g = is_grounded(system, dof)
+    form = linear_form(train, g)
+    c = jnp.concatenate([form.mesh_c, form.shaft_c])
+    return train.alpha * jnp.linalg.inv(inverse_mass(train, g)) + form.q.T @ (c[:, None] * form.q)
+
+
+def natural_frequencies_hz(system, dof=None):
+    """Undamped natural frequencies (Hz) of the linearised model, ascending."""
     a = inverse_mass(system, dof)
-    return system.alpha * jnp.linalg.inv(a) + system.beta * stiffness_matrix(system, dof)
+    k = stiffness_matrix(system, dof)
+    lch = jnp.linalg.cholesky(0.5 * (a + a.T))
+    s = lch.T @ k @ lch
+    return jnp.sqrt(jnp.linalg.eigvalsh(0.5 * (s + s.T))) / (2 * jnp.pi)
+
+
+def driveline_stiffness_for_frequency(system, fd_hz: float, *, iterations=60, rtol=1e-12) -> float:
+    """The kt (N m/rad) that puts the lowest general-model mode of the paper's
+    Drivetrain at ``fd_hz`` (docs/model.md 7).
+
+    Fixed-point iteration ``kt <- kt (fd / f1)^2``, which converges because the
+    driveline mode frequency grows as sqrt(kt) while the meshes are much stiffer.
+    """
+    if not np.isfinite(fd_hz) or fd_hz <= 0:
+        raise ParameterError(f"fd = {fd_hz} Hz: must be finite and positive")
+    kt = float(np.asarray(system.kt))
+    for _ in range(iterations):
+        f1 = float(natural_frequencies_hz(eqx.tree_at(lambda s: s.kt, system, kt), 3)[0])
+        new = kt * (fd_hz / f1) ** 2
+        if abs(new - kt) <= rtol * kt:
+            return new
+        kt = new
+    raise RuntimeError(f"kt for fd = {fd_hz} Hz did not converge (last kt = {kt} N m/rad)")

@@ -16,7 +16,7 @@ import equinox as eqx
 import numpy as np
 
 from .._errors import ParameterError
-from ..analysis.modes import driveline_stiffness_for_frequency
+from .mechanics import driveline_stiffness_for_frequency
 from ..model.params import Drivetrain, MeshExcitation, Motor, base_radius
 
 UM = 1e-6
