@@ -1,6 +1,6 @@
 """jaxgear: differentiable dynamics of electric-vehicle gear trains in JAX.
 
-The model is Donmez & Kahraman (2024), written out in MODEL.md: a motor driving a
+The model is Donmez & Kahraman (2024), written out in docs/model.md: a motor driving a
 two-stage helical countershaft train (3 shafts, 4 gears, 2 meshes with backlash)
 into the vehicle. SI units throughout. Importing jaxgear turns on 64-bit floats in
 JAX (``jax_enable_x64``): the mesh deflections (um) ride on backlash and static

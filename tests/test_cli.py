@@ -18,7 +18,7 @@ def test_modes_json(capsys):
     code, out, _ = run(capsys, "modes", "--train", "A", "--torque", "200", "--json")
     assert code == 0
     d = json.loads(out)
-    assert set(d) == {"frequencies_hz", "mode_shapes", "damping_ratios"}
+    assert {"frequencies_hz", "mode_shapes", "damping_ratios", "body_shapes", "bodies"} <= set(d)
     np.testing.assert_allclose(d["frequencies_hz"], [1474, 1930], rtol=0.01)
     assert all(s[0] == pytest.approx(1.0) for s in d["mode_shapes"])
 

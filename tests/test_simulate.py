@@ -143,6 +143,6 @@ def test_regen_equilibrium_on_the_coast_flank(train_a200):
     np.testing.assert_allclose(np.asarray(h.force[-1]), [-200 / r1, -200 * r2 / (r1 * r3)], rtol=1e-6)
     regen = eqx.tree_at(lambda s: (s.motor.regen_torque, s.motor.t_star), train_a200, (-200.0, -1.0))
     for t in (0.0, 0.0123):
-        a = jg.mesh_state(model, train_a200, t, jnp.zeros(2), jnp.zeros(2), 600.0).relative
-        b = jg.mesh_state(model, regen, t, jnp.zeros(2), jnp.zeros(2), 600.0).relative
+        a = jg.mesh_state(model, train_a200, t, jnp.zeros(6), 600.0).relative
+        b = jg.mesh_state(model, regen, t, jnp.zeros(6), 600.0).relative
         np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-12)

@@ -275,17 +275,33 @@ _LEAVES = {
 }
 
 
+def _is_path(name) -> bool:
+    """A dotted graph parameter name (``body.NAME.inertia``, ``mesh.NAME.kbar``, ...)."""
+    return isinstance(name, str) and "." in name
+
+
+def _graph(system):
+    from ..model.graph import GearTrain
+
+    return isinstance(system, GearTrain)
+
+
 def check_names(names) -> list[str]:
-    """``names`` as a list, each a known parameter; else :class:`ParameterError`."""
+    """``names`` as a list, each a known parameter; else :class:`ParameterError`.
+
+    Dotted names of the graph model (:mod:`jaxgear.model.paths`) pass here and are
+    checked against the train when they are read or set.
+    """
     if isinstance(names, str):
         names = [n.strip() for n in names.split(",") if n.strip()]
     names = list(names)
     if not names:
         raise ParameterError("wrt is empty: name at least one parameter"
-                             f" (known: {', '.join(PARAMETERS)})")
+                             f" (known: {', '.join(PARAMETERS)}, or a dotted graph name)")
     for n in names:
-        if n not in PARAMETERS:
-            raise ParameterError(f"parameter {n!r} is unknown (known: {', '.join(PARAMETERS)})")
+        if n not in PARAMETERS and not _is_path(n):
+            raise ParameterError(f"parameter {n!r} is unknown (known: {', '.join(PARAMETERS)},"
+                                 " or a dotted graph name such as body.NAME.inertia)")
     if len(set(names)) != len(names):
         raise ParameterError(f"parameters {names}: a name is repeated")
     return names
@@ -294,6 +310,10 @@ def check_names(names) -> list[str]:
 def get_param(system: Drivetrain, name: str):
     """Value of the named parameter (SI units), a 0-d array (``crown``: a float)."""
     check_names([name])
+    if _graph(system) and name != "crown":
+        from ..model.paths import get_value
+
+        return jnp.asarray(get_value(system, name), float)
     if name in _LEAVES:
         return jnp.asarray(_LEAVES[name](system), float)
     if name == "ripple":
@@ -319,6 +339,10 @@ def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
     the error names the parameter.
     """
     check_names([name])
+    if _graph(system) and name != "crown":
+        from ..model.paths import set_value
+
+        return set_value(system, name, value)
     p = PARAMETERS[name]
     v = _concrete(value)
     if v is not None:
@@ -359,7 +383,7 @@ def bounds(system: Drivetrain, name: str) -> tuple[float, float]:
     ``crown`` by [0, 2].
     """
     check_names([name])
-    p = PARAMETERS[name]
+    p = PARAMETERS.get(name, Parameter(name, "", "graph parameter"))
     if not p.relative:
         return (p.lower, p.upper)
     v = float(np.asarray(get_param(system, name)))

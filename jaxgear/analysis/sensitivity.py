@@ -75,7 +75,8 @@ from ..analysis.design import check_names, get_param, set_params
 from .._errors import ParameterError, SolverError, check_positive
 from ..model.excitation import rpm_to_rad_s
 from ..model.forcelaw import ExactBacklash
-from ..model.equations import GearTrainModel, make_model, static_equilibrium
+from ..model.equations import GearTrainModel, make_model, static_coordinates, static_equilibrium
+from ..model.graph import as_train
 from ..model.params import Drivetrain
 from ..analysis.sweep import BLOCKS_PER_REV, Windows, _blocks, check_rpm_grid, choose_windows, sweep_continuation
 
@@ -185,7 +186,7 @@ def starts_from_equilibrium(system: Drivetrain, model: GearTrainModel, rpm) -> S
     """Every speed from the static equilibrium at shaft angle 0 (the no-impact branch)."""
     rpm = check_rpm_grid(rpm)
     eq = np.asarray(static_equilibrium(model, system))
-    y = np.broadcast_to(eq, (rpm.size, 2 * model.dof))
+    y = np.broadcast_to(eq, (rpm.size, eq.shape[0]))
     return Starts(rpm=jnp.asarray(rpm), y0=jnp.asarray(y), theta0=jnp.zeros(rpm.size),
                   ze_ref=jnp.asarray(float(np.asarray(system.motor.ze))), eq_ref=jnp.asarray(eq),
                   branch=jnp.full(rpm.size, 2), settled=False)
@@ -253,20 +254,20 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
 
     Returns (theta, y, accumulators or None, the reference q of the sums).
     """
-    n = model.dof
-    ref = jax.lax.stop_gradient(static_equilibrium(model, system)[:n])
+    ref = jax.lax.stop_gradient(static_coordinates(model, system))
+    n, m_count = ref.shape[0], len(as_train(system).meshes)
     if not measure:
         theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
                               checkpoint=checkpoint)
         return theta, y, None, ref
     block = steps_per_rev // BLOCKS_PER_REV
     n_total = n_blocks * block
-    fbar = system.mean_mesh_forces()
+    fbar = as_train(system).mean_mesh_forces()
 
-    def accumulate(acc, kb, ys, ms):
+    def accumulate(acc, kb, zs, ms, taus):
         i = kb * block + jnp.arange(1, block + 1, dtype=float)
         w = (2.0 / n_total) * jnp.sin(jnp.pi * i / n_total) ** 2               # Hann, sums to 1
-        dq = ys[:, :n] - ref
+        dq = zs - ref
         ratio = jnp.abs(ms.force) / fbar
         s1, s2, m, lse, fmax, rmin = acc
         m_new = jax.lax.stop_gradient(jnp.maximum(m, ratio.max(0)))
@@ -277,7 +278,7 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
                 jnp.minimum(rmin, jax.lax.stop_gradient(ms.relative).min(0)))
 
     z = jnp.zeros(n, y.dtype)
-    acc0 = (z, z, jnp.zeros(2), jnp.zeros(2), jnp.zeros(2), jnp.full(2, jnp.inf))
+    acc0 = (z, z, jnp.zeros(m_count), jnp.zeros(m_count), jnp.zeros(m_count), jnp.full(m_count, jnp.inf))
     theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
                             checkpoint=checkpoint)
     return theta, y, acc, ref
@@ -426,7 +427,8 @@ def make_objective(kind: str, system: Drivetrain, model: GearTrainModel | None =
         rpm = check_rpm_grid(rpm)
     else:
         rpm = np.unique(np.asarray(starts.rpm))
-    n_idx = 2 if kind == "force-peak" else model.dof
+    n_idx = (len(as_train(system).meshes) if kind == "force-peak"
+             else len(as_train(system).coordinate_names(model.grounded)))
     if not (isinstance(coordinate, (int, np.integer)) and 0 <= coordinate < n_idx):
         what = "mesh" if kind == "force-peak" else "coordinate"
         raise ParameterError(f"{what} = {coordinate!r}: choose 0..{n_idx - 1}")
@@ -534,7 +536,7 @@ def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode:
         if not ok:
             raise ParameterError("the exact backlash law is not differentiable here: " + why
                                  + "; use the smoothed law (gradient_model) or strict=False")
-    if "kt" in names and objective.model.dof == 2:
+    if "kt" in names and not objective.model.grounded:
         raise ParameterError("kt: the driveline stiffness enters the 3-DOF model only"
                              " (make_model('3dof', ...)); in the 2-DOF models dJ/dkt = 0")
     p0 = {n: _get(design, system, n) for n in names}

@@ -20,7 +20,7 @@ against diffrax's adaptive Tsit5 and against the linear frequency-domain respons
 Windows (:func:`choose_windows`) come from the physics: settle for a number of the
 slowest gear-mode decay times ``1 / (zeta_i w_i)`` at the highest speed of the grid;
 measure over whole fundamental periods tau_f = 2 pi / (w1 GCD(Z1, Z1 Z3/Z2, Ze))
-(MODEL.md 8) when tau_f is at most ``max_measure_revs`` revolutions, otherwise over
+(docs/model.md 8) when tau_f is at most ``max_measure_revs`` revolutions, otherwise over
 ``max_measure_revs`` revolutions (for the paper's Ze = 12, tau_f = 20.5 revolutions;
 8 revolutions hold the rms of the linear response within 0.4%).
 """
@@ -43,6 +43,7 @@ from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES
 from ..model.equations import (GearTrainModel, coordinate_count, coordinates, dynamics, excitation, mesh_forces, prepare,
                                static_coordinates, static_equilibrium)
 from ..model.graph import as_train
+from ..model.linear_form import apply_q
 from ..analysis.modes import modes
 from ..model.params import Drivetrain
 
@@ -171,14 +172,15 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     (:mod:`jaxgear._sensitivity`).
 
     Args:
-        accumulate: optional ``accumulate(acc, kb, zs, forces) -> acc``, called after
-            every block with the block index ``kb`` (float), the step-end coordinates
-            ``zs`` (block, C) (mesh deflections q_j, shaft twists: :func:`coordinates`)
-            and their :class:`MeshState`; ``acc0`` is the initial accumulator.
-        record: also return every step-end coordinate vector and mesh force.
+        accumulate: optional ``accumulate(acc, kb, zs, forces, torques) -> acc``, called
+            after every block with the block index ``kb`` (float), the step-end
+            coordinates ``zs`` (block, C) (mesh deflections q_j, shaft twists:
+            :func:`coordinates`), their :class:`MeshState` and the shaft torques (N m),
+            shape (block, shafts); ``acc0`` is the initial accumulator.
+        record: also return every step-end coordinate vector, mesh force and shaft torque.
         checkpoint: rematerialise each block in reverse mode (memory O(blocks)).
 
-    Returns (theta, y, acc or None), or (theta, y, (coordinates, forces)) with ``record``.
+    Returns (theta, y, acc or None), or (theta, y, (coordinates, forces, torques)) with ``record``.
     """
     block = steps_per_rev // BLOCKS_PER_REV
     h = 2 * jnp.pi / (w1 * steps_per_rev)
@@ -207,9 +209,12 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
         if accumulate is not None or record:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
             zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])
+            m = form.n_mesh
+            zr = apply_q(form, ys[:, form.n:])[:, m:]
+            taus = form.shaft_k * zs[:, m:] + form.shaft_c * zr            # shaft torques (N m)
         if accumulate is not None:
-            acc = accumulate(acc, kb, zs, ms)
-        return (y, acc), ((zs, ms.force) if record else None)
+            acc = accumulate(acc, kb, zs, ms, taus)
+        return (y, acc), ((zs, ms.force, taus) if record else None)
 
     if checkpoint:
         one_block = jax.checkpoint(one_block)
@@ -232,24 +237,38 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
     n, m = ref.shape[0], form.n_mesh
     b = train.half_backlash
 
-    def accumulate(acc, kb, zs, ms):
+    fbar = train.mean_mesh_forces()
+    tref = form.shaft_k * ref[m:]
+
+    def accumulate(acc, kb, zs, ms, taus):
         dq = zs - ref
-        s1, s2, qmax, qmin, fmax, nsep, rmin = acc
+        df = ms.force - fbar
+        dt = taus - tref
+        s1, s2, qmax, qmin, fmax, nsep, rmin, f1, f2, t1, t2 = acc
         return (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
                 jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
-                nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)))
+                nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)),
+                f1 + df.sum(0), f2 + (df * df).sum(0), t1 + dt.sum(0), t2 + (dt * dt).sum(0))
 
     z = jnp.zeros(n, y.dtype)
-    acc0 = (z, z, z - jnp.inf, z + jnp.inf, jnp.zeros(m), jnp.zeros(m), jnp.full(m, jnp.inf))
+    zm, zt = jnp.zeros(m), jnp.zeros(tref.shape[0])
+    acc0 = (z, z, z - jnp.inf, z + jnp.inf, zm, zm, jnp.full(m, jnp.inf), zm, zm, zt, zt)
     theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0)
-    s1, s2, qmax, qmin, fmax, nsep, rmin = acc
+    s1, s2, qmax, qmin, fmax, nsep, rmin, f1, f2, t1, t2 = acc
     count = n_blocks * (steps_per_rev // BLOCKS_PER_REV)
-    mean = s1 / count
-    var = jnp.maximum(s2 / count - mean ** 2, 0.0)
+
+    def mean_rms(a1, a2):
+        mean = a1 / count
+        return mean, jnp.sqrt(jnp.maximum(a2 / count - mean ** 2, 0.0))
+
+    mean, rms = mean_rms(s1, s2)
+    fmean, frms = mean_rms(f1, f2)
+    tmean, trms = mean_rms(t1, t2)
     stats = {
-        "rms": jnp.sqrt(var), "mean": mean + ref, "p2p": qmax - qmin,
-        "max_force_ratio": fmax / train.mean_mesh_forces(),
+        "rms": rms, "mean": mean + ref, "p2p": qmax - qmin,
+        "max_force_ratio": fmax / fbar,
         "separated_fraction": nsep / count, "min_relative": rmin,
+        "force_mean": fmean + fbar, "force_rms": frms, "torque_mean": tmean + tref, "torque_rms": trms,
     }
     return theta, y, stats
 
@@ -274,8 +293,13 @@ class Branch:
         max_force_ratio: max |F_j| / Fbar_j, shape (S, 2).
         separated_fraction: fraction of the window off the drive flank, shape (S, 2).
         motion: 0 NI, 1 SSI, 2 DSI per mesh (:mod:`jaxgear._metrics`), shape (S, 2).
-        state: state at the end of each speed (SI), shape (S, 2 dof).
+        state: state at the end of each speed (SI), shape (S, 2 n).
         theta: input-shaft angle at the end of each speed (rad), shape (S,).
+        force_mean, force_rms: mean and rms about it of every mesh force F_j (N),
+            shape (S, meshes).
+        torque_mean, torque_rms: the same for the torque in every shaft of the model
+            (N m), shape (S, shafts).
+        names: coordinate names (meshes, then shafts) of rms, p2p and mean.
     """
 
     label: str
@@ -288,13 +312,19 @@ class Branch:
     motion: np.ndarray
     state: np.ndarray
     theta: np.ndarray
+    force_mean: np.ndarray = None
+    force_rms: np.ndarray = None
+    torque_mean: np.ndarray = None
+    torque_rms: np.ndarray = None
+    names: tuple = ()
+
+    _PER_SPEED = ("rpm", "rms", "p2p", "mean", "max_force_ratio", "separated_fraction", "motion",
+                  "state", "theta", "force_mean", "force_rms", "torque_mean", "torque_rms")
 
     def sorted(self) -> "Branch":
         """The same branch with the speeds ascending."""
         i = np.argsort(self.rpm, kind="stable")
-        return Branch(self.label, *(getattr(self, f)[i] for f in (
-            "rpm", "rms", "p2p", "mean", "max_force_ratio", "separated_fraction", "motion",
-            "state", "theta")))
+        return Branch(self.label, *(getattr(self, f)[i] for f in self._PER_SPEED), names=self.names)
 
     def motion_names(self):
         """Motion types as strings, shape (2, S)."""
@@ -318,7 +348,7 @@ class SweepResult:
         return self.branches[key]
 
 
-def _branch(label, rpm, stats, states, thetas, half_backlash) -> Branch:
+def _branch(label, rpm, stats, states, thetas, half_backlash, names=()) -> Branch:
     s = {k: np.asarray(v) for k, v in stats.items()}
     bad = ~np.all(np.isfinite(s["rms"]), axis=-1) | ~np.all(np.isfinite(np.asarray(states)), axis=-1)
     if np.any(bad):
@@ -327,7 +357,9 @@ def _branch(label, rpm, stats, states, thetas, half_backlash) -> Branch:
     return Branch(label=label, rpm=np.asarray(rpm), rms=s["rms"], p2p=s["p2p"], mean=s["mean"],
                   max_force_ratio=s["max_force_ratio"], separated_fraction=s["separated_fraction"],
                   motion=_motion_code(s["min_relative"], np.asarray(half_backlash)),
-                  state=np.asarray(states), theta=np.asarray(thetas))
+                  state=np.asarray(states), theta=np.asarray(thetas), force_mean=s["force_mean"],
+                  force_rms=s["force_rms"], torque_mean=s["torque_mean"], torque_rms=s["torque_rms"],
+                  names=tuple(names))
 
 
 # ---- parallel sweep ------------------------------------------------------------------
@@ -376,7 +408,8 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
     for name, ys in zip(names, y0):
         th = jnp.broadcast_to(jnp.asarray(theta0, float), (rpm.size,))
         thetas, states, stats = _parallel(model, system, w1, ys, th, windows)
-        out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash)
+        out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash,
+                            as_train(system).coordinate_names(model.grounded))
     return SweepResult(branches=out, windows=windows, model=model.name,
                        timing_s={"total": time.perf_counter() - t})
 
@@ -504,7 +537,8 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
         states = jnp.concatenate([p[0] for p in pieces])[:n]
         thetas = jnp.concatenate([p[1] for p in pieces])[:n]
         stats = {key: jnp.concatenate([p[2][key] for p in pieces])[:n] for key in pieces[0][2]}
-        branches[lab] = _branch(lab, grids[i], stats, states, thetas, system.half_backlash).sorted()
+        branches[lab] = _branch(lab, grids[i], stats, states, thetas, system.half_backlash,
+                                as_train(system).coordinate_names(model.grounded)).sorted()
     total = time.perf_counter() - t_start
     # first-call overhead of the first lane: its start settle and first chunk ran compiled
     # code too; subtract what they would have cost at the steady rate of its later chunks
@@ -520,8 +554,8 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
 @eqx.filter_jit
 def _record(model, system, w1, y, theta, n_blocks, steps_per_rev):
     def one(w1, y, theta):
-        _, _, (ys, force) = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
-                                    record=True)
+        _, _, (ys, force, _) = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
+                                       record=True)
         return ys, force
 
     return jax.vmap(one)(w1, y, theta)

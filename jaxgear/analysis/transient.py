@@ -26,7 +26,7 @@ a grazing wiggle of a few nanometres about a boundary never counts.
 The offsets ``e_j = q_sj - L_j / k_j`` of Eqs. (6)-(7) use the load ``L_j`` at which
 the mesh series were computed (:attr:`jaxgear.MeshExcitation.load`), not the running
 motor torque, so every segment of a schedule sees the same e_j on both flanks
-(MODEL.md 4) and the carried state needs no shift for the paper's presets;
+(docs/model.md 4) and the carried state needs no shift for the paper's presets;
 :func:`_carry_state` still keeps q_j - e_j continuous for meshes built without a load.
 
 Everything here is numerics: no files, plots or printing. Units are SI.
@@ -246,7 +246,7 @@ def _settle(system, model, rpm, y0, settle, rate, rtol, atol, max_steps):
 def _need_3dof(model: GearTrainModel) -> None:
     if not model.grounded:
         raise ParameterError(
-            f"model = {model.name!r}: transients need the general model (make_model('3dof')), where"
+            f"model = {model.name!r}: transients need the general (3-DOF) model (make_model('3dof')), where"
             " a shaft to ground carries the load; the drive-mode model holds the output torque at its"
             " drive value")
 

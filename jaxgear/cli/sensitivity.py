@@ -113,7 +113,7 @@ def _build(args):
         if args.width is not None:
             raise ParameterError(f"--width {args.width!r}: the width applies to --backlash smooth only")
         model = make_model(args.model, "exact")
-    if "kt" in names and model.dof == 2:
+    if "kt" in names and not model.grounded:
         raise ParameterError("--wrt kt: kt enters the 3-DOF model only; add --model 3dof")
     spc = GRADIENT_STEPS_PER_CYCLE if args.steps_per_cycle is None else args.steps_per_cycle
     at = args.at

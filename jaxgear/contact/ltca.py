@@ -5,7 +5,7 @@ quasi-static load distribution program run upfront. This module computes them, s
 that a gradient can run from the tooth micro-geometry (profile crown, lead crown,
 tip relief) and the torque through the dynamics to the response.
 
-The model, in the transverse plane of action (MODEL.md 4 for the outputs):
+The model, in the transverse plane of action (docs/model.md 4 for the outputs):
 
 * **Contact lines.** In the plane of action (roll length ``s`` along the transverse
   line of action, measured from the pinion's base-circle tangent point, by axial
@@ -76,7 +76,7 @@ deflection ``q_s = delta - eps`` and the mesh stiffness ``k = Fbar / q_s``
 definition instead takes ``k = dF/d delta``, ``q_s = Fbar / k`` and
 ``eps = delta - q_s``: the same static position, and the slope of the real contact
 for small vibrations about it. Their Fourier
-coefficients in MODEL.md's convention form a :class:`jaxgear.MeshExcitation`;
+coefficients in docs/model.md's convention form a :class:`jaxgear.MeshExcitation`;
 the mean of ``eps`` is dropped (the excitation has harmonics only), which shifts
 the backlash zone by a constant.
 
@@ -777,7 +777,7 @@ def _solve_contact(pair, mods, force, hertz, tooth, cycle_points, line_points, i
                            slices=jax.tree_util.tree_map(lambda a: a.reshape(shape), sc))
 
 
-# ---- Fourier series in MODEL.md's convention -------------------------------------
+# ---- Fourier series in docs/model.md's convention -------------------------------------
 def _safe_abs_angle(x):
     r2 = jnp.real(x) ** 2 + jnp.imag(x) ** 2
     nz = r2 > 0
@@ -856,13 +856,15 @@ def with_ltca_excitations(system: Drivetrain, modifications=None, *, pairs=None,
     """``system`` with both meshes' excitations from the contact model.
 
     The mesh forces are the system's static ones at its mean drive torque,
-    ``Fbar_1 = T / r1`` and ``Fbar_2 = T r2 / (r1 r3)`` (MODEL.md 4).
+    ``Fbar_1 = T / r1`` and ``Fbar_2 = T r2 / (r1 r3)`` (docs/model.md 4).
 
     Args:
         system: the drivetrain; its motor torque sets the load.
         modifications: a Table 3 train name ("A", "B", "C"), a pair of
             :class:`Modifications` (mesh 1, mesh 2), or None (unmodified).
-        pairs: (mesh 1, mesh 2) :class:`GearPair`; default Table 1's.
+        pairs: (mesh 1, mesh 2) :class:`GearPair`; default Table 1's. For a
+            :class:`jaxgear.GearTrain`: one GearPair per mesh (a sequence in mesh order
+            or a dict by mesh name), and ``modifications`` likewise (default none).
         harmonics: Fourier terms K.
         solver: options of :func:`solve_contact`.
 
@@ -870,12 +872,48 @@ def with_ltca_excitations(system: Drivetrain, modifications=None, *, pairs=None,
         The :class:`Drivetrain`, differentiable with respect to the modifications and
         the torque.
     """
+    from ..model.graph import GearTrain
+
+    if isinstance(system, GearTrain):
+        return _graph_with_ltca(system, modifications, pairs, harmonics, solver)
     mods = _as_mods(modifications)
     pairs = (paper_gear_pair(1), paper_gear_pair(2)) if pairs is None else tuple(pairs)
     fbar = system.mean_mesh_forces()
     meshes = tuple(ltca_excitation(pairs[j], mods[j], fbar[j], harmonics=harmonics,
                                    name=f"mesh{j + 1}", **solver) for j in range(2))
     return eqx.tree_at(lambda s: s.meshes, system, meshes)
+
+
+def _per_mesh(train, what, value, default):
+    names = train.mesh_names
+    if value is None:
+        if default is None:
+            raise ParameterError(f"{what}: a graph train needs one per mesh ({', '.join(names)})")
+        return [default] * len(names)
+    if isinstance(value, dict):
+        unknown = [k for k in value if k not in names]
+        if unknown:
+            raise ParameterError(f"{what}: unknown mesh {unknown[0]!r} (meshes: {', '.join(names)})")
+        if default is None and len(value) != len(names):
+            missing = [n for n in names if n not in value]
+            raise ParameterError(f"{what}: no entry for mesh {missing[0]!r}")
+        return [value.get(n, default) for n in names]
+    value = list(value)
+    if len(value) != len(names):
+        raise ParameterError(f"{what}: need {len(names)} entries (meshes {', '.join(names)}), got {len(value)}")
+    return value
+
+
+def _graph_with_ltca(train, modifications, pairs, harmonics, solver):
+    """Every mesh of a graph train from the contact model, each from its own geometry."""
+    pairs = _per_mesh(train, "pairs", pairs, None)
+    mods = _per_mesh(train, "modifications", modifications, Modifications())
+    fbar = train.mean_mesh_forces()
+    meshes = tuple(eqx.tree_at(lambda m: m.excitation, mesh,
+                               ltca_excitation(pairs[j], mods[j], fbar[j], harmonics=harmonics,
+                                               name=mesh.name, **solver))
+                   for j, mesh in enumerate(train.meshes))
+    return eqx.tree_at(lambda s: s.meshes, train, meshes)
 
 
 def paper_train_ltca(train: str = "A", torque: float = 200.0, *, modifications=None,

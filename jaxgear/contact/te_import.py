@@ -3,7 +3,7 @@
 A load distribution program (LDP, Helical3D, RomaxDesigner, KISSsoft, ...) reports the
 loaded transmission error and the mesh stiffness against the pinion roll angle or the
 mesh-cycle fraction. :func:`read_excitation_csv` turns such a table into a
-:class:`jaxgear.MeshExcitation` in MODEL.md's convention (Eqs. 3b-3d, 9):
+:class:`jaxgear.MeshExcitation` in docs/model.md's convention (Eqs. 3b-3d, 9):
 
     k(rho)   = kbar + sum_k kappa_k cos(2 pi k rho + phi_k)
     q_s(rho) = dbar + sum_k delta_k cos(2 pi k rho + psi_k)

@@ -5,7 +5,7 @@ choices that fix array shapes or the equations (numbers of teeth) are static.
 Objects validate themselves when built from concrete numbers; inside ``jit``,
 ``vmap`` or ``grad`` their leaves are tracers and the checks are skipped.
 
-Units: m, N, N/m, N m, N m/rad, kg m^2, rad, s. See MODEL.md sections 1-7 and the
+Units: m, N, N/m, N m, N m/rad, kg m^2, rad, s. See docs/model.md sections 1-7 and the
 paper (Donmez & Kahraman 2024), Eqs. (1)-(5).
 """
 
@@ -73,7 +73,7 @@ class MeshExcitation(eqx.Module):
         load: the static mesh force Fbar_j (N) at which the series were computed
             (Eq. 9: k = Fbar / q_s). It fixes e_j = q_s - Fbar_j / k_j whatever the
             motor does, so a reversal to regen keeps the same e_j on the coast flank
-            (MODEL.md 4). None: take it from the drivetrain's mean drive torque.
+            (docs/model.md 4). None: take it from the drivetrain's mean drive torque.
     """
 
     kbar: float
@@ -190,7 +190,7 @@ class Motor(eqx.Module):
 
 
 class Drivetrain(eqx.Module):
-    """The paper's motor - two-stage countershaft - driveline system (Fig. 1, MODEL.md 1-3).
+    """The paper's motor - two-stage countershaft - driveline system (Fig. 1, docs/model.md 1-3).
 
     Attributes:
         I1: motor + gear g1 inertia (kg m^2).
@@ -269,7 +269,7 @@ class Drivetrain(eqx.Module):
         return (float(z1), z1 * z3 / z2)
 
     def mean_mesh_forces(self, torque=None):
-        """Static mesh forces ``Fbar_1 = T/r1``, ``Fbar_2 = T r2/(r1 r3)`` (N), MODEL.md 4."""
+        """Static mesh forces ``Fbar_1 = T/r1``, ``Fbar_2 = T r2/(r1 r3)`` (N), docs/model.md 4."""
         t = self.motor.torque if torque is None else torque
         r1, r2, r3, _ = self.radii
         return jnp.stack([t / r1, t * r2 / (r1 * r3)])
@@ -297,7 +297,7 @@ class Drivetrain(eqx.Module):
         return jnp.stack([jnp.asarray(m.dbar, float) for m in self.meshes])
 
     def fundamental_order(self, ze=None) -> Fraction:
-        """Order of the fundamental frequency w_f / w1 = GCD(Z1, Z1 Z3/Z2, Ze) (MODEL.md 8).
+        """Order of the fundamental frequency w_f / w1 = GCD(Z1, Z1 Z3/Z2, Ze) (docs/model.md 8).
 
         The GCD is over the rationals; ``ze`` must be concrete and (close to) a
         rational with a small denominator. Returns a :class:`fractions.Fraction`.

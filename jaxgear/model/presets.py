@@ -5,7 +5,7 @@ here, once. ``paper_train("A", 200)`` builds the drivetrain of Fig. 2.
 
 Driveline stiffness: the paper prints kt = 16.8 kN/rad "resulting in fd = 45 Hz",
 but with these inertias 16.8 kN m/rad gives fd = 14.2 Hz. The preset honours
-fd (default 45 Hz) and computes kt from it (about 168 kN m/rad); see MODEL.md 7.
+fd (default 45 Hz) and computes kt from it (about 168 kN m/rad); see docs/model.md 7.
 """
 
 from __future__ import annotations
