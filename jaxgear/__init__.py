@@ -2,7 +2,8 @@
 
 The model is Donmez & Kahraman (2024), written out in docs/model.md: a motor driving a
 two-stage helical countershaft train (3 shafts, 4 gears, 2 meshes with backlash)
-into the vehicle. SI units throughout. Importing jaxgear turns on 64-bit floats in
+into the vehicle, and generalised there to any gear train as a graph of bodies, shafts
+and meshes (:class:`GearTrain`), planetary stages included. SI units throughout. Importing jaxgear turns on 64-bit floats in
 JAX (``jax_enable_x64``): the mesh deflections (um) ride on backlash and static
 offsets a thousand times larger, and single precision loses them.
 """
@@ -32,6 +33,17 @@ from .model.equations import vector_field as vector_field  # noqa: E402
 from .analysis.modes import Modes as Modes  # noqa: E402
 from .analysis.modes import modes as modes  # noqa: E402
 from .model.params import Drivetrain as Drivetrain  # noqa: E402
+from .model.graph import GROUND as GROUND  # noqa: E402
+from .model.graph import Body as Body  # noqa: E402
+from .model.graph import GearTrain as GearTrain  # noqa: E402
+from .model.graph import Mesh as Mesh  # noqa: E402
+from .model.graph import Shaft as Shaft  # noqa: E402
+from .model.graph import as_train as as_train  # noqa: E402
+from .model.graph import paper_graph as paper_graph  # noqa: E402
+from .model.planetary import planetary_stage as planetary_stage  # noqa: E402
+from .analysis.linear import linear_sweep as linear_sweep  # noqa: E402
+from .analysis.campbell import CampbellResult as CampbellResult  # noqa: E402
+from .analysis.campbell import campbell as campbell  # noqa: E402
 from .model.params import MeshExcitation as MeshExcitation  # noqa: E402
 from .model.params import Motor as Motor  # noqa: E402
 from .model.params import base_radius as base_radius  # noqa: E402

@@ -43,15 +43,23 @@ def displacement_figure(result, title: str = ""):
     """Fig. 13: (a) q1/b1, (b) q2/b2 with the backlash boundaries +-1, (c) xi (mrad);
     dashed verticals at the reversal instants t*."""
     t, rel, b, q, _ = _arrays(result)
-    fig, ax = plt.subplots(3, 1, figsize=(8, 8), sharex=True, constrained_layout=True)
-    for j in range(2):
+    m = b.shape[0]
+    shafts = q.shape[1] - m
+    n = m + min(shafts, 1)
+    fig, ax = plt.subplots(n, 1, figsize=(8, 2.7 * n), sharex=True, constrained_layout=True)
+    ax = np.atleast_1d(ax)
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    for j in range(m):
         _mesh_panel(ax[j], t, rel, b, j, result)
-        ax[j].set_title(f"({'ab'[j]})", loc="left", fontsize=9)
-    ax[2].plot(t, q[:, 2] * 1e3, lw=0.7, color="C2")
-    _mark_reversals(ax[2], result)
-    ax[2].set_ylabel("xi (mrad)")
-    ax[2].set_xlabel("t (s)")
-    ax[2].set_title("(c)", loc="left", fontsize=9)
+        ax[j].set_title(f"({letters[j]})", loc="left", fontsize=9)
+    if shafts:
+        names = result.history.names
+        label = "xi" if len(names) == 3 and names[2] == "driveline" else f"twist of {names[m]}" if names else "xi"
+        ax[m].plot(t, q[:, m] * 1e3, lw=0.7, color="C2")
+        _mark_reversals(ax[m], result)
+        ax[m].set_ylabel(f"{label} (mrad)")
+        ax[m].set_title(f"({letters[m]})", loc="left", fontsize=9)
+    ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
     return fig
@@ -61,15 +69,17 @@ def force_figure(result, title: str = ""):
     """Fig. 14: mesh forces F1, F2 (kN) with the steady values +-Fbar_j dotted and t* dashed."""
     t, _, _, _, f = _arrays(result)
     ref = np.asarray(result.reference_force)
-    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True, constrained_layout=True)
-    for j in range(2):
+    m = f.shape[1]
+    fig, ax = plt.subplots(m, 1, figsize=(8, 3 * m), sharex=True, constrained_layout=True)
+    ax = np.atleast_1d(ax)
+    for j in range(m):
         ax[j].plot(t, f[:, j] / 1e3, lw=0.6, color="C1")
         for s in (-1, 1):
             ax[j].axhline(s * ref[j] / 1e3, color="k", ls=":", lw=0.8)
         _mark_reversals(ax[j], result)
         ax[j].set_ylabel(f"F{j + 1} (kN)")
-        ax[j].set_title(f"({'ab'[j]})", loc="left", fontsize=9)
-    ax[1].set_xlabel("t (s)")
+        ax[j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]})", loc="left", fontsize=9)
+    ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
     return fig
@@ -86,10 +96,12 @@ def spectrogram_figure(result, title: str = "", *, window_s: float = 0.02, fmax_
     """
     t, rel, b, q, _ = _arrays(result)
     dt = float(t[1] - t[0])
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex="col", constrained_layout=True)
-    for j in range(2):
+    m = b.shape[0]
+    fig, ax = plt.subplots(2, m, figsize=(5.5 * m, 7), sharex="col", constrained_layout=True,
+                           squeeze=False)
+    for j in range(m):
         _mesh_panel(ax[0, j], t, rel, b, j, result)
-        ax[0, j].set_title(f"({'ab'[j]}1)", loc="left", fontsize=9)
+        ax[0, j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]}1)", loc="left", fontsize=9)
         tc, fr, amp = spectrogram(q[:, j], dt, window_s=window_s)
         keep = fr <= fmax_hz
         db = 20 * np.log10(amp[keep] / 1e-6 + 1e-30)
@@ -99,7 +111,7 @@ def spectrogram_figure(result, title: str = "", *, window_s: float = 0.02, fmax_
         _mark_reversals(ax[1, j], result)
         ax[1, j].set_ylabel("frequency (Hz)")
         ax[1, j].set_xlabel("t (s)")
-        ax[1, j].set_title(f"({'ab'[j]}2) |q{j + 1}|, dB re 1 um", loc="left", fontsize=9)
+        ax[1, j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]}2) |q{j + 1}|, dB re 1 um", loc="left", fontsize=9)
         fig.colorbar(mesh, ax=ax[1, j])
     if title:
         fig.suptitle(title)

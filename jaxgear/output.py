@@ -71,3 +71,46 @@ def write_all(out_dir, files: dict) -> list[str]:
         return written
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def history_columns(history, states=None) -> dict:
+    """CSV columns of a :class:`jaxgear.TimeHistory` (SI units).
+
+    Meshes by index j = 1..m (their names in ``history.names``): ``qj_m`` deflection,
+    ``qjdot_m_s``, ``relj_m`` (q_j - e_j), ``Fj_n`` force, ``statej`` (+1 drive, 0
+    backlash, -1 coast; when ``states`` is given). Shafts: ``xi_rad`` / ``xidot_rad_s``
+    and ``T_driveline_nm`` for the paper's driveline, else ``twist_NAME_rad``,
+    ``twistdot_NAME_rad_s`` and ``T_NAME_nm``.
+    """
+    m = np.shape(history.half_backlash)[0]
+    q, qd = np.asarray(history.q), np.asarray(history.qd)
+    cols = {"t_s": np.asarray(history.t)}
+    for j in range(m):
+        cols[f"q{j + 1}_m"] = q[:, j]
+    names = list(history.names) if history.names else [f"shaft{i + 1}" for i in range(q.shape[1] - m)]
+    shafts = names[m:] if history.names else names
+
+    def shaft_key(name, kind):
+        if name == "driveline":
+            return {"twist": "xi_rad", "rate": "xidot_rad_s"}[kind]
+        return {"twist": f"twist_{name}_rad", "rate": f"twistdot_{name}_rad_s"}[kind]
+
+    for i, name in enumerate(shafts):
+        cols[shaft_key(name, "twist")] = q[:, m + i]
+    for j in range(m):
+        cols[f"q{j + 1}dot_m_s"] = qd[:, j]
+    for i, name in enumerate(shafts):
+        cols[shaft_key(name, "rate")] = qd[:, m + i]
+    rel, force = np.asarray(history.relative), np.asarray(history.force)
+    for j in range(m):
+        cols[f"rel{j + 1}_m"] = rel[:, j]
+    for j in range(m):
+        cols[f"F{j + 1}_n"] = force[:, j]
+    if history.shaft_torque is not None:
+        tau = np.asarray(history.shaft_torque)
+        for i, name in enumerate(shafts):
+            cols[f"T_{name}_nm"] = tau[:, i]
+    if states is not None:
+        for j in range(m):
+            cols[f"state{j + 1}"] = np.asarray(states)[:, j]
+    return cols

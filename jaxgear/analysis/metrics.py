@@ -55,15 +55,15 @@ def separated_fraction(relative, half_backlash, mask=None):
 def steady_metrics(history, start: float | None = None) -> dict:
     """Summary of a steady run over ``t >= start`` (default: the second half).
 
-    Returns a dict in SI-derived report units: ``rms_um`` (q1, q2 rms about the mean,
-    um), ``p2p_um``, ``mean_force_n``, ``max_force_ratio`` (max |F_j| / Fbar_j),
+    Returns a dict in SI-derived report units, one entry per mesh: ``rms_um`` (q_j rms
+    about the mean, um), ``p2p_um``, ``mean_force_n``, ``max_force_ratio`` (max |F_j| / Fbar_j),
     ``separated_fraction`` and ``motion`` ("NI", "SSI" or "DSI").
     """
     t = history.t
     if start is None:
         start = float(t[0] + 0.5 * (t[-1] - t[0]))
     mask = t >= start
-    q = history.q[:, :2]
+    q = history.q[:, :history.half_backlash.shape[0]]
     qm = jnp.where(mask[:, None], q, jnp.nan)
     f = history.force
     fm = jnp.where(mask[:, None], f, jnp.nan)

@@ -87,20 +87,21 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def metrics_text(m: dict) -> str:
+def metrics_text(m: dict, names=None) -> str:
     """Plain-text table of :func:`jaxgear._transient.reversal_metrics`."""
     rows = [("impacts after t*", "impacts", "d"),
             ("double-sided cycles", "drive_side_returns", "d"),
             ("peak |F| / Fbar", "peak_force_ratio", ".2f"),
             ("arrival on new flank (s)", "arrival_time_s", ".4f"),
             ("settle time (s)", "settle_time_s", ".4f")]
-    lines = [f"  {'':26s} {'mesh 1':>9s} {'mesh 2':>9s}"]
+    n = len(m["impacts"])
+    names = list(names) if names else [f"mesh {j + 1}" for j in range(n)]
+    lines = [f"  {'':26s} " + " ".join(f"{x:>9s}" for x in names)]
     for label, key, spec in rows:
-        a, b = m[key]
-        lines.append(f"  {label:26s} {_fmt(a, spec):>9s} {_fmt(b, spec):>9s}")
-    lines.append(f"  {'motion before / after':26s} {m['motion_before'][0] or '-':>4s}/{m['motion_after'][0]:<4s}"
-                 f" {m['motion_before'][1] or '-':>4s}/{m['motion_after'][1]:<4s}")
-    lines.append(f"  xi dominant frequency after t*: {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
+        lines.append(f"  {label:26s} " + " ".join(f"{_fmt(v, spec):>9s}" for v in m[key]))
+    lines.append(f"  {'motion before / after':26s} " + " ".join(
+        f"{(a or '-'):>4s}/{b:<4s}" for a, b in zip(m["motion_before"], m["motion_after"])))
+    lines.append(f"  driveline (first shaft) dominant frequency after t*: {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
     return "\n".join(lines)
 
 
@@ -108,12 +109,10 @@ def history_columns(result) -> dict:
     """CSV columns of a transient history (SI units)."""
     from ..analysis.transient import contact_states
 
+    from ..output import history_columns as columns
+
     h = result.history
-    st = contact_states(h.relative, h.half_backlash)
-    return {"t_s": h.t, "q1_m": h.q[:, 0], "q2_m": h.q[:, 1], "xi_rad": h.q[:, 2],
-            "q1dot_m_s": h.qd[:, 0], "q2dot_m_s": h.qd[:, 1], "xidot_rad_s": h.qd[:, 2],
-            "rel1_m": h.relative[:, 0], "rel2_m": h.relative[:, 1],
-            "F1_n": h.force[:, 0], "F2_n": h.force[:, 1], "state1": st[:, 0], "state2": st[:, 1]}
+    return columns(h, contact_states(h.relative, h.half_backlash))
 
 
 def result_figures(result, title: str) -> dict:
@@ -140,7 +139,7 @@ def cmd_transient(args) -> int:
         payload["reversals"] = [{k: r[k] for k in JSON_KEYS} for r in m["reversals"]]
     tq = " -> ".join(f"{t:g}" for t in scen.torques)
     alpha, beta = float(np.asarray(system.alpha)), float(np.asarray(system.beta))
-    text = [f"3-DOF transient at {args.rpm:g} rpm, {tq} N m, t* = "
+    text = [f"general-model transient at {args.rpm:g} rpm, {tq} N m, t* = "
             + ", ".join(f"{t:g}" for t in scen.times) + f" s, ramp {scen.ramp:g} s;"
             f" start {res.start.branch} ({', '.join(res.start.motion)}), alpha {alpha:g}, beta {beta:g}"
             f" ({res.history.num_steps} steps)"]
@@ -148,7 +147,7 @@ def cmd_transient(args) -> int:
     for i, r in enumerate(blocks):
         if len(blocks) > 1:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
-        text.append(metrics_text(r))
+        text.append(metrics_text(r, res.history.names[:len(r["impacts"])]))
     if args.out:
         from ..output import csv_bytes, figure_bytes, write_all
 

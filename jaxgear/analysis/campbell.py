@@ -1,0 +1,182 @@
+"""Campbell diagram of any gear train: natural frequencies against the excitation orders.
+
+The linearised model (every mesh in drive-side contact, mean stiffness,
+:func:`jaxgear.modes`) has natural frequencies that do not depend on speed. Each
+excitation is a line ``f = order * rpm / 60`` in the (speed, frequency) plane, with
+the order counted per motor revolution:
+
+* mesh j and its harmonics: ``k * mesh_orders[j]``, k = 1..``harmonics``
+  (labels ``"m1 x1"``, ``"m1 x2"``, ... by mesh name);
+* the motor ripple: ``k * Ze`` for every ripple harmonic of the motor, at least the
+  first (labels ``"ripple x1"``, ...), whatever the ripple amplitude.
+
+A line meets mode n at ``rpm = 60 f_n / order``; the crossings inside the speed
+range are where the linear theory puts the resonances. Numbers only, no I/O: the
+figure is :func:`jaxgear.plotting.campbell_figure`, the command ``jaxgear campbell``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from .._errors import ParameterError
+from ..model.graph import as_train
+from ..model.mechanics import is_grounded
+from .modes import modes
+
+
+@dataclasses.dataclass(frozen=True)
+class Order:
+    """One excitation line of the diagram.
+
+    Attributes:
+        label: ``"<mesh> x<k>"`` or ``"ripple x<k>"``.
+        order: excitation frequency per motor revolution (f = order * rpm / 60).
+        source: the mesh name, or ``"ripple"``.
+        harmonic: k.
+    """
+
+    label: str
+    order: float
+    source: str
+    harmonic: int
+
+
+@dataclasses.dataclass(frozen=True)
+class Crossing:
+    """An order line meeting a natural frequency inside the speed range.
+
+    Attributes:
+        rpm: motor speed of the crossing, ``60 f_n / order`` (rev/min).
+        label: the order's label (``"m1 x1"``, ``"ripple x1"``).
+        order: the order (per motor revolution).
+        mode: mode number, 1 = the lowest natural frequency.
+        frequency_hz: the natural frequency f_n (Hz).
+    """
+
+    rpm: float
+    label: str
+    order: float
+    mode: int
+    frequency_hz: float
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass(frozen=True)
+class CampbellResult:
+    """Natural frequencies, excitation orders and their crossings over a speed range.
+
+    Attributes:
+        rpm_range: (rpm_min, rpm_max), motor speed (rev/min).
+        model: ``"drive"`` (drive-mode model, balanced load) or ``"general"``.
+        frequencies_hz: undamped natural frequencies (Hz), ascending, shape (n,);
+            the same at every speed.
+        damping_ratios: modal damping ratios, shape (n,).
+        orders: the excitation lines, a tuple of :class:`Order`.
+        crossings: the crossings inside ``rpm_range``, a tuple of :class:`Crossing`
+            sorted by speed.
+    """
+
+    rpm_range: tuple
+    model: str
+    frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    orders: tuple
+    crossings: tuple
+
+    @property
+    def order_values(self) -> np.ndarray:
+        """The orders per motor revolution, shape (O,)."""
+        return np.array([o.order for o in self.orders], float)
+
+    @property
+    def order_labels(self) -> tuple:
+        return tuple(o.label for o in self.orders)
+
+    def lines(self, rpm) -> np.ndarray:
+        """Excitation frequencies (Hz) ``order * rpm / 60``, shape (O, len(rpm))."""
+        return self.order_values[:, None] * np.atleast_1d(np.asarray(rpm, float))[None, :] / 60.0
+
+    def crossing_speeds(self) -> np.ndarray:
+        """``60 f_n / order`` (rev/min) for every (order, mode), in range or not; shape (O, n)."""
+        return 60.0 * self.frequencies_hz[None, :] / self.order_values[:, None]
+
+    def to_dict(self) -> dict:
+        """Plain-Python form for JSON: range, model, frequencies, orders, crossings."""
+        return {
+            "rpm_range": [float(self.rpm_range[0]), float(self.rpm_range[1])],
+            "model": self.model,
+            "frequencies_hz": self.frequencies_hz.tolist(),
+            "damping_ratios": self.damping_ratios.tolist(),
+            "orders": [dataclasses.asdict(o) for o in self.orders],
+            "crossings": [c.to_dict() for c in self.crossings],
+        }
+
+
+def _check_range(rpm_min, rpm_max):
+    try:
+        lo, hi = float(rpm_min), float(rpm_max)
+    except (TypeError, ValueError):
+        raise ParameterError(f"rpm range = ({rpm_min!r}, {rpm_max!r}): need two numbers (rev/min)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or not (0.0 < lo < hi):
+        raise ParameterError(f"rpm range = {lo:g}:{hi:g} rev/min: need 0 < rpm_min < rpm_max, finite")
+    return lo, hi
+
+
+def excitation_orders(system, harmonics: int = 3) -> tuple:
+    """The excitation lines of ``system``: mesh orders x 1..harmonics, then ripple k Ze."""
+    if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)) or harmonics < 1:
+        raise ParameterError(f"harmonics = {harmonics!r}: need a whole number >= 1")
+    train = as_train(system)
+    out = []
+    for name, o in zip(train.mesh_names, train.mesh_orders):
+        for k in range(1, int(harmonics) + 1):
+            out.append(Order(f"{name} x{k}", k * float(o), name, k))
+    ze = float(np.asarray(train.motor.ze))
+    n_ripple = max(1, int(np.size(np.asarray(train.motor.ripple))))
+    for k in range(1, n_ripple + 1):
+        out.append(Order(f"ripple x{k}", k * ze, "ripple", k))
+    return tuple(out)
+
+
+def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> CampbellResult:
+    """Campbell diagram of ``system`` between ``rpm_min`` and ``rpm_max`` (motor rev/min).
+
+    Args:
+        system: a :class:`jaxgear.GearTrain` or the paper's Drivetrain.
+        rpm_min, rpm_max: the speed range (rev/min on the motor shaft), 0 < min < max.
+        dof: the load model, as in :func:`jaxgear.modes` (2 / "drive", 3 / "general";
+            None: the train's default).
+        harmonics: mesh harmonics per mesh (k = 1..harmonics).
+
+    Returns:
+        :class:`CampbellResult`; a crossing is listed for every (order, mode) whose
+        speed ``60 f_n / order`` lies in [rpm_min, rpm_max] (ends included).
+    """
+    lo, hi = _check_range(rpm_min, rpm_max)
+    orders = excitation_orders(system, harmonics)
+    train = as_train(system)
+    grounded = is_grounded(train, dof)
+    m = modes(train, grounded)
+    f = np.asarray(m.frequencies_hz, float)
+    zeta = np.asarray(m.damping_ratios, float)
+    crossings = []
+    for o in orders:
+        for i, fn in enumerate(f):
+            if not (np.isfinite(fn) and fn > 0):
+                continue
+            r = 60.0 * fn / o.order
+            if lo <= r <= hi:
+                crossings.append(Crossing(float(r), o.label, float(o.order), i + 1, float(fn)))
+    crossings.sort(key=lambda c: (c.rpm, c.mode, c.label))
+    return CampbellResult(rpm_range=(lo, hi), model="general" if grounded else "drive",
+                          frequencies_hz=f, damping_ratios=zeta, orders=orders,
+                          crossings=tuple(crossings))
+
+
+__all__ = ["CampbellResult", "Crossing", "Order", "campbell", "excitation_orders"]

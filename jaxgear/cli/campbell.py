@@ -1,0 +1,189 @@
+"""Command-line pieces of the linear analyses: ``jaxgear campbell`` and ``sweep --method linear``.
+
+``jaxgear/cli/app.py`` wires them in:
+
+* :func:`add_campbell_command` adds ``jaxgear campbell`` to the subparsers;
+* :func:`cmd_campbell` runs it: the crossings of the excitation orders with the
+  natural frequencies as a table, ``--json``, ``--out DIR`` (campbell.png, campbell.json);
+* :func:`cmd_sweep_linear` is ``jaxgear sweep --method linear``: the frequency-domain
+  rms of every coordinate over the speed grid (:func:`jaxgear.analysis.linear.linear_sweep`);
+* :func:`check_out_dir` refuses an ``--out`` that cannot be a folder before any work.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+
+from .._errors import ParameterError
+
+
+def check_out_dir(path) -> None:
+    """Raise ParameterError unless ``path`` is, or can be made, a writable folder.
+
+    Called before the computation, so that a bad ``--out`` costs nothing and writes nothing.
+    """
+    if path is None:
+        return
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ParameterError(f"--out {path}: exists and is not a directory")
+    q = p
+    while not q.exists():                       # the first existing ancestor
+        if q.parent == q:
+            break
+        q = q.parent
+    if q.exists() and not q.is_dir():
+        raise ParameterError(f"--out {path}: {q} is a file, so the directory cannot be made")
+    if q.exists() and not os.access(q, os.W_OK | os.X_OK):
+        raise ParameterError(f"--out {path}: {q} is not writable")
+
+
+def parse_rpm_span(text: str):
+    """``"min:max"`` (rev/min) to two floats, 0 < min < max."""
+    usage = f"--rpm {text!r}: write min:max in rev/min, e.g. 1000:20000"
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise ParameterError(usage)
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParameterError(usage) from None
+    if not (np.isfinite(lo) and np.isfinite(hi)) or not (0.0 < lo < hi):
+        raise ParameterError(f"--rpm {text!r}: need 0 < min < max (rev/min)")
+    return lo, hi
+
+
+def add_campbell_command(subparsers, common) -> argparse.ArgumentParser:
+    """Add ``campbell`` to ``subparsers``; ``common(parser)`` adds the drivetrain options."""
+    c = subparsers.add_parser(
+        "campbell", help="Campbell diagram: mesh/ripple orders against the natural frequencies",
+        description="Natural frequencies of the linearised model (every mesh in contact, mean"
+                    " stiffness) against the excitation lines f = order rpm / 60: every mesh order"
+                    " and its harmonics, and the motor ripple order Ze. Lists the speeds where a"
+                    " line crosses a natural frequency.")
+    common(c)
+    c.add_argument("--rpm", default="1000:20000", metavar="MIN:MAX",
+                   help="motor speed range in rev/min (default 1000:20000)")
+    c.add_argument("--model", choices=["2dof", "3dof"], default=None,
+                   help="2dof: drive-mode model (balanced load); 3dof: general model with the"
+                        " driveline; default the train's (2dof when it has a load body)")
+    c.add_argument("--harmonics", type=int, default=3, help="mesh harmonics per mesh (default 3)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default the train's, 12)")
+    c.add_argument("--out", metavar="DIR", help="write campbell.png and campbell.json here")
+    c.set_defaults(func=cmd_campbell)
+    return c
+
+
+def crossings_table(result) -> str:
+    """Plain-text table of the crossings: rpm, order, mode, Hz."""
+    lines = [f"  {'rpm':>9s}  {'order':<12s} {'per rev':>8s}  {'mode':>4s}  {'f_n (Hz)':>9s}"]
+    for c in result.crossings:
+        lines.append(f"  {c.rpm:9.1f}  {c.label:<12s} {c.order:8.4g}  {c.mode:4d}  {c.frequency_hz:9.2f}")
+    if not result.crossings:
+        lines.append("  (no crossing in the speed range)")
+    return "\n".join(lines)
+
+
+def _model_text(model):
+    return {"drive": "drive-mode (balanced load)", "general": "general (driveline to ground)"}[model]
+
+
+def cmd_campbell(args) -> int:
+    """``jaxgear campbell``: crossings table, ``--json``, ``--out`` (png + json)."""
+    from ..analysis.campbell import campbell
+    from . import common as cli
+
+    lo, hi = parse_rpm_span(args.rpm)
+    if args.harmonics < 1:
+        raise ParameterError(f"--harmonics {args.harmonics}: need 1 or more")
+    check_out_dir(args.out)
+    system = cli.build_system(args, ze=args.ze)
+    res = campbell(system, lo, hi, dof=args.model, harmonics=args.harmonics)
+    d = res.to_dict()
+    f = ", ".join(f"{x:.2f}" for x in res.frequencies_hz)
+    orders = ", ".join(f"{o.label} = {o.order:.4g}" for o in res.orders)
+    text = [f"Campbell diagram, {_model_text(res.model)} model, {lo:g}-{hi:g} rpm",
+            f"  natural frequencies (Hz): {f}",
+            f"  orders per motor revolution: {orders}",
+            f"  {len(res.crossings)} crossings (rpm = 60 f_n / order):",
+            crossings_table(res)]
+    if args.out:
+        from ..output import figure_bytes, write_all
+        from ..plotting import campbell_figure
+
+        ze = float(np.asarray(system.motor.ze))
+        fig = campbell_figure(res, f"Campbell diagram: {_model_text(res.model)} model,"
+                                   f" {float(np.asarray(system.motor.torque)):g} N m, Ze = {ze:g}")
+        paths = write_all(args.out, {"campbell.png": figure_bytes(fig),
+                                     "campbell.json": json.dumps(d, indent=1).encode()})
+        text.append("wrote " + ", ".join(paths))
+    cli._emit(args, d, "\n".join(text))
+    return 0
+
+
+def cmd_sweep_linear(args) -> int:
+    """``jaxgear sweep --method linear``: rms of every coordinate, frequency domain, no up/down."""
+    from ..analysis.campbell import campbell
+    from ..analysis.linear import linear_sweep
+    from ..analysis.sweep import parse_rpm_range
+    from ..model.graph import as_train
+    from ..model.mechanics import is_grounded
+    from . import common as cli
+
+    rpm = parse_rpm_range(args.rpm)
+    check_out_dir(args.out)
+    system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    dof = 3 if args.model == "3dof" else 2
+    train = as_train(system)
+    names = list(train.coordinate_names(is_grounded(train, dof)))
+    n_mesh = len(train.meshes)
+    t0 = time.perf_counter()
+    rms = linear_sweep(system, rpm, dof)
+    t1 = time.perf_counter()
+    rms = linear_sweep(system, rpm, dof)            # again, compiled: the warm time
+    t2 = time.perf_counter()
+    units = ["um"] * n_mesh + ["urad"] * (len(names) - n_mesh)
+    timing = {"first_call": round(t1 - t0, 4), "warm": round(t2 - t1, 6)}
+    payload = {"method": "linear", "rpm": rpm.tolist(), "rms_um": (rms.T * 1e6).tolist(),
+               "coordinates": names, "units": units, "timing_s": timing}
+    label = {"nti": "drive-mode", "ntv": "drive-mode, mean stiffness", "3dof": "general"}[args.model]
+    lines = [f"linear ({label}) sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds):"
+             f" {1e3 * (t2 - t1):.2f} ms warm ({t1 - t0:.2f} s first call, with compile)",
+             "  every mesh in contact at mean stiffness; rms about the mean, no up/down branches"]
+    for j, n in enumerate(names):
+        i = int(np.argmax(rms[:, j]))
+        lines.append(f"  {n:10s}: peak rms {rms[i, j] * 1e6:.4g} {units[j]} at {rpm[i]:g} rpm")
+    if args.out:
+        from ..output import csv_bytes, figure_bytes, write_all
+        from ..plotting import sweep_figure
+
+        cols = {"rpm": rpm}
+        for j, n in enumerate(names):
+            cols[f"rms_{n}_{units[j]}"] = rms[:, j] * 1e6
+        branch = types.SimpleNamespace(rpm=rpm, rms=rms)
+        lo, hi = float(rpm[0]), float(rpm[-1])
+        marks = []
+        if hi > lo:
+            res = campbell(system, lo, hi, dof=dof, harmonics=1)
+            marks = [(c.rpm, f"{c.label.split(' x')[0]} = fn{c.mode}") for c in res.crossings]
+        ze = float(np.asarray(system.motor.ze))
+        fig = sweep_figure([("linear", branch, {"color": "C0", "lw": 1.0})], marks,
+                           f"linear ({label}): {float(np.asarray(system.motor.torque)):g} Nm,"
+                           f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}",
+                           coordinates=tuple(range(n_mesh)), headroom=0.35,
+                           ylabels=[f"{n} rms (um)" for n in names[:n_mesh]])
+        paths = write_all(args.out, {"sweep.csv": csv_bytes(cols), "sweep.png": figure_bytes(fig)})
+        lines.append("wrote " + ", ".join(paths))
+    cli._emit(args, payload, "\n".join(lines))
+    return 0
+
+
+__all__ = ["add_campbell_command", "cmd_campbell", "cmd_sweep_linear", "check_out_dir",
+           "crossings_table", "parse_rpm_span"]
