@@ -1,21 +1,34 @@
 """Drivetrain configuration files (TOML) and named parameter overrides.
 
-A configuration is a plain dict with one table per part of the model, every value in
-SI units; :func:`to_toml` / :func:`from_toml` write and read it, and
-:func:`apply_overrides` changes parameters by short name (``I1=0.015``). Every path
-goes through :func:`system_from_dict`, which rejects unknown or missing keys and bad
-values with an error naming the key.
+Two file forms, both SI units throughout:
+
+* the **paper's form** (tables ``[inertia]``, ``[gears]``, ``[backlash]``, ``[mesh1]``,
+  ...): a :class:`jaxgear.Drivetrain`; :func:`system_to_dict` / :func:`to_toml` write
+  it, :func:`system_from_dict` reads it;
+* the **graph form** (``[[body]]``, ``[[mesh]]``, ``[[shaft]]``, ``[[planetary]]``,
+  ``[motor]``, ``[load]``, ``[damping]``): a :class:`jaxgear.model.graph.GearTrain`;
+  :func:`graph_to_toml` writes it, :func:`graph_from_dict` reads it (see
+  :data:`GRAPH_SCHEMA` for every key, and ``jaxgear/examples/`` for worked files).
+
+:func:`read_config` reads either (a file with any of ``[[body]]``, ``[[mesh]]``,
+``[[shaft]]``, ``[[planetary]]`` is a graph). :func:`apply_overrides` changes parameters
+by short name (``I1=0.015``) or, on graphs, by dotted name (``body.g1.inertia=0.015``,
+:mod:`jaxgear.model.paths`). Every path rejects unknown or missing keys and bad values
+with an error naming the key (and, in graph files, the table).
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from pathlib import Path
 
+import jax.numpy as jnp
 import numpy as np
 
 from ._errors import ParameterError
+from .model.graph import GROUND, Body, GearTrain, Mesh, Shaft, paper_graph
 from .model.params import Drivetrain, MeshExcitation, Motor
 from .model.presets import with_driveline_frequency
 
@@ -210,37 +223,567 @@ def to_toml(d: dict) -> str:
     return "\n".join(lines)
 
 
-def read_config(path) -> Drivetrain:
-    """Read and validate a TOML configuration file."""
+# ==== graph form ===========================================================================
+#: Mesh excitation keys of a graph [[mesh]] or a [planetary.sun_mesh] / [planetary.ring_mesh]:
+#: key -> (kind, unit, comment). kind: num, arr (list of numbers, per harmonic).
+_EXC_KEYS = {
+    "kbar": ("num", "N/m", "mean mesh stiffness"),
+    "kappa": ("arr", "N/m", "stiffness harmonics"),
+    "phi": ("arr", "rad", "stiffness phases"),
+    "dbar": ("num", "m", "mean loaded static deflection"),
+    "delta": ("arr", "m", "static deflection harmonics"),
+    "psi": ("arr", "rad", "static deflection phases"),
+    "upsilon": ("arr", "m", "unloaded TE harmonics"),
+    "theta": ("arr", "rad", "unloaded TE phases"),
+    "load": ("num", "N", "mesh force at which the series hold (default: static force at motor.torque)"),
+}
+
+#: Graph-form schema: table -> key -> (kind, unit, comment). Kinds: str, num, arr (list of
+#: numbers; a single number is a list of one), int, bool, bodies (two names), teeth (two
+#: integers), pair (two numbers), table (a sub-table of _EXC_KEYS).
+GRAPH_SCHEMA = {
+    "body": {
+        "name": ("str", "", ""),
+        "inertia": ("num", "kg m^2", "polar inertia about the axis"),
+        "mass": ("num", "kg", "mass; a planet's orbit adds mass r_c^2 to its carrier (default 0)"),
+    },
+    "mesh": {
+        "name": ("str", "", ""),
+        "bodies": ("bodies", "", "driver, driven (planet meshes: sun or ring, planet); 'ground' = held"),
+        "teeth": ("teeth", "", "Z driver, Z driven"),
+        "base_radius_m": ("pair", "m", "base radii, driver and driven"),
+        "half_backlash": ("num", "m", "half of the total backlash along the line of action"),
+        **_EXC_KEYS,
+        "phase": ("num", "mesh periods", "mesh phase gamma (default 0)"),
+        "carrier": ("str", "", "carrier body of a planet mesh ('ground' = held)"),
+        "carrier_radius_m": ("num", "m", "planet-centre radius r_c (planet meshes)"),
+        "pressure_angle_rad": ("num", "rad", "operating pressure angle (planet meshes)"),
+        "internal": ("bool", "", "true for a ring (internal gear) mesh"),
+    },
+    "shaft": {
+        "name": ("str", "", ""),
+        "bodies": ("bodies", "", "the two bodies; the second may be 'ground'"),
+        "stiffness": ("num", "N m/rad", "torsional stiffness"),
+        "damping": ("num", "N m s/rad", "torsional damping (default beta * stiffness)"),
+    },
+    "planetary": {
+        "name": ("str", "", "stage name: planets NAME.pN, meshes NAME.spN and NAME.rpN"),
+        "sun": ("str", "", "sun body ('ground' = held)"),
+        "ring": ("str", "", "ring body ('ground' = held)"),
+        "carrier": ("str", "", "carrier body ('ground' = held)"),
+        "planets": ("int", "", "number of planets"),
+        "teeth_sun": ("int", "", "Zs"),
+        "teeth_planet": ("int", "", "Zp"),
+        "teeth_ring": ("int", "", "Zr = Zs + 2 Zp"),
+        "module_m": ("num", "m", "transverse module"),
+        "pressure_angle_rad": ("num", "rad", "transverse pressure angle"),
+        "planet_inertia": ("num", "kg m^2", "inertia of one planet"),
+        "planet_mass": ("num", "kg", "mass of one planet (default 0)"),
+        "half_backlash": ("pair", "m", "half backlash of the sun-planet, ring-planet meshes"),
+        "position_angles_deg": ("arr", "deg", "planet positions (default equally spaced)"),
+        "ring_phase": ("num", "mesh periods", "ring-planet mesh phase relative to sun-planet (default 0)"),
+        "sun_mesh": ("table", "", "excitation of each sun-planet mesh"),
+        "ring_mesh": ("table", "", "excitation of each ring-planet mesh"),
+    },
+    "motor": {
+        "body": ("str", "", "body the motor drives"),
+        "torque": ("num", "N m", "mean drive torque Tbar_d"),
+        "ripple": ("arr", "", "ripple ratios Ta_k / Tbar per harmonic (default [0])"),
+        "ripple_phase": ("arr", "rad", "ripple phases gamma_k (default 0)"),
+        "ze": ("num", "", "ripple order Ze (real; default 12)"),
+        "regen_torque": ("num", "N m", "mean torque after t_star (default torque)"),
+        "t_star": ("num", "s", "torque reversal instant (inf: none; default inf)"),
+        "ramp": ("num", "s", "reversal ramp time (0: step; default 0)"),
+    },
+    "load": {"body": ("str", "", "body that takes the balanced mean output torque (drive-mode model)")},
+    "damping": {
+        "alpha": ("num", "1/s", "Rayleigh mass-proportional"),
+        "beta": ("num", "s", "Rayleigh stiffness-proportional; mesh c = beta kbar, shaft c = beta k"),
+    },
+}
+_GRAPH_REQUIRED = {
+    "body": ("name", "inertia"),
+    "mesh": ("name", "bodies", "teeth", "base_radius_m", "half_backlash", "kbar", "dbar"),
+    "shaft": ("name", "bodies", "stiffness"),
+    "planetary": ("name", "sun", "ring", "carrier", "planets", "teeth_sun", "teeth_planet", "teeth_ring",
+                  "module_m", "pressure_angle_rad", "planet_inertia", "half_backlash", "sun_mesh",
+                  "ring_mesh"),
+    "motor": ("body", "torque"),
+    "load": ("body",),
+    "damping": ("alpha", "beta"),
+}
+_ARRAYS_OF_TABLES = ("body", "mesh", "shaft", "planetary")
+_SINGLE_TABLES = ("motor", "load", "damping", "source")
+_MISSING = object()
+
+
+def is_graph_dict(d: dict) -> bool:
+    """True when the configuration dict is in graph form (any [[body]], [[mesh]], ...)."""
+    return isinstance(d, dict) and any(k in d for k in _ARRAYS_OF_TABLES)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
+    """``tbl[key]`` checked to be of ``kind`` (errors name ``prefix.key``)."""
+    if key not in tbl:
+        if default is _MISSING:
+            raise ParameterError(f"missing key {prefix}.{key}")
+        return default
+    v = tbl[key]
+    full = f"{prefix}.{key}"
+    if kind == "str":
+        if not isinstance(v, str) or not v:
+            raise ParameterError(f"{full} = {v!r}: must be a name (a non-empty string)")
+        return v
+    if kind == "num":
+        if not _is_number(v):
+            raise ParameterError(f"{full} = {v!r}: must be a number")
+        return float(v)
+    if kind == "int":
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise ParameterError(f"{full} = {v!r}: must be an integer")
+        return v
+    if kind == "bool":
+        if not isinstance(v, bool):
+            raise ParameterError(f"{full} = {v!r}: must be true or false")
+        return v
+    if kind == "arr":
+        if _is_number(v):
+            v = [v]
+        if not isinstance(v, list) or not all(_is_number(x) for x in v):
+            raise ParameterError(f"{full} = {v!r}: must be a list of numbers")
+        return np.asarray(v, dtype=float)
+    if kind == "pair":
+        if not isinstance(v, list) or len(v) != 2 or not all(_is_number(x) for x in v):
+            raise ParameterError(f"{full} = {v!r}: must be a list of two numbers")
+        return np.asarray(v, dtype=float)
+    if kind == "bodies":
+        if not isinstance(v, list) or len(v) != 2 or not all(isinstance(x, str) and x for x in v):
+            raise ParameterError(f"{full} = {v!r}: must be a list of two body names")
+        return tuple(v)
+    if kind == "teeth":
+        if not isinstance(v, list) or len(v) != 2 or not all(
+                isinstance(x, int) and not isinstance(x, bool) for x in v):
+            raise ParameterError(f"{full} = {v!r}: must be a list of two integers")
+        return tuple(v)
+    if kind == "table":
+        if not isinstance(v, dict):
+            raise ParameterError(f"{full} must be a table ([{prefix}.{key}] after its [[...]] entry)")
+        return v
+    raise AssertionError(kind)
+
+
+def _check_table(tbl, kind: str, where: str, prefix: str, schema=None, required=None):
+    """Unknown and missing keys of one table (errors name the key and the table)."""
+    if not isinstance(tbl, dict):
+        raise ParameterError(f"{where} must be a table")
+    schema = GRAPH_SCHEMA[kind] if schema is None else schema
+    required = _GRAPH_REQUIRED.get(kind, ()) if required is None else required
+    for key in tbl:
+        if key not in schema:
+            close = difflib.get_close_matches(str(key), list(schema), n=1, cutoff=0.6)
+            raise ParameterError(f"unknown key {prefix}.{key} in {where} (known keys of {where}: "
+                                 f"{', '.join(schema)})" + (f"; did you mean {close[0]}?" if close else ""))
+    for key in required:
+        if key not in tbl:
+            raise ParameterError(f"missing key {prefix}.{key} in {where}")
+
+
+def _excitation(tbl: dict, prefix: str) -> MeshExcitation:
+    def arr(key):
+        return _value(tbl, key, "arr", prefix, None if key in ("upsilon", "theta") else np.zeros(0))
+
+    return MeshExcitation(
+        kbar=_value(tbl, "kbar", "num", prefix), kappa=arr("kappa"), phi=arr("phi"),
+        dbar=_value(tbl, "dbar", "num", prefix), delta=arr("delta"), psi=arr("psi"),
+        upsilon=arr("upsilon"), theta=arr("theta"), load=_value(tbl, "load", "num", prefix, None),
+        name=prefix)
+
+
+def _named_entries(d: dict, kind: str):
+    """(table, where, prefix) for each entry of the array of tables ``[[kind]]``."""
+    items = d.get(kind, [])
+    if isinstance(items, dict):
+        raise ParameterError(f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
+    out = []
+    for i, tbl in enumerate(items, start=1):
+        if not isinstance(tbl, dict):
+            raise ParameterError(f"[[{kind}]] entry {i} must be a table")
+        if "name" not in tbl:
+            raise ParameterError(f"missing key {kind}.name in [[{kind}]] entry {i}")
+        name = _value(tbl, "name", "str", f"{kind}[{i}]")
+        where, prefix = f"[[{kind}]] {name!r}", f"{kind}.{name}"
+        _check_table(tbl, kind, where, prefix)
+        out.append((tbl, where, prefix))
+    return out
+
+
+def _planetary(tbl: dict, where: str, prefix: str):
+    try:
+        from .model.planetary import planetary_stage
+    except ImportError:
+        raise ParameterError(f"{where}: [[planetary]] needs jaxgear.model.planetary, which this"
+                             " installation lacks; write the planet meshes as [[mesh]] tables") from None
+    for sub in ("sun_mesh", "ring_mesh"):
+        _check_table(_value(tbl, sub, "table", prefix), "mesh", f"[{prefix}.{sub}]", f"{prefix}.{sub}",
+                     schema=_EXC_KEYS, required=("kbar", "dbar"))
+    angles = _value(tbl, "position_angles_deg", "arr", prefix, None)
+    return planetary_stage(
+        _value(tbl, "name", "str", prefix),
+        sun=_value(tbl, "sun", "str", prefix), ring=_value(tbl, "ring", "str", prefix),
+        carrier=_value(tbl, "carrier", "str", prefix), planets=_value(tbl, "planets", "int", prefix),
+        teeth_sun=_value(tbl, "teeth_sun", "int", prefix),
+        teeth_planet=_value(tbl, "teeth_planet", "int", prefix),
+        teeth_ring=_value(tbl, "teeth_ring", "int", prefix),
+        module_m=_value(tbl, "module_m", "num", prefix),
+        pressure_angle_rad=_value(tbl, "pressure_angle_rad", "num", prefix),
+        planet_inertia=_value(tbl, "planet_inertia", "num", prefix),
+        planet_mass=_value(tbl, "planet_mass", "num", prefix, 0.0),
+        half_backlash=tuple(float(b) for b in _value(tbl, "half_backlash", "pair", prefix)),
+        sun_mesh=_excitation(tbl["sun_mesh"], f"{prefix}.sun_mesh"),
+        ring_mesh=_excitation(tbl["ring_mesh"], f"{prefix}.ring_mesh"),
+        position_angles_rad=None if angles is None else tuple(float(a) for a in np.radians(angles)),
+        ring_phase=_value(tbl, "ring_phase", "num", prefix, 0.0),
+    )
+
+
+def graph_from_dict(d: dict) -> GearTrain:
+    """Build and validate a :class:`GearTrain` from a graph-form configuration dict."""
+    if not isinstance(d, dict):
+        raise ParameterError("configuration must be a table of tables")
+    for key, v in d.items():
+        if key == "name":
+            if not isinstance(v, str):
+                raise ParameterError(f"name = {v!r}: must be a string")
+        elif key in _ARRAYS_OF_TABLES:
+            continue
+        elif key in _SINGLE_TABLES:
+            if not isinstance(v, dict):
+                raise ParameterError(f"[{key}] must be a table")
+        else:
+            known = ", ".join(f"[[{k}]]" for k in _ARRAYS_OF_TABLES) + ", " + ", ".join(
+                f"[{k}]" for k in _SINGLE_TABLES)
+            raise ParameterError(f"unknown table or key {key!r} at the top of a gear-train file"
+                                 f" (known: name, {known})")
+    if "source" in d:
+        bad = set(d["source"]) - SOURCE_KEYS
+        if bad:
+            raise ParameterError(f"unknown key source.{sorted(bad)[0]} in [source] (known: {sorted(SOURCE_KEYS)})")
+    for key in ("motor", "damping"):
+        if key not in d:
+            raise ParameterError(f"missing table [{key}]")
+    for key in ("motor", "load", "damping"):
+        if key in d:
+            _check_table(d[key], key, f"[{key}]", key)
+
+    bodies, meshes, shafts = [], [], []
+    for tbl, _, prefix in _named_entries(d, "body"):
+        bodies.append(Body(tbl["name"], _value(tbl, "inertia", "num", prefix),
+                           _value(tbl, "mass", "num", prefix, 0.0)))
+    for tbl, _, prefix in _named_entries(d, "mesh"):
+        carrier = _value(tbl, "carrier", "str", prefix, None)
+        if carrier is None:
+            for key in ("carrier_radius_m", "pressure_angle_rad", "internal"):
+                if key in tbl:
+                    raise ParameterError(f"{prefix}.{key} needs {prefix}.carrier (a planet mesh)")
+        else:
+            for key in ("carrier_radius_m", "pressure_angle_rad"):
+                _value(tbl, key, "num", prefix)          # required for planet meshes
+        meshes.append(Mesh(
+            tbl["name"], _value(tbl, "bodies", "bodies", prefix), _value(tbl, "teeth", "teeth", prefix),
+            jnp.asarray(_value(tbl, "base_radius_m", "pair", prefix), dtype=float),
+            _value(tbl, "half_backlash", "num", prefix), _excitation(tbl, prefix),
+            carrier=carrier, carrier_radius=_value(tbl, "carrier_radius_m", "num", prefix, 0.0),
+            pressure_angle=_value(tbl, "pressure_angle_rad", "num", prefix, 0.0),
+            internal=_value(tbl, "internal", "bool", prefix, False),
+            phase=_value(tbl, "phase", "num", prefix, 0.0)))
+    for tbl, _, prefix in _named_entries(d, "shaft"):
+        shafts.append(Shaft(tbl["name"], _value(tbl, "bodies", "bodies", prefix),
+                            _value(tbl, "stiffness", "num", prefix),
+                            _value(tbl, "damping", "num", prefix, None)))
+    for tbl, where, prefix in _named_entries(d, "planetary"):
+        b, m = _planetary(tbl, where, prefix)
+        bodies += list(b)
+        meshes += list(m)
+
+    mt = d["motor"]
+    torque = _value(mt, "torque", "num", "motor")
+    ripple = _value(mt, "ripple", "arr", "motor", np.zeros(1))
+    motor = Motor(torque=torque, ripple=ripple,
+                  ripple_phase=_value(mt, "ripple_phase", "arr", "motor", None),
+                  ze=_value(mt, "ze", "num", "motor", 12.0),
+                  regen_torque=_value(mt, "regen_torque", "num", "motor", None),
+                  t_star=_value(mt, "t_star", "num", "motor", math.inf),
+                  ramp=_value(mt, "ramp", "num", "motor", 0.0))
+    load = _value(d["load"], "body", "str", "load") if "load" in d else None
+    return GearTrain(bodies, meshes, shafts, motor, _value(mt, "body", "str", "motor"), load,
+                     alpha=_value(d["damping"], "alpha", "num", "damping"),
+                     beta=_value(d["damping"], "beta", "num", "damping"),
+                     name=d.get("name", "gear train"))
+
+
+def config_from_dict(d: dict):
+    """A :class:`GearTrain` (graph form) or the paper's :class:`Drivetrain` from a dict."""
+    return graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d)
+
+
+def parse_config(text: str, where: str = "configuration"):
+    """Read TOML text (either form): a :class:`GearTrain` or a :class:`Drivetrain`."""
+    try:
+        d = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ParameterError(f"{where} is not valid TOML: {err}") from None
+    return config_from_dict(d)
+
+
+def read_config(path):
+    """Read and validate a TOML configuration file: a :class:`GearTrain` when the file is
+    in graph form (``[[body]]``, ``[[mesh]]``, ... tables), else the paper's
+    :class:`Drivetrain`."""
     p = Path(path)
     try:
         text = p.read_text()
     except OSError as err:
         raise ParameterError(f"config file {str(p)!r}: {err.strerror}") from None
+    return parse_config(text, f"config file {str(p)!r}")
+
+
+# ---- graph writer ------------------------------------------------------------------------
+def _float_text(v) -> str:
+    """Text of ``v``: rounded to 15 significant digits where that moves it by at most one
+    unit in the last place (float noise: 0.338e-3 / 2 -> 0.000169, not
+    0.00016900000000000002), else the shortest text that reads back exactly."""
+    v = float(np.asarray(v))
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    if math.isnan(v):
+        return "nan"
+    short = float(f"{v:.15g}")
+    if abs(short - v) <= math.ulp(v):
+        return repr(short)
+    return repr(v)
+
+
+def _graph_value(v) -> str:
+    if isinstance(v, (str, bool, int)) and not isinstance(v, np.generic):
+        return _toml_value(v)
+    if isinstance(v, (list, tuple)) and all(isinstance(x, (str, int)) and not isinstance(x, bool)
+                                            for x in v):
+        return _toml_value(list(v))
+    a = np.asarray(v)
+    if a.ndim == 0:
+        return _float_text(a)
+    return "[" + ", ".join(_float_text(x) for x in a.ravel()) + "]"
+
+
+def _key_line(kind: str, key: str, value, schema=None) -> str:
+    _, unit, meaning = (GRAPH_SCHEMA[kind] if schema is None else schema)[key]
+    note = ", ".join(x for x in (unit, meaning) if x)
+    return f"{key} = {_graph_value(value)}" + (f"  # {note}" if note else "")
+
+
+def _excitation_lines(exc: MeshExcitation, kind="mesh", schema=None):
+    lines = [_key_line(kind, "kbar", exc.kbar, schema), _key_line(kind, "kappa", exc.kappa, schema),
+             _key_line(kind, "phi", exc.phi, schema), _key_line(kind, "dbar", exc.dbar, schema),
+             _key_line(kind, "delta", exc.delta, schema), _key_line(kind, "psi", exc.psi, schema),
+             _key_line(kind, "upsilon", exc.upsilon, schema), _key_line(kind, "theta", exc.theta, schema)]
+    if exc.load is not None:
+        lines.append(_key_line(kind, "load", exc.load, schema))
+    return lines
+
+
+def graph_to_toml(train, source: dict | None = None, header: str | None = None) -> str:
+    """TOML text of a :class:`GearTrain` (a Drivetrain is converted) in graph form.
+
+    Every leaf is written (planetary stages as their bodies and meshes); a float is
+    rounded to 15 significant digits where that only removes float noise (at most one
+    unit in the last place), else written in full, so :func:`parse_config` of the
+    text gives the same leaves (to 1e-15 relative). ``source`` becomes a ``[source]``
+    table; ``header`` lines are written as comments at the top.
+    """
+    from .model.graph import as_train
+
+    train = as_train(train)
+    lines = []
+    if header:
+        lines += [f"# {h}".rstrip() for h in header.splitlines()]
+    lines += ["# jaxgear gear train, graph form. SI units: kg m^2, kg, m, N/m, N m/rad, N m, rad, s.",
+              "# Use it with --config FILE. Unknown keys are errors. --set takes dotted names",
+              "# (body.NAME.inertia, mesh.NAME.kbar, ...): `jaxgear config --names --config FILE`.",
+              "", f"name = {_toml_value(train.name)}", ""]
+    if source:
+        lines.append("[source]")
+        lines += [f"{k} = {_graph_value(v)}" for k, v in source.items()]
+        lines.append("")
+    m = train.motor
+    lines += ["[motor]", _key_line("motor", "body", train.motor_body),
+              _key_line("motor", "torque", m.torque), _key_line("motor", "ripple", m.ripple),
+              _key_line("motor", "ripple_phase", m.ripple_phase), _key_line("motor", "ze", m.ze),
+              _key_line("motor", "regen_torque", m.regen_torque),
+              _key_line("motor", "t_star", m.t_star), _key_line("motor", "ramp", m.ramp), ""]
+    if train.load_body is not None:
+        lines += ["[load]", _key_line("load", "body", train.load_body), ""]
+    lines += ["[damping]", _key_line("damping", "alpha", train.alpha),
+              _key_line("damping", "beta", train.beta), ""]
+    for b in train.bodies:
+        lines += ["[[body]]", _key_line("body", "name", b.name), _key_line("body", "inertia", b.inertia)]
+        if float(np.asarray(b.mass)) != 0.0:
+            lines.append(_key_line("body", "mass", b.mass))
+        lines.append("")
+    for me in train.meshes:
+        lines += ["[[mesh]]", _key_line("mesh", "name", me.name),
+                  _key_line("mesh", "bodies", list(me.bodies)), _key_line("mesh", "teeth", list(me.teeth)),
+                  _key_line("mesh", "base_radius_m", me.base_radius),
+                  _key_line("mesh", "half_backlash", me.half_backlash)]
+        lines += _excitation_lines(me.excitation)
+        if float(np.asarray(me.phase)) != 0.0:
+            lines.append(_key_line("mesh", "phase", me.phase))
+        if me.carrier is not None:
+            lines += [_key_line("mesh", "carrier", me.carrier),
+                      _key_line("mesh", "carrier_radius_m", me.carrier_radius),
+                      _key_line("mesh", "pressure_angle_rad", me.pressure_angle),
+                      _key_line("mesh", "internal", bool(me.internal))]
+        lines.append("")
+    for s in train.shafts:
+        lines += ["[[shaft]]", _key_line("shaft", "name", s.name), _key_line("shaft", "bodies", list(s.bodies)),
+                  _key_line("shaft", "stiffness", s.stiffness)]
+        if s.damping is not None:
+            lines.append(_key_line("shaft", "damping", s.damping))
+        lines.append("")
+    return "\n".join(lines)
+
+
+def paper_graph_toml(train: str = "A", torque: float = 200.0, damping: str = "steady",
+                     fd_hz: float | None = None) -> str:
+    """The paper's train (Tables 1-4) in graph form: bodies g1, g23, g4, meshes m1, m2,
+    shaft ``driveline`` to ground, motor on g1, load on g4."""
+    from .model.presets import DRIVELINE_FREQUENCY_HZ, paper_train
+
+    fd = DRIVELINE_FREQUENCY_HZ if fd_hz is None else fd_hz
+    system = paper_train(train, torque, damping=damping, fd_hz=fd)
+    source = {"train": str(train).upper(), "torque_nm": float(torque), "damping": damping, "fd_hz": float(fd)}
+    return graph_to_toml(paper_graph(system), source)
+
+
+def graph_as_paper(train):
+    """The paper's :class:`Drivetrain` that ``train`` is, or None when it is not one.
+
+    A GearTrain is the paper's when it has exactly the bodies g1, g23, g4 (no masses),
+    meshes m1 = (g1, g23) and m2 = (g23, g4) (fixed axes, phase 0), one shaft
+    ``driveline`` = (g4, ground) with Rayleigh damping, the motor on g1 and the load on
+    g4: the inverse of :func:`jaxgear.model.graph.paper_graph`, leaf for leaf.
+    """
+    if isinstance(train, Drivetrain):
+        return train
+    if not isinstance(train, GearTrain):
+        return None
     try:
-        d = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"config file {str(p)!r} is not valid TOML: {err}") from None
-    return system_from_dict(d)
+        ok = (train.body_names == ("g1", "g23", "g4") and train.mesh_names == ("m1", "m2")
+              and train.shaft_names == ("driveline",) and train.motor_body == "g1"
+              and train.load_body == "g4"
+              and tuple(m.bodies for m in train.meshes) == (("g1", "g23"), ("g23", "g4"))
+              and train.shafts[0].bodies == ("g4", GROUND) and train.shafts[0].damping is None
+              and all(m.carrier is None and float(np.asarray(m.phase)) == 0.0 for m in train.meshes)
+              and all(float(np.asarray(b.mass)) == 0.0 for b in train.bodies))
+    except Exception:       # tracers: not a concrete file-built train
+        return None
+    if not ok:
+        return None
+    m1, m2 = train.meshes
+    g1, g23, g4 = train.bodies
+    return Drivetrain(I1=g1.inertia, I23=g23.inertia, I4=g4.inertia,
+                      radii=jnp.concatenate([jnp.asarray(m1.base_radius, float),
+                                             jnp.asarray(m2.base_radius, float)]),
+                      half_backlash=jnp.stack([jnp.asarray(m1.half_backlash, float),
+                                               jnp.asarray(m2.half_backlash, float)]),
+                      meshes=(m1.excitation, m2.excitation), motor=train.motor,
+                      kt=train.shafts[0].stiffness, alpha=train.alpha, beta=train.beta,
+                      teeth=m1.teeth + m2.teeth)
 
 
-def apply_overrides(system: Drivetrain, assignments) -> Drivetrain:
-    """``system`` with ``NAME=VALUE`` assignments applied (names: :data:`SHORT_NAMES`)."""
+# ---- overrides -----------------------------------------------------------------------------
+def _parse_assignment(item: str):
+    if not isinstance(item, str) or "=" not in item:
+        raise ParameterError(f"--set {item!r}: write NAME=VALUE")
+    name, text = (s.strip() for s in item.split("=", 1))
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"--set {item!r}: {text!r} is not a number") from None
+    return name, value
+
+
+def _paper_short_name(name: str):
+    """The paper-form short name of a dotted name of the paper's graph, or None."""
+    from .model.paths import SHORT_NAMES as DOTTED
+
+    if name in SHORT_NAMES:
+        return name
+    inverse = {d: s for s, d in DOTTED.items() if s in SHORT_NAMES}
+    inverse.update({"motor.ripple": "ripple", "motor.ripple_phase": "ripple_phase"})
+    return inverse.get(name)
+
+
+def apply_overrides(system, assignments):
+    """``system`` with ``NAME=VALUE`` assignments applied, in order (SI units).
+
+    The paper's Drivetrain takes the short names of :data:`SHORT_NAMES` (and the
+    dotted names they stand for: ``body.g1.inertia`` = ``I1``); any other dotted name
+    of its graph turns it into its :class:`GearTrain` first. A GearTrain takes dotted
+    names and the short names that resolve on it (:mod:`jaxgear.model.paths`), plus
+    ``fd`` (Hz): the stiffness of its one shaft to ground that puts the lowest mode
+    of the general model at fd. Nothing changes unless every assignment is valid.
+    """
     if not assignments:
         return system
+    parsed = [(item, *_parse_assignment(item)) for item in assignments]
+    if isinstance(system, Drivetrain):
+        short = [_paper_short_name(name) for _, name, _ in parsed]
+        if all(s is not None for s in short):
+            _check_dotted_on_graph(system, parsed)
+            return _apply_short(system, [(item, s, v) for (item, _, v), s in zip(parsed, short)])
+        system = paper_graph(system)
+    from .model.paths import set_value
+
+    fd = None
+    for item, name, value in parsed:
+        if name == "fd":
+            fd = (item, value)
+            continue
+        try:
+            system = set_value(system, name, value)
+        except ParameterError as err:
+            raise ParameterError(f"--set {item!r}: {err}") from None
+    if fd is not None:
+        system = with_ground_shaft_frequency(system, fd[1])
+    return system
+
+
+def _check_dotted_on_graph(system: Drivetrain, parsed) -> None:
+    """Errors for dotted names on a Drivetrain name the dotted name the user wrote."""
+    from .model.paths import set_value
+
+    if all(name in SHORT_NAMES for _, name, _ in parsed):
+        return
+    train = paper_graph(system)
+    for item, name, value in parsed:
+        if name == "fd":
+            continue
+        try:
+            train = set_value(train, name, value)
+        except ParameterError as err:
+            if name in SHORT_NAMES:
+                return                      # the paper-form path words its own error
+            raise ParameterError(f"--set {item!r}: {err}") from None
+
+
+def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
     d = system_to_dict(system)
     fd = None
-    for item in assignments:
-        if "=" not in item:
-            raise ParameterError(f"--set {item!r}: write NAME=VALUE")
-        name, text = (s.strip() for s in item.split("=", 1))
-        if name not in SHORT_NAMES:
-            raise ParameterError(f"--set {item!r}: unknown parameter {name!r} "
-                                 f"(known: {', '.join(SHORT_NAMES)})")
-        try:
-            value = float(text)
-        except ValueError:
-            raise ParameterError(f"--set {item!r}: {text!r} is not a number") from None
+    for item, name, value in parsed:
         table, key, index, unit, _ = SHORT_NAMES[name]
         if name == "fd":
             fd = value
@@ -255,6 +798,43 @@ def apply_overrides(system: Drivetrain, assignments) -> Drivetrain:
     return out
 
 
+def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60, rtol=1e-12) -> GearTrain:
+    """``train`` with the stiffness of its one shaft to ground set so that the lowest
+    mode of the general model is at ``fd_hz`` (Hz); fixed point ``k <- k (fd / f1)^2``."""
+    from .model.mechanics import natural_frequencies_hz
+    from .model.paths import get_value, set_value
+
+    if not np.isfinite(fd_hz) or fd_hz <= 0:
+        raise ParameterError(f"fd = {fd_hz} Hz: must be finite and positive")
+    grounds = [s for s in train.shafts if s.bodies[1] == GROUND]
+    if len(grounds) != 1:
+        raise ParameterError(f"fd = {fd_hz} Hz: needs exactly one shaft to ground, this train has"
+                             f" {len(grounds)}; set shaft.NAME.stiffness instead")
+    name = f"shaft.{grounds[0].name}.stiffness"
+    k = float(np.asarray(get_value(train, name)))
+    for _ in range(iterations):
+        f1 = float(natural_frequencies_hz(set_value(train, name, k), 3)[0])
+        new = k * (fd_hz / f1) ** 2
+        if abs(new - k) <= rtol * k:
+            return set_value(train, name, new)
+        k = new
+    raise ParameterError(f"fd = {fd_hz} Hz: {name} did not converge (last {k} N m/rad); the lowest"
+                         " mode may not be the driveline's")
+
+
 def describe_short_names() -> str:
     """A table of the ``--set`` names, their units and meanings."""
     return "\n".join(f"  {n:13s} [{u}] {m}" for n, (_, _, _, u, m) in SHORT_NAMES.items())
+
+
+def describe_names(system) -> str:
+    """The ``--set`` names of ``system``: short names (Drivetrain) or dotted names (graph)."""
+    from .model.paths import describe_names as dotted
+
+    if isinstance(system, Drivetrain):
+        return ("Short names (SI units):\n" + describe_short_names()
+                + "\nDotted names of the same train in graph form:\n" + dotted(paper_graph(system)))
+    text = "Dotted names (SI units):\n" + dotted(system)
+    if sum(s.bodies[1] == GROUND for s in system.shafts) == 1:
+        text += f"\n  {'fd':34s} [Hz] lowest general-model mode: sets the stiffness of the shaft to ground"
+    return text

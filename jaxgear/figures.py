@@ -56,11 +56,10 @@ def run_case(model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, max_measu
 def _resonances(system, ze, rpm_range, mesh=True):
     from .plotting import resonance_speeds
 
-    f = np.asarray(modes(system, 2).frequencies_hz)
+    f = np.asarray(modes(system).frequencies_hz)
     orders = {"fe": float(ze)}
     if mesh:
-        o1, o2 = system.mesh_orders
-        orders.update({"fm1": o1, "fm2": o2})
+        orders.update({f"fm{j + 1}": o for j, o in enumerate(system.mesh_orders)})
     return resonance_speeds(f, orders, rpm_range)
 
 

@@ -59,7 +59,7 @@ def test_set_fd_moves_the_driveline_mode(capsys):
     (("ze = 12.0", 'ze = "twelve"'), "motor.ze = 'twelve'"),
 ])
 def test_config_errors_name_the_key(capsys, tmp_path, edit, needle):
-    _, toml, _ = run(capsys, "config")
+    _, toml, _ = run(capsys, "config", "--format", "paper")
     f = tmp_path / "bad.toml"
     f.write_text(toml.replace(*edit, 1))
     code, out, err = run(capsys, "modes", "--config", str(f))

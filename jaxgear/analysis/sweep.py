@@ -221,7 +221,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     (y, acc), rec = jax.lax.scan(one_block, (y, acc0), jnp.arange(n_blocks, dtype=float))
     theta = theta + n_blocks * 2 * jnp.pi / BLOCKS_PER_REV
     if record:
-        return theta, y, jax.tree_util.tree_map(lambda a: a.reshape((-1,) + a.shape[2:]), rec)
+        return theta, y, jax.tree_util.tree_map(lambda a: a.reshape((a.shape[0] * a.shape[1],) + a.shape[2:]), rec)
     return theta, y, acc
 
 
@@ -327,8 +327,8 @@ class Branch:
         return Branch(self.label, *(getattr(self, f)[i] for f in self._PER_SPEED), names=self.names)
 
     def motion_names(self):
-        """Motion types as strings, shape (2, S)."""
-        return [[MOTION_NAMES[int(c)] for c in self.motion[:, j]] for j in range(2)]
+        """Motion types as strings, shape (meshes, S)."""
+        return [[MOTION_NAMES[int(c)] for c in self.motion[:, j]] for j in range(self.motion.shape[1])]
 
     def at(self, rpm: float) -> int:
         """Index of the speed closest to ``rpm``."""

@@ -22,29 +22,76 @@ from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, TRANSIENT_FIGURES
 
 # ---- commands ---------------------------------------------------------------------
 def cmd_config(args) -> int:
+    """Write the drivetrain as TOML: graph form (default), the paper's form, or an example."""
+    from ..examples import example_toml
+    from ..model.params import Drivetrain
+    from .common import _with_damping
+
+    source = None
+    if args.example is not None:
+        if args.config is not None or args.train is not None or args.torque is not None:
+            raise ParameterError("--example replaces --config/--train/--torque: give one of them")
+        text = example_toml(args.example)
+        if not (args.overrides or args.damping or args.names or args.format == "paper"):
+            sys.stdout.write(text)                 # as shipped, with its comments
+            return 0
+        system = cfg.parse_config(text, f"example {args.example!r}")
+        if args.damping is not None:
+            system = _with_damping(system, args.damping)
+        system = cfg.apply_overrides(system, args.overrides)
+    else:
+        system = build_system(args)
+        if args.config is None:
+            from ..model.presets import DRIVELINE_FREQUENCY_HZ
+
+            source = {"train": args.train or "A",
+                      "torque_nm": 200.0 if args.torque is None else args.torque,
+                      "damping": args.damping or "steady"}
+            if args.format == "graph":
+                source["fd_hz"] = DRIVELINE_FREQUENCY_HZ
     if args.names:
-        print("Short names for --set NAME=VALUE (SI units):")
-        print(cfg.describe_short_names())
+        print("Names for --set NAME=VALUE:")
+        print(cfg.describe_names(system))
         return 0
-    system = build_system(args)
-    source = {"train": args.train or "A", "torque_nm": 200.0 if args.torque is None else args.torque,
-              "damping": args.damping or "steady"} if args.config is None else None
-    sys.stdout.write(cfg.to_toml(cfg.system_to_dict(system, source)))
+    if args.format == "paper":
+        if not isinstance(system, Drivetrain):
+            raise ParameterError("--format paper writes the paper's two-stage Drivetrain only; this"
+                                 " drivetrain is a gear-train graph (use --format graph)")
+        sys.stdout.write(cfg.to_toml(cfg.system_to_dict(system, source)))
+    else:
+        sys.stdout.write(cfg.graph_to_toml(system, source))
     return 0
 
 
 def cmd_modes(args) -> int:
     from ..analysis.modes import modes
+    from .campbell import check_out_dir
 
+    check_out_dir(args.out)
     system = build_system(args)
-    dof = 3 if args.model == "3dof" else 2
+    from ..model.mechanics import is_grounded
+
+    dof = 3 if is_grounded(system, {"3dof": 3, "2dof": 2, None: None}[args.model]) else 2
     m = modes(system, dof)
     d = m.to_dict()
-    coords = ["q1", "q2", "xi"][:dof]
-    lines = [f"Linearised {dof}-DOF modes (drive-side contact, mean stiffness):",
-             "  mode  f_n (Hz)   zeta     shape (" + ", ".join(coords) + "), q1 = 1"]
+    coords = d["coordinates"]
+    lines = [f"Linearised {'general' if dof == 3 else 'drive-mode'} model, {len(d['frequencies_hz'])} modes"
+             " (drive-side contact, mean stiffness):",
+             "  mode  f_n (Hz)   zeta     shape by coordinate (" + ", ".join(coords) + "), first = 1"]
     for i, (f, z, s) in enumerate(zip(d["frequencies_hz"], d["damping_ratios"], d["mode_shapes"])):
         lines.append(f"  {i + 1:4d}  {f:9.2f}  {z:7.4f}  [" + ", ".join(f"{v:.4g}" for v in s) + "]")
+    if "body_shapes" in d:
+        lines.append("  mode  body rotations (" + ", ".join(d["bodies"]) + "), largest = 1")
+        for i, s in enumerate(d["body_shapes"]):
+            lines.append(f"  {i + 1:4d}  [" + ", ".join(f"{v:.4g}" for v in s) + "]")
+    if args.out:
+        from ..output import figure_bytes, write_all
+        from ..plotting import mode_shapes_figure
+
+        fig = mode_shapes_figure(m, f"{dof}-DOF modes: {float(np.asarray(system.motor.torque)):g} N m")
+        paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
+                                     "modes.json": json.dumps(d, indent=1).encode()})
+        lines.append("wrote " + ", ".join(paths))
     _emit(args, d, "\n".join(lines))
     return 0
 
@@ -61,23 +108,23 @@ def cmd_simulate(args) -> int:
     m = steady_metrics(hist)
     payload = {k: m[k] for k in ("rms_um", "mean_force_n", "max_force_ratio", "separated_fraction")}
     payload["motion"] = m["motion"]
-    text = (f"{args.model} / {args.backlash} backlash at {args.rpm:g} rpm, {args.duration:g} s "
-            f"({hist.num_steps} steps); second half:\n"
-            f"  rms q1, q2      = {m['rms_um'][0]:.4f}, {m['rms_um'][1]:.4f} um\n"
-            f"  mean F1, F2     = {m['mean_force_n'][0]:.1f}, {m['mean_force_n'][1]:.1f} N\n"
-            f"  max |F|/Fbar    = {m['max_force_ratio'][0]:.3f}, {m['max_force_ratio'][1]:.3f}\n"
-            f"  separated frac. = {m['separated_fraction'][0]:.4f}, {m['separated_fraction'][1]:.4f}\n"
-            f"  motion          = {m['motion'][0]}, {m['motion'][1]}")
+    names = hist.names[:len(m["rms_um"])] if hist.names else [str(j + 1) for j in range(len(m["rms_um"]))]
+    payload["meshes"] = list(names)
+
+    def row(label, key, spec, unit=""):
+        return f"  {label:16s}= " + ", ".join(format(v, spec) for v in m[key]) + unit
+
+    text = "\n".join([
+        f"{args.model} / {args.backlash} backlash at {args.rpm:g} rpm, {args.duration:g} s "
+        f"({hist.num_steps} steps); second half; meshes {', '.join(names)}:",
+        row("rms q", "rms_um", ".4f", " um"), row("mean F", "mean_force_n", ".1f", " N"),
+        row("max |F|/Fbar", "max_force_ratio", ".3f"), row("separated frac.", "separated_fraction", ".4f"),
+        f"  {'motion':16s}= " + ", ".join(m["motion"])])
     if args.out:
-        from ..output import csv_bytes, figure_bytes, write_all
+        from ..output import csv_bytes, figure_bytes, history_columns, write_all
         from ..plotting import time_history_figure
 
-        cols = {"t_s": hist.t, "q1_m": hist.q[:, 0], "q2_m": hist.q[:, 1]}
-        if hist.q.shape[1] == 3:
-            cols["xi_rad"] = hist.q[:, 2]
-        cols.update({"q1dot_m_s": hist.qd[:, 0], "q2dot_m_s": hist.qd[:, 1],
-                     "F1_n": hist.force[:, 0], "F2_n": hist.force[:, 1],
-                     "state1": hist.contact_state[:, 0], "state2": hist.contact_state[:, 1]})
+        cols = history_columns(hist, hist.contact_state)
         fig = time_history_figure(hist, f"{args.model}, {args.rpm:g} rpm")
         paths = write_all(args.out, {"simulate.csv": csv_bytes(cols),
                                      "simulate.png": figure_bytes(fig)})
@@ -87,8 +134,15 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    if args.method == "linear":
+        from .campbell import cmd_sweep_linear
+
+        return cmd_sweep_linear(args)
     from ..model.equations import make_model
     from ..analysis.sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
+    from .campbell import check_out_dir
+
+    check_out_dir(args.out)
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
@@ -98,11 +152,15 @@ def cmd_sweep(args) -> int:
                              measure_revs=args.measure_revs)
     res = sweep_continuation(system, model, rpm, direction=args.direction, windows=windows,
                              progress=terminal_progress(f"sweep {args.direction}"))
-    payload = {"rpm": rpm.tolist()}
+    nm = len(system.mesh_orders)
+    first = next(iter(res.branches.values()))
+    payload = {"rpm": rpm.tolist(), "meshes": list(first.names[:nm]), "shafts": list(first.names[nm:])}
     for lab, br in res.branches.items():
-        payload[lab] = {"rms_um": (br.rms[:, :2].T * 1e6).tolist(), "motion": br.motion_names(),
+        payload[lab] = {"rms_um": (br.rms[:, :nm].T * 1e6).tolist(), "motion": br.motion_names(),
                         "max_force_ratio": br.max_force_ratio.T.tolist(),
-                        "separated_fraction": br.separated_fraction.T.tolist()}
+                        "separated_fraction": br.separated_fraction.T.tolist(),
+                        "force_rms_n": br.force_rms.T.tolist(),
+                        "shaft_torque_rms_nm": br.torque_rms.T.tolist()}
     payload["timing_s"] = {k: round(v, 4) for k, v in res.timing_s.items()}
     payload["windows"] = windows.note
     lines = [f"{model.name} / {args.backlash} sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
@@ -114,7 +172,7 @@ def cmd_sweep(args) -> int:
         lines.append(f"  {lab:4s}: peak q1 rms {br.rms[i, 0] * 1e6:.3f} um at {br.rpm[i]:g} rpm;"
                      f" mesh 1 separates at {sep.size} speeds"
                      + (f" ({sep.min():g}-{sep.max():g} rpm)" if sep.size else "")
-                     + f"; mesh 2 at {int(np.sum(br.motion[:, 1] > 0))}")
+                     + "".join(f"; mesh {j + 1} at {int(np.sum(br.motion[:, j] > 0))}" for j in range(1, nm)))
     if args.direction == "both":
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
@@ -126,13 +184,16 @@ def cmd_sweep(args) -> int:
         cols = {"rpm": rpm}
         curves = []
         for lab, br in res.branches.items():
-            for j in range(2):
+            for j in range(nm):
                 cols[f"{lab}_rms_q{j + 1}_um"] = br.rms[:, j] * 1e6
-            for j in range(2):
+            for j in range(nm):
                 cols[f"{lab}_p2p_q{j + 1}_um"] = br.p2p[:, j] * 1e6
                 cols[f"{lab}_max_force_ratio{j + 1}"] = br.max_force_ratio[:, j]
                 cols[f"{lab}_separated_fraction{j + 1}"] = br.separated_fraction[:, j]
                 cols[f"{lab}_motion{j + 1}"] = br.motion[:, j]
+                cols[f"{lab}_force_rms{j + 1}_n"] = br.force_rms[:, j]
+            for i, name in enumerate(br.names[nm:]):
+                cols[f"{lab}_torque_rms_{name}_nm"] = br.torque_rms[:, i]
         from ..plotting import updown_style
 
         styles = dict(zip(("up", "down"), updown_style("C0")))
@@ -140,7 +201,8 @@ def cmd_sweep(args) -> int:
         ze = float(np.asarray(system.motor.ze))
         fig = sweep_figure(curves, _resonances(system, ze, (rpm[0], rpm[-1])),
                            f"{model.name}: {float(np.asarray(system.motor.torque)):g} Nm,"
-                           f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}")
+                           f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}",
+                           coordinates=tuple(range(nm)))
         paths = write_all(args.out, {"sweep.csv": csv_bytes(cols), "sweep.png": figure_bytes(fig)})
         lines.append("wrote " + ", ".join(paths))
     _emit(args, payload, "\n".join(lines))
@@ -170,6 +232,7 @@ def cmd_reproduce(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .campbell import add_campbell_command
     from .ltca import add_excitation_options, add_ltca_command
     from .sensitivity import add_sensitivity_command
     from .transient import add_transient_command
@@ -178,14 +241,25 @@ def _parser() -> argparse.ArgumentParser:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
 
+    from ..examples import example_names
+
     c = sub.add_parser("config", help="write the drivetrain as an editable TOML file")
     _common(c)
-    c.add_argument("--names", action="store_true", help="list the --set short names")
+    c.add_argument("--names", action="store_true",
+                   help="list the --set names of the drivetrain (short names, dotted names)")
+    c.add_argument("--example", choices=example_names(), default=None,
+                   help="write a worked gear-train file (graph form) instead")
+    c.add_argument("--format", choices=["graph", "paper"], default="graph",
+                   help="graph: [[body]]/[[mesh]]/[[shaft]] tables (default); paper: the paper's"
+                        " [inertia]/[gears]/[mesh1]... tables (the paper's Drivetrain only)")
     c.set_defaults(func=cmd_config)
 
     c = sub.add_parser("modes", help="natural frequencies, mode shapes, damping ratios")
     _common(c)
-    c.add_argument("--model", choices=["2dof", "3dof"], default="2dof")
+    c.add_argument("--model", choices=["2dof", "3dof"], default=None,
+                   help="drive-mode (2dof: balanced load) or general (3dof: shafts to ground) model;"
+                        " default the drive-mode model when the train has a [load] body")
+    c.add_argument("--out", metavar="DIR", help="write mode_shapes.png and modes.json here")
     add_excitation_options(c)
     c.set_defaults(func=cmd_modes)
 
@@ -203,6 +277,10 @@ def _parser() -> argparse.ArgumentParser:
     _model_options(c, default_model="nti")
     c.add_argument("--rpm", default="4000:20000:100",
                    help="speeds in rev/min: start:stop:step (stop included) or a comma list")
+    c.add_argument("--method", choices=["rk4", "linear"], default="rk4",
+                   help="rk4: time-marching continuation with backlash (default); linear: the"
+                        " frequency-domain response, every mesh in contact at mean stiffness"
+                        " (fast; no up/down, ignores --direction/--backlash/--steps-per-cycle)")
     c.add_argument("--direction", choices=["up", "down", "both"], default="both")
     c.add_argument("--steps-per-cycle", type=int, default=16,
                    help="RK4 steps per period of the fastest fundamental excitation (default 16)")
@@ -221,6 +299,7 @@ def _parser() -> argparse.ArgumentParser:
     add_excitation_options(add_transient_command(sub, _common))
     add_ltca_command(sub, _common)
     add_excitation_options(add_sensitivity_command(sub, _common))
+    add_excitation_options(add_campbell_command(sub, _common))
     return p
 
 

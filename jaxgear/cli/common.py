@@ -24,12 +24,16 @@ def _common(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--torque", type=float, default=None,
                    help="mean motor torque in N m: 70 or 200 for A, 200 for B, C (default 200)")
     g.add_argument("--config", metavar="FILE", default=None,
-                   help="TOML drivetrain file (from `jaxgear config`) instead of --train/--torque")
+                   help="TOML drivetrain file instead of --train/--torque: the paper's form or a"
+                        " gear-train graph ([[body]], [[mesh]], [[shaft]], [[planetary]]), e.g. from"
+                        " `jaxgear config` or `jaxgear config --example NAME`")
     g.add_argument("--damping", choices=sorted(DAMPING), default=None,
                    help="Rayleigh damping set: steady (alpha 479, beta 1.4e-7) or transient"
                         " (alpha 10, beta 28e-7); default steady, or the file's")
     g.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
-                   help="override one parameter by short name, SI units (repeatable)")
+                   help="override one parameter, SI units (repeatable): a short name (I1, k1, kt,"
+                        " ripple, ...) or a dotted name (body.g1.inertia, mesh.m1.kappa.1,"
+                        " shaft.driveline.stiffness; `jaxgear config --names` lists them)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -41,7 +45,11 @@ def build_system(args, *, ripple=None, ze=None):
 
 
 def _build_tables_system(args, *, ripple=None, ze=None):
-    """The drivetrain from the paper's tables or a config file, with the overrides."""
+    """The drivetrain from the paper's tables or a config file, with the overrides.
+
+    A graph-form file gives a :class:`GearTrain`; ``--set`` then takes its dotted names
+    (and the short names that resolve on it), through the same checks as the file.
+    """
     if args.config is not None:
         if args.train is not None or args.torque is not None:
             raise ParameterError("--config replaces --train/--torque: give one or the other")
@@ -56,7 +64,12 @@ def _build_tables_system(args, *, ripple=None, ze=None):
         sets.append(f"ripple={ripple}")
     if ze is not None:
         sets.append(f"ze={ze}")
-    return cfg.apply_overrides(system, sets + list(args.overrides))
+    system = cfg.apply_overrides(system, sets + list(args.overrides))
+    if getattr(args, "excitation", "tables") == "ltca":
+        # the contact model builds the paper's Drivetrain: a graph that is one goes back
+        paper = cfg.graph_as_paper(system)
+        system = system if paper is None else paper
+    return system
 
 
 def _with_damping(system, name):

@@ -181,14 +181,15 @@ def text_report(p: dict) -> str:
     scale, shown = (1e6, "um") if unit == "m" else (1.0, unit)
     where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
              f"over {p['rpm']['min']:g}-{p['rpm']['max']:g} rpm ({p['rpm']['count']} speeds)")
+    w = max([13] + [len(n) for n in p["gradient"]])
     lines = [f"{p['kind']} {where}, {p['branch']} branch, {p['model']}, {p['mode']} mode:"
              f" J = {p['objective'] * scale:.6g} {shown}"
              + ("; a mesh separates" if p["separation"] else "; no mesh separates"),
              f"  windows: {p['windows']}",
-             f"  {'parameter':13s} {'value':>13s} {'dJ/dp (SI)':>14s} {'d ln J/d ln p':>14s}"
+             f"  {'parameter':{w}s} {'value':>13s} {'dJ/dp (SI)':>14s} {'d ln J/d ln p':>14s}"
              + ("  FD rel. diff" if "finite_difference" in p else "")]
     for n, g in p["gradient"].items():
-        row = f"  {n:13s} {p['values'][n]:13.6g} {g:14.6g} {p['elasticity'][n]:14.5f}"
+        row = f"  {n:{w}s} {p['values'][n]:13.6g} {g:14.6g} {p['elasticity'][n]:14.5f}"
         if "finite_difference" in p:
             row += f"  {p['fd_relative_difference'][n]:12.2e}"
         lines.append(row)
