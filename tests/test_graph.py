@@ -405,3 +405,29 @@ def test_zero_stiffness():
         _excitation(0.0, 1e-5, name="soft")
     with pytest.raises(jg.ParameterError, match=r"shaft\.out\.stiffness = 0\.0 N m/rad"):
         Shaft("out", ("carrier", GROUND), 0.0)
+
+
+def test_ltca_per_mesh_on_a_graph_uses_each_mesh_geometry_and_static_load():
+    """with_ltca_excitations on a GearTrain: each mesh from its own GearPair at the mesh load
+    of the graph's statics (T/r1 for a single pair), equal to the contact model run directly."""
+    from jaxgear.contact.ltca import Modifications, ltca_excitation, paper_gear_pair
+
+    pair = paper_gear_pair(1)
+    torque = 150.0
+    ex = jg.MeshExcitation(kbar=6e8, kappa=[0.0], phi=[0.0], dbar=torque / 0.028775 / 6e8,
+                           delta=[0.0], psi=[0.0])
+    r = np.asarray(pair.base_radii)
+    train = jg.GearTrain(
+        bodies=(jg.Body("pinion", 0.012), jg.Body("wheel", 0.129)),
+        meshes=(jg.Mesh("m1", ("pinion", "wheel"), (20, 82), r, 0.169e-3, ex),),
+        shafts=(), motor=jg.Motor(torque=torque), motor_body="pinion", load_body="wheel")
+    fbar = float(train.mean_mesh_forces()[0])
+    assert fbar == pytest.approx(torque / r[0], rel=1e-12)
+    mods = Modifications(profile_crown_m=3e-6)
+    out = jg.with_ltca_excitations(train, pairs={"m1": pair}, modifications={"m1": mods})
+    direct = ltca_excitation(pair, mods, torque / r[0], name="m1")
+    got = out.meshes[0].excitation
+    np.testing.assert_allclose([got.kbar, got.dbar], [direct.kbar, direct.dbar], rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(got.kappa), np.asarray(direct.kappa), rtol=1e-12)
+    with pytest.raises(jg.ParameterError, match="pairs"):
+        jg.with_ltca_excitations(train)

@@ -234,8 +234,14 @@ def apply_excitation(system, args):
                ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length", "ltca_definition")):
             raise ParameterError("the tooth modification options and --ltca-definition need --excitation ltca")
         return system
+    from ..model.graph import GearTrain
     from ..model.presets import paper_radii
 
+    if isinstance(system, GearTrain):
+        raise ParameterError(
+            f"--excitation ltca: the command line knows the tooth geometry of the paper's train"
+            f" only, and {system.name!r} is another graph; give each mesh its GearPair through the"
+            " Python API (jaxgear.with_ltca_excitations(train, pairs={mesh: GearPair, ...}))")
     radii = np.asarray(system.radii)
     if not np.allclose(radii, paper_radii(), rtol=1e-6, atol=0.0):
         raise ParameterError(f"radii = {radii} m differ from Table 1's {paper_radii()} m: the contact"
