@@ -340,7 +340,8 @@ class GearTrain(eqx.Module):
 
     def excitation_loads(self):
         """Mesh force (N) at which each mesh's series hold (``MeshExcitation.load``)."""
-        drive = self.mean_mesh_forces()
+        need = any(m.excitation.load is None for m in self.meshes)
+        drive = self.mean_mesh_forces() if need else None
         return jnp.stack([drive[j] if m.excitation.load is None else _f(m.excitation.load)
                           for j, m in enumerate(self.meshes)])
 
