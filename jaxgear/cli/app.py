@@ -88,7 +88,7 @@ def cmd_modes(args) -> int:
         from ..output import figure_bytes, write_all
         from ..plotting import mode_shapes_figure
 
-        fig = mode_shapes_figure(m, f"{dof}-DOF modes: {float(np.asarray(system.motor.torque)):g} N m")
+        fig = mode_shapes_figure(m, f"{'general' if dof == 3 else 'drive-mode'} model modes, {len(m.bodies)} bodies: {float(np.asarray(system.motor.torque)):g} N m")
         paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
                                      "modes.json": json.dumps(d, indent=1).encode()})
         lines.append("wrote " + ", ".join(paths))
