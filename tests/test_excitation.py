@@ -49,7 +49,7 @@ def test_motor_torque_ripple_and_reversal():
 
 
 def test_fundamental_period_covers_every_excitation(train_a200):
-    """tau_f (MODEL.md 8) is a common period of the mesh and ripple excitations."""
+    """tau_f (docs/model.md 8) is a common period of the mesh and ripple excitations."""
     o = float(train_a200.fundamental_order(8.0))
     w1 = 2 * np.pi * 10650 / 60
     tau_f = 2 * np.pi / (o * w1)

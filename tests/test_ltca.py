@@ -27,7 +27,7 @@ R = presets.paper_radii()
 
 
 def forces(torque):
-    """Static mesh forces (N) of MODEL.md 4: T / r1 and T r2 / (r1 r3)."""
+    """Static mesh forces (N) of docs/model.md 4: T / r1 and T r2 / (r1 r3)."""
     return (torque / R[0], torque * R[1] / (R[0] * R[2]))
 
 

@@ -39,12 +39,12 @@ def test_3dof_transient_driveline_mode_and_damping():
     # closed form of Rayleigh damping: zeta = alpha / (2 w) + beta w / 2
     w = 2 * np.pi * f
     np.testing.assert_allclose(z, 10.0 / (2 * w) + 28e-7 * w / 2, rtol=1e-10)
-    # MODEL.md 7: kt near 168 kN m/rad, not the printed 16.8
+    # docs/model.md 7: kt near 168 kN m/rad, not the printed 16.8
     assert float(s.kt) == pytest.approx(168e3, rel=0.03)
 
 
 def test_printed_kt_gives_14hz():
-    """MODEL.md 7: the paper's printed 16.8 kN m/rad would put fd at 14.2 Hz."""
+    """docs/model.md 7: the paper's printed 16.8 kN m/rad would put fd at 14.2 Hz."""
     s = eqx.tree_at(lambda s: s.kt, jg.paper_train("A", 200.0), 16.8e3)
     assert float(jg.modes(s, 3).frequencies_hz[0]) == pytest.approx(14.2, abs=0.1)
 

@@ -11,7 +11,7 @@ from jaxgear.model import presets
 
 
 def test_base_radii_match_model_md():
-    # MODEL.md 1: r = m_t Z cos(alpha_t) / 2 = 28.775, 117.979, 44.862, 110.116 mm
+    # docs/model.md 1: r = m_t Z cos(alpha_t) / 2 = 28.775, 117.979, 44.862, 110.116 mm
     np.testing.assert_allclose(presets.paper_radii() * 1e3,
                                [28.775, 117.979, 44.862, 110.116], atol=1e-3)
 
@@ -25,7 +25,7 @@ def test_tables_satisfy_eq9(key):
 
 
 def test_phase_relation_of_tables():
-    """MODEL.md 4: the first stiffness harmonic is the Fourier term of Fbar/q_s: phi = psi + pi."""
+    """docs/model.md 4: the first stiffness harmonic is the Fourier term of Fbar/q_s: phi = psi + pi."""
     s = presets.paper_train("A", 200.0)
     m = s.meshes[0]
     fbar = float(s.mean_mesh_forces()[0])
@@ -34,7 +34,7 @@ def test_phase_relation_of_tables():
 
 
 def test_fundamental_order_for_ze8():
-    """MODEL.md 8: Ze = 8 gives 20.5 shaft revolutions = 164 ripple periods."""
+    """docs/model.md 8: Ze = 8 gives 20.5 shaft revolutions = 164 ripple periods."""
     s = presets.paper_train("A", 200.0)
     order = s.fundamental_order(8)
     assert 1 / order == pytest.approx(20.5)

@@ -131,7 +131,7 @@ def test_model_names_are_checked():
 
 def test_regen_equilibrium_on_the_coast_flank(train_a200):
     """Constant regen torque (reversal before t = 0): the coast-flank equilibrium holds
-    F = -(T/r1, T r2/(r1 r3)) with the same excitation e_j as in drive (MODEL.md 4)."""
+    F = -(T/r1, T r2/(r1 r3)) with the same excitation e_j as in drive (docs/model.md 4)."""
     s = quiet(train_a200)
     s = eqx.tree_at(lambda s: (s.motor.regen_torque, s.motor.t_star, s.alpha, s.beta), s,
                     (-200.0, -1.0, 400.0, 2e-6))
