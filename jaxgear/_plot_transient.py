@@ -26,22 +26,34 @@ def _arrays(result):
             np.asarray(h.q), np.asarray(h.force))
 
 
-def _mark_reversals(ax, result):
-    for ts in result.scenario.times:
-        ax.axvline(float(ts), color="k", ls="--", lw=0.8)
+def _legend(ax):
+    from .plotting import legend_outside
+
+    return legend_outside(ax)
+
+
+def _mark_reversals(ax, result, color="k"):
+    """Dashed verticals at the reversal instants t* (s), one legend entry."""
+    times = [float(ts) for ts in result.scenario.times]
+    for i, ts in enumerate(times):
+        ax.axvline(ts, color=color, ls="--", lw=0.8,
+                   label=(("t* (reversal" + ("s" if len(times) > 1 else "") + ")") if i == 0
+                          else "_nolegend_"))
 
 
 def _mesh_panel(ax, t, rel, b, j, result):
     ax.plot(t, rel[:, j] / b[j], lw=0.6)
     for y in (-1, 1):
-        ax.axhline(y, color="k", ls="--", lw=0.8)
+        ax.axhline(y, color="0.35", ls=(0, (5, 3)), lw=0.8,
+                   label="+-1: backlash (q = +-b)" if y == 1 else "_nolegend_")
     _mark_reversals(ax, result)
     ax.set_ylabel(f"q{j + 1} / b{j + 1}")
 
 
 def displacement_figure(result, title: str = ""):
     """Fig. 13: (a) q1/b1, (b) q2/b2 with the backlash boundaries +-1, (c) xi (mrad);
-    dashed verticals at the reversal instants t*."""
+    dashed verticals at the reversal instants t* (Eq. (10)); the reference lines are
+    named in a legend above each panel, clear of the curves."""
     t, rel, b, q, _ = _arrays(result)
     m = b.shape[0]
     shafts = q.shape[1] - m
@@ -52,6 +64,7 @@ def displacement_figure(result, title: str = ""):
     for j in range(m):
         _mesh_panel(ax[j], t, rel, b, j, result)
         ax[j].set_title(f"({letters[j]})", loc="left", fontsize=9)
+        _legend(ax[j])
     if shafts:
         names = result.history.names
         label = "xi" if len(names) == 3 and names[2] == "driveline" else f"twist of {names[m]}" if names else "xi"
@@ -59,6 +72,7 @@ def displacement_figure(result, title: str = ""):
         _mark_reversals(ax[m], result)
         ax[m].set_ylabel(f"{label} (mrad)")
         ax[m].set_title(f"({letters[m]})", loc="left", fontsize=9)
+        _legend(ax[m])
     ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
@@ -66,7 +80,8 @@ def displacement_figure(result, title: str = ""):
 
 
 def force_figure(result, title: str = ""):
-    """Fig. 14: mesh forces F1, F2 (kN) with the steady values +-Fbar_j dotted and t* dashed."""
+    """Fig. 14: mesh forces F1, F2 (kN) with the steady values +-Fbar_j dotted and t* dashed;
+    every reference line is named in a legend above its panel."""
     t, _, _, _, f = _arrays(result)
     ref = np.asarray(result.reference_force)
     m = f.shape[1]
@@ -75,10 +90,12 @@ def force_figure(result, title: str = ""):
     for j in range(m):
         ax[j].plot(t, f[:, j] / 1e3, lw=0.6, color="C1")
         for s in (-1, 1):
-            ax[j].axhline(s * ref[j] / 1e3, color="k", ls=":", lw=0.8)
+            ax[j].axhline(s * ref[j] / 1e3, color="k", ls=":", lw=0.8,
+                          label=f"+-Fbar{j + 1} (steady, {ref[j] / 1e3:.3g} kN)" if s == 1 else "_nolegend_")
         _mark_reversals(ax[j], result)
         ax[j].set_ylabel(f"F{j + 1} (kN)")
         ax[j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]})", loc="left", fontsize=9)
+        _legend(ax[j])
     ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
@@ -102,17 +119,22 @@ def spectrogram_figure(result, title: str = "", *, window_s: float = 0.02, fmax_
     for j in range(m):
         _mesh_panel(ax[0, j], t, rel, b, j, result)
         ax[0, j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]}1)", loc="left", fontsize=9)
+        _legend(ax[0, j])
         tc, fr, amp = spectrogram(q[:, j], dt, window_s=window_s)
         keep = fr <= fmax_hz
         db = 20 * np.log10(amp[keep] / 1e-6 + 1e-30)
         top = float(np.max(db))
         mesh = ax[1, j].pcolormesh(t[0] + tc, fr[keep], db, shading="auto", cmap="viridis",
                                    vmin=top - dynamic_range_db, vmax=top)
-        _mark_reversals(ax[1, j], result)
+        _mark_reversals(ax[1, j], result, color="w")
         ax[1, j].set_ylabel("frequency (Hz)")
         ax[1, j].set_xlabel("t (s)")
-        ax[1, j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]}2) |q{j + 1}|, dB re 1 um", loc="left", fontsize=9)
-        fig.colorbar(mesh, ax=ax[1, j])
+        ax[1, j].set_title(f"({'abcdefghijklmnopqrstuvwxyz'[j]}2) spectrogram of q{j + 1}", loc="left", fontsize=9)
+        leg = _legend(ax[1, j])
+        if leg is not None:                        # a white line on a white page: show it on the map colour
+            for h in leg.get_lines():
+                h.set_color("k")
+        fig.colorbar(mesh, ax=ax[1, j], label=f"|q{j + 1}| (dB re 1 um)")
     if title:
         fig.suptitle(title)
     return fig

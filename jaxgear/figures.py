@@ -21,6 +21,7 @@ FIGURE_NAMES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", 
                 "fig11", "fig12")
 
 _CACHE: dict = {}
+BACKLASH = "exact"          # the backlash law of every study here (make_model's default)
 
 
 def case_system(train="A", torque=200.0, ripple=0.3, ze=12.0, i1_scale=1.0, i23_scale=1.0):
@@ -45,7 +46,7 @@ def run_case(model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, max_measu
     key = (model, tuple(rpm), max_measure_revs, tuple(sorted(case.items())))
     if key not in _CACHE:
         system = case_system(**case)
-        m = make_model(model)
+        m = make_model(model, BACKLASH)
         grid = np.arange(rpm[0], rpm[1] + 0.5 * rpm[2], rpm[2])
         windows = choose_windows(system, grid, max_measure_revs=max_measure_revs)
         _CACHE[key] = (system, m, sweep_continuation(system, m, grid, direction="both",
@@ -98,7 +99,7 @@ def run_figure(name: str, progress=None):
         _, _, ntv = run_case("ntv", progress=progress)
         fig = P.sweep_figure(_curves("NTI", nti, "C0") + _curves("NTV", ntv, "C3", ("<", ">")),
                              _resonances(s, 12, rng),
-                             "Fig. 2: train A, 200 Nm, That = 0.3, Ze = 12")
+                             "Fig. 2: train A, 200 Nm, That = 0.3, Ze = 12", train="A", backlash=BACKLASH)
         return {"fig2": fig}, {"nti": _summary(nti), "ntv": _summary(ntv)}
     if name in ("fig3", "fig4"):
         j = 0 if name == "fig3" else 1
@@ -120,7 +121,7 @@ def run_figure(name: str, progress=None):
             curves += _curves(f"That = {r:g}", res, f"C{i}")
             summ[f"ripple_{r:g}"] = _summary(res)
         return {"fig5": P.sweep_figure(curves, _resonances(s, 12, rng),
-                                       "Fig. 5: train A, 70 Nm, Ze = 12")}, summ
+                                       "Fig. 5: train A, 70 Nm, Ze = 12", train="A", backlash=BACKLASH)}, summ
     if name == "fig6":
         curves, summ = [], {}
         for i, tq in enumerate((70.0, 200.0)):
@@ -128,7 +129,7 @@ def run_figure(name: str, progress=None):
             curves += _curves(f"{tq:g} Nm", res, f"C{i}")
             summ[f"torque_{tq:g}"] = _summary(res)
         return {"fig6": P.sweep_figure(curves, _resonances(s, 12, rng),
-                                       "Fig. 6: train A, That = 0.25, Ze = 12")}, summ
+                                       "Fig. 6: train A, That = 0.25, Ze = 12", train="A", backlash=BACKLASH)}, summ
     if name in ("fig7", "fig8"):
         ripple = 0.1 if name == "fig7" else 0.3
         curves, summ, res_lines = [], {}, []
@@ -138,8 +139,8 @@ def run_figure(name: str, progress=None):
             curves += _curves(f"Ze = {ze:g}", res, f"C{i}")
             summ[f"ze_{ze:g}"] = _summary(res)
         res_lines = _resonances(s, 1e9, (2000.0, 20000.0))  # mesh-order resonances only
-        return {name: P.sweep_figure(curves, res_lines,
-                                     f"Fig. {name[3:]}: train A, 200 Nm, That = {ripple:g}")}, summ
+        return {name: P.sweep_figure(curves, res_lines, f"Fig. {name[3:]}: train A, 200 Nm, That = {ripple:g}",
+                                     train="A", backlash=BACKLASH)}, summ
     if name == "fig9":
         figs, summ = {}, {}
         for ze in (36.0, 15.0, 8.0):
@@ -157,7 +158,7 @@ def run_figure(name: str, progress=None):
                 amps.append(np.interp(grid, fr_k, a))
                 fr = grid
             figs[f"fig9_ze{ze:g}"] = P.waterfall_figure(
-                rpm, fr, np.array(amps), f"Fig. 9: q1 spectra, down sweep near fe = fn1, Ze = {ze:g}",
+                rpm, fr, np.array(amps), f"Fig. 9: train A, q1 spectra, down sweep near fe = fn1, Ze = {ze:g}",
                 marks=[(fn1, "fn1")])
             peak = np.array(amps).max(axis=1)
             summ[f"ze_{ze:g}"] = {"rpm": [float(rpm[0]), float(rpm[-1])],
@@ -179,7 +180,8 @@ def run_figure(name: str, progress=None):
             curves += _curves(f"train {train}", res, f"C{i}")
             summ[train] = _summary(res)
         return {"fig11": P.sweep_figure(curves, _resonances(s, 12, rng),
-                                        "Fig. 11: trains A-C, 200 Nm, That = 0.3, Ze = 12")}, summ
+                                        "Fig. 11: trains A-C, 200 Nm, That = 0.3, Ze = 12", train="A-C",
+                                        backlash=BACKLASH)}, summ
     if name == "fig12":
         figs, summ = {}, {}
         for which in ("i1", "i23"):
@@ -191,29 +193,42 @@ def run_figure(name: str, progress=None):
                 summ[f"{which}_{sc:g}"] = _summary(res)
             figs[f"fig12_{which}"] = P.sweep_figure(
                 curves, (), f"Fig. 12: {which.upper()} scaled, 200 Nm, That = 0.25, Ze = 12",
-                coordinates=(0,))
+                coordinates=(0,), train="A", backlash=BACKLASH)
         return figs, summ
     raise AssertionError(name)
 
 
 def _point_figure(runs, j, title):
+    """One row per model: q_j/b_j over one revolution (with the backlash boundaries
+    where the motion reaches them), the spectrum of q_j (um, up to 3.5 x the higher
+    mesh frequency) and F_j (kN)."""
     import matplotlib.pyplot as plt
+    from .plotting import legend_outside, spectrum_limit_hz
 
-    fig, ax = plt.subplots(len(runs), 3, figsize=(13, 3.2 * len(runs)), constrained_layout=True,
+    fig, ax = plt.subplots(len(runs), 3, figsize=(13, 3.4 * len(runs)), constrained_layout=True,
                            squeeze=False)
     for row, (model, rpm, t, q, f, s) in zip(ax, runs):
         b = float(s.half_backlash[j])
         show = t <= 60.0 / rpm               # one revolution = 12 ripple periods at Ze = 12
         row[0].plot(t[show] * 1e3, q[show, j] / b, lw=0.7)
         lo = float(np.min(q[show, j] / b))
+        drawn = False
         for y in (-1, 1):
             if y >= lo - 0.1:                # the coast boundary only when it is reached
-                row[0].axhline(y, color="k", ls="--", lw=0.7)
+                row[0].axhline(y, color="k", ls="--", lw=0.7,
+                               label="_nolegend_" if drawn else "backlash (q = +-b)")
+                drawn = True
         row[0].set_ylabel(f"{model.upper()}: q{j + 1}/b{j + 1}")
         row[0].set_xlabel("t (ms)")
+        legend_outside(row[0])
         fr, a = spectrum(q[:, j], t[1] - t[0])
+        fm = np.asarray(s.mesh_orders, float) * rpm / 60.0
         row[1].plot(fr / 1e3, a * 1e6, lw=0.8, color="C2")
-        row[1].set_xlim(0, 8)
+        row[1].set_xlim(0, spectrum_limit_hz(fr, a, fm) / 1e3)
+        for k, fk in enumerate(fm):
+            row[1].text(fk / 1e3, 1.01, f"fm{k + 1}", transform=row[1].get_xaxis_transform(), ha="center",
+                        va="bottom", fontsize=7, color="0.3")
+            row[1].axvline(fk / 1e3, color="0.5", ls=":", lw=0.7, label=f"fm{k + 1}")
         row[1].set_xlabel("frequency (kHz)")
         row[1].set_ylabel(f"|q{j + 1}| (um)")
         row[2].plot(t[show] * 1e3, f[show, j] / 1e3, lw=0.7, color="C1")
@@ -229,6 +244,7 @@ def _long_period_figure(t, q, f, s, rpm, tau_f_revs):
     fig, ax = plt.subplots(3, 1, figsize=(10, 8), constrained_layout=True)
     ax[0].plot(t * 1e3, q[:, 0] * 1e6, lw=0.5)
     ax[0].set_ylabel("q1 (um)")
+    ax[0].set_xlabel("t (ms)")
     ax[1].plot(t * 1e3, f[:, 0] / 1e3, lw=0.5, color="C1")
     ax[1].set_ylabel("F1 (kN)")
     ax[1].set_xlabel("t (ms)")

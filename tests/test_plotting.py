@@ -1,0 +1,229 @@
+"""The figures people look at: units on the axes, ranges set by the physics, reference
+lines named, labels clear of the curves and of each other.
+
+Each test draws from a tiny synthetic result whose content is known (a sum of sines at
+given mesh frequencies, a step reversal) so that what the axes must show follows from
+the input, not from a stored image.
+"""
+
+import types
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from jaxgear import plotting as P  # noqa: E402
+
+B = np.array([169e-6, 120e-6])          # train A's half backlashes (m)
+FM = np.array([1666.7, 670.7])          # its mesh frequencies at 5000 rpm (Hz)
+DT = 1e-5                                # 100 kHz sampling: Nyquist 50 kHz
+
+
+@pytest.fixture(autouse=True)
+def _close():
+    yield
+    plt.close("all")
+
+
+def _history(offset_um=(10.0, 20.0), amp_um=(0.3, 0.8), duration=0.1):
+    """Deflections b_j + offset + a mesh-frequency sine (and its 2nd harmonic), in m."""
+    t = np.arange(0.0, duration, DT)
+    q = np.stack([B[j] + 1e-6 * (offset_um[j] + amp_um[j] * np.sin(2 * np.pi * FM[j] * t)
+                                 + 0.1 * amp_um[j] * np.sin(4 * np.pi * FM[j] * t + 0.3))
+                  for j in range(2)], axis=1)
+    k = np.array([6.0e8, 6.5e8])
+    force = (q - B) * k
+    return types.SimpleNamespace(t=t, q=q, force=force, half_backlash=B, mean_force=(offset_um * k * 1e-6),
+                                 names=("m1", "m2"), rpm=5000.0)
+
+
+def _data_range(ax):
+    ys = [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines() if ln.get_linestyle() == "-"]
+    ys += [np.asarray(c.get_paths()[0].vertices[:, 1]) for c in ax.collections]
+    y = np.concatenate(ys)
+    return y.min(), y.max()
+
+
+@pytest.mark.parametrize("given", [True, False])
+def test_simulate_figure_deflection_axes_in_um_and_filled(given):
+    h = _history()
+    fig = P.time_history_figure(h, "t", mesh_frequencies_hz=FM if given else None)
+    ax = np.array(fig.axes).reshape(4, 2)
+    for j in range(2):
+        q_um = (h.q[:, j] - B[j]) * 1e6     # the deflection past the backlash
+        for row in (0, 1):                  # whole run and zoom: deflection in um
+            a = ax[row, j]
+            assert a.get_ylabel() == f"q{j + 1} - b{j + 1} (um)"
+            lo, hi = a.get_ylim()
+            dlo, dhi = _data_range(a)
+            assert lo <= dlo and dhi <= hi
+            assert (dhi - dlo) >= 0.5 * (hi - lo)      # the motion fills the axis
+        assert np.isclose(_data_range(ax[0, j])[0], q_um.min(), atol=1e-9)
+        assert np.isclose(_data_range(ax[0, j])[1], q_um.max(), atol=1e-9)
+        # the drive flank lies 10-20 um below a sub-um motion: named, not drawn
+        assert not [ln for ln in ax[0, j].get_lines() if ln.get_linestyle() in ("--", "-.")]
+        assert "off scale" in ax[0, j].get_title(loc="left")
+        assert ax[2, j].get_ylabel() == f"F{j + 1} (kN)"
+
+
+def test_simulate_figure_zoom_spans_the_last_mesh_cycles():
+    h = _history()
+    fig = P.time_history_figure(h, mesh_frequencies_hz=FM, cycles=5)
+    ax = np.array(fig.axes).reshape(4, 2)
+    for j in range(2):
+        x = ax[2, j].get_lines()[0].get_xdata()     # ms from the window start
+        assert x[-1] - x[0] == pytest.approx(5e3 / FM[j], abs=2e3 * DT)
+
+
+def test_simulate_figure_draws_the_backlash_where_the_motion_reaches_it():
+    h = _history(offset_um=(0.5, 20.0), amp_um=(2.0, 0.8))   # mesh 1 leaves the drive flank
+    fig = P.time_history_figure(h, mesh_frequencies_hz=FM)
+    a = fig.axes[0]
+    dashed = [ln for ln in a.get_lines() if ln.get_linestyle() == "--"]
+    assert [float(ln.get_ydata()[0]) for ln in dashed] == [pytest.approx(0.0)]   # q1 = b1
+    assert "drive flank" in dashed[0].get_label()
+    assert a.get_legend() is not None and "drive flank" in a.get_legend().get_texts()[0].get_text()
+    lo, hi = a.get_ylim()
+    assert lo < 0.0 < hi
+
+
+@pytest.mark.parametrize("given", [True, False])
+def test_simulate_spectrum_range_set_by_the_mesh_frequencies(given):
+    h = _history()
+    fig = P.time_history_figure(h, mesh_frequencies_hz=FM if given else None)
+    nyquist = 0.5 / DT
+    for a in np.array(fig.axes).reshape(4, 2)[3]:
+        top_hz = a.get_xlim()[1] * 1e3
+        assert FM.max() < top_hz < nyquist / 5       # shows the meshes, not 50 kHz of nothing
+        assert a.get_xlabel() == "frequency (kHz)" and a.get_ylabel().endswith("(um)")
+        assert a.get_yscale() == "log"
+    assert fig.axes[6].get_xlim()[1] * 1e3 > 2 * FM.max()  # their second harmonic too
+
+
+def test_spectrum_limit_closed_forms():
+    t = np.arange(0.0, 0.2, DT)
+    x = np.sin(2 * np.pi * 1000.0 * t)
+    fr = np.fft.rfftfreq(t.size, DT)
+    from jaxgear.output import spectrum
+
+    _, a = spectrum(x, DT)
+    assert P.spectrum_limit_hz(fr, a, [1000.0]) == pytest.approx(3500.0)
+    assert 1000.0 < P.spectrum_limit_hz(fr, a) <= 1500.0 + 2 * fr[1]
+    assert P.spectrum_limit_hz(fr, a, [40e3]) == pytest.approx(fr[-1])    # never past Nyquist
+
+
+def test_simulate_figure_accepts_a_real_time_history(train_a200):
+    import jaxgear as jg
+
+    h = jg.simulate(train_a200, jg.make_model("nti"), 5000.0, 0.01)
+    fm = np.asarray(train_a200.mesh_orders) * 5000.0 / 60.0
+    fig = P.time_history_figure(h, mesh_frequencies_hz=fm)
+    dt = float(h.t[1] - h.t[0])
+    for a in np.array(fig.axes).reshape(4, 2)[3]:
+        assert fm.max() < a.get_xlim()[1] * 1e3 < 0.5 / dt
+
+
+def test_waterfall_uses_a_log_colour_scale_with_a_unit():
+    from matplotlib.colors import LogNorm
+
+    f = np.linspace(0.0, 6000.0, 200)
+    rpm = np.arange(9400.0, 11501.0, 100.0)
+    amps = np.array([2e-5 * np.exp(-((f - 0.13 * r) / 40.0) ** 2) for r in rpm])
+    fig = P.waterfall_figure(rpm, f, amps, "w", marks=[(1470.0, "fn1")])
+    im = fig.axes[0].images[0]
+    assert isinstance(im.norm, LogNorm)
+    assert im.norm.vmax == pytest.approx(amps.max() * 1e6)
+    assert im.norm.vmin == pytest.approx(1e-3 * amps.max() * 1e6)
+    assert "um" in fig.axes[1].get_ylabel()           # the colour bar
+    assert fig.axes[0].get_xlabel() == "frequency (kHz)"
+
+
+# ---- transients ----------------------------------------------------------------------
+def _transient(times=(0.05,)):
+    dt = 2e-5
+    t = np.arange(0.0, 0.2, dt)
+    ts = times[0]
+    s = np.where(t < ts, 1.0, -1.0)
+    ring = np.exp(-np.maximum(t - ts, 0.0) / 0.03) * np.sin(2 * np.pi * 60.0 * t) * (t > ts)
+    rel = np.stack([B[j] * (1.05 * s + 0.6 * ring) for j in range(2)], axis=1)
+    q = np.c_[rel, 1e-3 * s]
+    force = np.stack([7e3 * s + 500 * np.sin(2 * np.pi * 1500 * t), 18e3 * s], axis=1)
+    h = types.SimpleNamespace(t=t, relative=rel, half_backlash=B, q=q, force=force,
+                              names=("m1", "m2", "driveline"))
+    return types.SimpleNamespace(history=h, scenario=types.SimpleNamespace(times=list(times)),
+                                 reference_force=np.array([7e3, 18e3]))
+
+
+@pytest.mark.parametrize("which", ["displacement_figure", "force_figure", "spectrogram_figure"])
+@pytest.mark.parametrize("times", [(0.05,), (0.05, 0.12)])
+def test_transient_reference_lines_are_named_in_a_legend_off_the_data(which, times):
+    from jaxgear import _plot_transient as T
+
+    fig = getattr(T, which)(_transient(times), "t")
+    fig.canvas.draw()
+    checked = 0
+    for a in fig.axes:
+        if a.get_label() == "<colorbar>":
+            continue
+        lines = a.get_lines()
+        ref = [ln for ln in lines if ln.get_linestyle() in ("--", ":", "-.")]
+        if not ref:
+            continue
+        leg = a.get_legend()
+        assert leg is not None, a.get_title(loc="left")
+        texts = {x.get_text() for x in leg.get_texts()}
+        for ln in ref:
+            # named, or styled like a named line of the same panel (the second of +-1)
+            twins = [o for o in ref if o.get_linestyle() == ln.get_linestyle() and o.get_color() == ln.get_color()]
+            assert any(o.get_label() in texts for o in twins), (a.get_title(loc="left"), ln.get_label())
+            checked += 1
+        assert any(x.startswith("t*") for x in texts)
+        # the legend sits above the data area
+        assert leg.get_window_extent().y0 >= a.get_window_extent().y1 - 1.0
+    assert checked >= 2 * len(times)
+
+
+# ---- sweeps --------------------------------------------------------------------------
+def _branch(center):
+    rpm = np.arange(4000.0, 20001.0, 100.0)
+    rms = np.stack([1e-6 * (1 + 20 / (1 + ((rpm - center) / 300) ** 2))] * 2, axis=1)
+    return types.SimpleNamespace(rpm=rpm, rms=rms)
+
+
+def _overlap(a, b):
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_sweep_figure_title_and_resonance_labels_clear_of_curves():
+    curves = [("up", _branch(7300.0), {"color": "C0"}), ("down", _branch(6800.0), {"color": "C0", "ls": ":"})]
+    res = [(4430.0, "fm1 = fn1"), (7350.0, "fe = fn1"), (7450.0, "fm2 = fn3"), (7500.0, "fe = fn3"),
+           (14400.0, "fm2 = fn2"), (30000.0, "out of range")]
+    fig = P.sweep_figure(curves, res, "Fig. X: 200 Nm", train="A", backlash="exact")
+    title = fig._suptitle.get_text()
+    assert "train A" in title and "exact backlash" in title
+    fig.canvas.draw()
+    top = fig.axes[0]
+    box = top.get_window_extent()
+    labels = [t for t in top.texts]
+    assert sorted(t.get_text() for t in labels) == sorted(lab for _, lab in res[:-1])
+    from matplotlib.text import Text
+
+    ext = [Text.get_window_extent(t) for t in labels]      # the text, not its leader
+    for e in ext:                             # in the top margin, over no curve
+        assert e.y0 >= box.y1
+    for i in range(len(ext)):
+        for k in range(i + 1, len(ext)):
+            assert not _overlap(ext[i], ext[k]), (labels[i].get_text(), labels[k].get_text())
+    leg = top.get_legend().get_window_extent()
+    assert all(not _overlap(leg, a.get_window_extent()) for a in fig.axes)
+
+
+def test_backlash_text_names_the_law(train_a200):
+    import jaxgear as jg
+
+    assert P.backlash_text(jg.make_model("nti")) == "exact backlash"
+    assert P.backlash_text(jg.make_model("nti", "smooth", width=0.5e-6)) == "smooth backlash (0.5 um)"
+    assert P.sweep_title("Fig. 11: trains A-C", "A-C", "exact") == "Fig. 11: trains A-C; exact backlash"
