@@ -5,10 +5,13 @@ Nothing here runs the numerics; it turns finished results into files.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -28,12 +31,31 @@ def spectrum(x, dt):
 
 
 def csv_bytes(columns: dict) -> bytes:
-    """CSV text of equal-length columns {header: values}."""
+    """CSV text of equal-length columns {header: values}.
+
+    Numeric columns are written with 10 significant digits (``%.10g``); a column of
+    strings (e.g. the motion types NI/SSI/DSI) is written as its text, which must hold
+    no comma, quote or line break.
+    """
     names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], float) for n in names])
-    buf = io.StringIO()
-    np.savetxt(buf, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
-    return buf.getvalue().encode()
+    cells, length = [], None
+    for n in names:
+        v = np.asarray(columns[n])
+        if v.ndim != 1:
+            raise ValueError(f"csv column {n!r}: need one value per row, got shape {v.shape}")
+        if length is None:
+            length = v.size
+        elif v.size != length:
+            raise ValueError(f"csv column {n!r} has {v.size} rows, the first column {length}")
+        if v.dtype.kind in "US":
+            text = [str(x) for x in v.tolist()]
+            if any(c in x for x in text for c in ',"\n\r'):
+                raise ValueError(f"csv column {n!r}: text with a comma, quote or line break")
+            cells.append(text)
+        else:
+            cells.append(np.char.mod("%.10g", v.astype(float)).tolist())
+    rows = [",".join(names)] + [",".join(r) for r in zip(*cells)]
+    return ("\n".join(rows) + "\n").encode()
 
 
 def npz_bytes(arrays: dict) -> bytes:
@@ -52,25 +74,60 @@ def figure_bytes(fig) -> bytes:
     return buf.getvalue()
 
 
-def write_all(out_dir, files: dict) -> list[str]:
-    """Write {name: bytes} into ``out_dir`` all at once.
+#: Held while :func:`write_all` writes a set of files: an interrupted command line waits
+#: for it (briefly) before it exits, so that no half-written set or temporary folder is left.
+WRITING = threading.Lock()
 
-    Files are first written to a temporary folder beside ``out_dir`` and then moved,
-    so that a failure leaves no half-written set. Returns the written paths.
+
+def write_all(out_dir, files: dict) -> list[str]:
+    """Write {name: bytes} into ``out_dir`` all at once; returns the written paths.
+
+    A new ``out_dir`` is first written complete as a temporary folder beside it
+    (``.NAME.jaxgear-*``) and renamed into place; into an existing ``out_dir`` the files
+    are written to a temporary folder inside it, then moved. A failure leaves no
+    half-written set and no temporary folder. Ctrl-C is held back while the files are
+    moved (it takes effect right after), and the command line's interrupt waits on
+    :data:`WRITING`.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".jaxgear-", dir=out))
+    with WRITING, _sigint_held():
+        if not out.exists():
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.jaxgear-", dir=out.parent))
+            try:
+                for name, data in files.items():
+                    (tmp / name).write_bytes(data)
+                os.rename(tmp, out)           # atomic; fails if out appeared meanwhile
+                return [str(out / name) for name in files]
+            except OSError:
+                if not out.is_dir():
+                    raise
+            finally:
+                shutil.rmtree(tmp, ignore_errors=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".jaxgear-", dir=out))
+        try:
+            for name, data in files.items():
+                (tmp / name).write_bytes(data)
+            written = []
+            for name in files:
+                os.replace(tmp / name, out / name)
+                written.append(str(out / name))
+            return written
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _sigint_held():
+    """Defer SIGINT in the main thread until the block ends (no-op elsewhere)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        for name, data in files.items():
-            (tmp / name).write_bytes(data)
-        written = []
-        for name in files:
-            os.replace(tmp / name, out / name)
-            written.append(str(out / name))
-        return written
+        yield
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def history_columns(history, states=None) -> dict:

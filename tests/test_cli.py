@@ -1,5 +1,7 @@
 """The command line: JSON shapes, config round trip, errors that name the key."""
 
+import csv
+import io
 import json
 
 import numpy as np
@@ -99,6 +101,8 @@ def test_simulate_json_and_files(capsys, tmp_path):
     assert sorted(p.name for p in out_dir.iterdir()) == ["simulate.csv", "simulate.png"]
     header = (out_dir / "simulate.csv").read_text().splitlines()[0]
     assert header.startswith("t_s,q1_m,q2_m")
+    code, out, _ = run(capsys, "simulate", "--rpm", "9000", "--duration", "0.02")
+    assert "nti model, exact backlash, train A, 200 N m" in out.splitlines()[0]
 
 
 def test_failed_run_writes_nothing(capsys, tmp_path):
@@ -123,6 +127,19 @@ def test_sweep_json_and_files(capsys, tmp_path):
     assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.png"]
     header = (out_dir / "sweep.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["rpm", "up_rms_q1_um", "up_rms_q2_um"]
+    rows = list(csv.DictReader(io.StringIO((out_dir / "sweep.csv").read_text())))
+    for lab in ("up", "down"):      # the motion as the JSON and README name it
+        for j in (1, 2):
+            assert [r[f"{lab}_motion{j}"] for r in rows] == d[lab]["motion"][j - 1]
+
+
+def test_sweep_text_names_train_backlash_and_excitation(capsys):
+    code, out, _ = run(capsys, "sweep", "--rpm", "7000", "--direction", "up", "--backlash", "smooth",
+                       "--width", "0.5e-6", "--steps-per-cycle", "8", "--measure-revs", "2")
+    assert code == 0
+    head = out.splitlines()[0]
+    assert "train A, 200 N m" in head and "smooth backlash (width 0.5 um)" in head
+    assert "the paper's tables" in head
 
 
 def test_sweep_one_direction(capsys):

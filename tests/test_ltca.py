@@ -436,11 +436,11 @@ def test_cli_ltca_json_and_files(capsys, tmp_path, paper):
                                       "--out", str(tmp_path)])
     assert args.func(args) == 0
     d = json.loads(capsys.readouterr().out)
-    assert set(d) == {"kbar_n_per_um", "dbar_um", "kappa", "delta", "upsilon", "phases"}
-    assert set(d["phases"]) == {"phi", "psi", "theta"}
+    assert set(d) == {"kbar_n_per_um", "dbar_um", "kappa_n_per_um", "delta_um", "upsilon_um", "phases_rad"}
+    assert set(d["phases_rad"]) == {"phi", "psi", "theta"}
     _, ex = paper["C", 200.0, 1]
     assert d["kbar_n_per_um"] == pytest.approx(float(ex.kbar) / 1e6, rel=1e-12)
-    np.testing.assert_allclose(d["upsilon"], np.asarray(ex.upsilon) / UM, rtol=1e-12)
+    np.testing.assert_allclose(d["upsilon_um"], np.asarray(ex.upsilon) / UM, rtol=1e-12)
     assert (tmp_path / "ltca_mesh1.png").read_bytes()[:4] == b"\x89PNG"
     back = read_excitation_csv(tmp_path / "ltca_mesh1.csv")
     assert float(back.kbar) == pytest.approx(float(ex.kbar), rel=1e-8)

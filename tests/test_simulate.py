@@ -146,3 +146,37 @@ def test_regen_equilibrium_on_the_coast_flank(train_a200):
         a = jg.mesh_state(model, train_a200, t, jnp.zeros(6), 600.0).relative
         b = jg.mesh_state(model, regen, t, jnp.zeros(6), 600.0).relative
         np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-12)
+
+
+def test_a_record_that_cannot_fit_is_refused_up_front(train_a200):
+    """duration = 1e6 s at 5000 rpm: 64 samples per mesh period (Z1 = 20) x 13 saved values
+    x 8 bytes is about 11 TB; refused before any work, naming what would fit."""
+    from jaxgear.analysis import simulate as sim
+
+    model = jg.make_model("nti")
+    rate = sim.default_sample_rate(train_a200, 5000.0)
+    assert rate == pytest.approx(64 * 20 * 5000 / 60)
+    want = (1e6 * rate + 1) * 13 * 8
+    with pytest.raises(jg.ParameterError) as e:
+        jg.simulate(train_a200, model, 5000.0, 1e6)
+    msg = str(e.value)
+    assert "duration = 1e+06 s" in msg and "2 GiB" in msg and f"{want / 1e12:.3g} TB" in msg
+    fits = float(msg.split("at most ")[1].split(" s")[0])
+    assert fits == pytest.approx(2 * 1024**3 / (13 * 8) / rate, rel=1e-2)
+
+
+def test_the_duration_said_to_fit_does_fit(train_a200, monkeypatch):
+    """With the limit at 1 MB, the duration the message offers runs, and its saved arrays
+    take no more than the estimate; 10% longer is refused."""
+    from jaxgear.analysis import simulate as sim
+
+    monkeypatch.setattr(sim, "MAX_RECORD_BYTES", 1e6)
+    model = jg.make_model("nti")
+    with pytest.raises(jg.ParameterError) as e:
+        jg.simulate(train_a200, model, 5000.0, 1.0)
+    fits = float(str(e.value).split("at most ")[1].split(" s")[0])
+    h = jg.simulate(train_a200, model, 5000.0, fits)
+    saved = sum(np.asarray(x).nbytes for x in (h.t, h.q, h.qd, h.force, h.relative, h.shaft_torque))
+    assert saved <= sim.record_bytes(fits, sim.default_sample_rate(train_a200, 5000.0), 2, 2) <= 1e6
+    with pytest.raises(jg.ParameterError, match="at most"):
+        jg.simulate(train_a200, model, 5000.0, 1.1 * fits)

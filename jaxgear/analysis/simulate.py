@@ -21,13 +21,15 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_positive
+from .._errors import ParameterError, SolverError, check_positive, check_speed
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import (GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare,
                                static_equilibrium)
 from ..model.graph import as_train
 from ..model.linear_form import apply_q
 
+#: Largest saved record :func:`simulate` accepts (bytes): samples x saved values x 8.
+MAX_RECORD_BYTES = 2 * 1024**3
 LENGTH_SCALE = 1e-6        # m per unit of the integrated deflections
 RATE_SCALE = 1e-6 * 1e4    # m/s per unit of the integrated rates
 
@@ -147,16 +149,27 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
         t0: start time (s); the excitations are phased from t = 0.
         sample_rate_hz: rate of the saved samples (Hz); default 64 per mesh period.
         rtol, atol: solver tolerances (atol in the scaled units: 1 = 1 um, 0.01 m/s).
-        max_steps: solver step limit; reaching it raises :class:`SolverError`.
+        max_steps: solver step limit; reaching it raises :class:`SolverError` (after the
+            run: the step count is not known before). Measured: train A, NTI, exact
+            backlash, rtol 1e-8 takes about 44 steps per mesh period (7434 steps for
+            0.1 s at 5000 rpm), so 4e6 steps last about 50 s at 5000 rpm.
 
     Returns:
         :class:`TimeHistory`.
+
+    Raises:
+        ParameterError: a bad value, or a record that cannot fit: ``duration x
+            sample_rate_hz`` samples of every saved value (8 bytes each, see
+            :func:`record_bytes`) above :data:`MAX_RECORD_BYTES` (2 GiB), refused before
+            any work with the longest duration that fits.
     """
-    check_positive("rpm", rpm, "rev/min")
+    check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
     if sample_rate_hz is None:
         sample_rate_hz = default_sample_rate(system, float(rpm))
     check_positive("sample_rate_hz", sample_rate_hz, "Hz")
+    train, form = prepare(model, system)
+    check_record_size(duration, rpm, sample_rate_hz, form.n, form.n_mesh)
     n = int(math.floor(duration * sample_rate_hz)) + 1
     if n < 2:
         raise ParameterError(f"duration = {duration} s holds fewer than 2 samples at {sample_rate_hz} Hz")
@@ -164,7 +177,6 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     if y0 is None:
         y0 = static_equilibrium(model, system)
     y0 = jnp.asarray(y0, float)
-    train, form = prepare(model, system)
     if y0.shape != (2 * form.n,):
         raise ParameterError(f"y0 has shape {y0.shape}: the {model.name} model of this train needs ({2 * form.n},)")
     if not np.all(np.isfinite(np.asarray(y0))):
@@ -179,6 +191,47 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
                        half_backlash=train.half_backlash, mean_force=train.mean_mesh_forces(),
                        rpm=float(rpm), num_steps=int(steps), shaft_torque=tau,
                        names=train.coordinate_names(model.grounded), final_state=y_end)
+
+
+def saved_values_per_sample(n_coordinates: int, n_meshes: int) -> int:
+    """Numbers saved per sample: t, q, q', F, q - e, shaft torques, and the solver's state."""
+    n_shafts = n_coordinates - n_meshes
+    return 1 + 2 * n_coordinates + 2 * n_meshes + n_shafts + 2 * n_coordinates
+
+
+def record_bytes(duration: float, sample_rate_hz: float, n_coordinates: int, n_meshes: int) -> float:
+    """Bytes of the saved record of a :func:`simulate` run: samples x saved values x 8."""
+    samples = math.floor(float(duration) * float(sample_rate_hz)) + 1.0 if duration * sample_rate_hz < 1e300 else math.inf
+    return 8.0 * samples * saved_values_per_sample(n_coordinates, n_meshes)
+
+
+def _bytes_text(b: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if b >= size:
+            return f"{b / size:.3g} {unit}"
+    return f"{b / 1e3:.3g} kB"
+
+
+def check_record_size(duration, rpm, sample_rate_hz, n_coordinates: int, n_meshes: int,
+                      limit: float | None = None) -> None:
+    """Raise :class:`ParameterError` when the saved record exceeds ``limit`` bytes
+    (default :data:`MAX_RECORD_BYTES`), naming the duration, the limit and what fits."""
+    limit = MAX_RECORD_BYTES if limit is None else limit
+    need = record_bytes(duration, sample_rate_hz, n_coordinates, n_meshes)
+    if need <= limit:
+        return
+    per = saved_values_per_sample(n_coordinates, n_meshes)
+    samples = need / (8.0 * per)
+    limit_text = f"{limit / 1024**3:g} GiB" if limit >= 1024**3 else _bytes_text(limit)
+    fits = (limit / (8.0 * per) - 1) / sample_rate_hz
+    if fits > 0:                        # 3 significant digits, rounded down: it does fit
+        e = math.floor(math.log10(fits)) - 2
+        fits = math.floor(fits / 10.0**e) * 10.0**e
+    raise ParameterError(
+        f"duration = {duration:g} s needs {samples:.3g} saved samples x {per} values"
+        f" ({_bytes_text(need)}); the limit is {limit_text}"
+        f" (jaxgear.analysis.simulate.MAX_RECORD_BYTES): at most {fits:.3g} s at {float(rpm):g} rpm"
+        f" with sample_rate_hz = {sample_rate_hz:.4g} Hz (a lower sample rate fits more)")
 
 
 def _jump_times(system, t0: float, t1: float):

@@ -10,15 +10,23 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
 import sys
+import threading
 
 import numpy as np
 
 from .. import config as cfg
 from .._errors import ParameterError, SolverError
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, TRANSIENT_FIGURES, _common, _emit,
-                     _model_options,
-                     build_system)
+                     _model_options, backlash_label, build_system, check_out_dir, excitation_label,
+                     join_negative_values, parse_rpm, train_label)
+
+#: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
+EXIT_INTERRUPTED = 130
+#: Exit status when stdout was closed early (128 + SIGPIPE), e.g. ``jaxgear config | head``.
+EXIT_BROKEN_PIPE = 141
 
 # ---- commands ---------------------------------------------------------------------
 def cmd_config(args) -> int:
@@ -65,7 +73,6 @@ def cmd_config(args) -> int:
 
 def cmd_modes(args) -> int:
     from ..analysis.modes import modes
-    from .campbell import check_out_dir
 
     check_out_dir(args.out)
     system = build_system(args)
@@ -101,6 +108,7 @@ def cmd_simulate(args) -> int:
     from ..model.equations import make_model
     from ..analysis.simulate import simulate
 
+    check_out_dir(args.out)
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
                        damping_in_backlash=args.damping_in_backlash)
@@ -114,9 +122,11 @@ def cmd_simulate(args) -> int:
     def row(label, key, spec, unit=""):
         return f"  {label:16s}= " + ", ".join(format(v, spec) for v in m[key]) + unit
 
+    what = f"{args.model} model, {backlash_label(model)}, {train_label(args, system)}"
     text = "\n".join([
-        f"{args.model} / {args.backlash} backlash at {args.rpm:g} rpm, {args.duration:g} s "
-        f"({hist.num_steps} steps); second half; meshes {', '.join(names)}:",
+        f"{what}, {excitation_label(args)}:",
+        f"  at {args.rpm:g} rpm, {args.duration:g} s ({hist.num_steps} steps); metrics over the"
+        f" second half; meshes {', '.join(names)}:",
         row("rms q", "rms_um", ".4f", " um"), row("mean F", "mean_force_n", ".1f", " N"),
         row("max |F|/Fbar", "max_force_ratio", ".3f"), row("separated frac.", "separated_fraction", ".4f"),
         f"  {'motion':16s}= " + ", ".join(m["motion"])])
@@ -125,7 +135,9 @@ def cmd_simulate(args) -> int:
         from ..plotting import time_history_figure
 
         cols = history_columns(hist, hist.contact_state)
-        fig = time_history_figure(hist, f"{args.model}, {args.rpm:g} rpm")
+        fig = time_history_figure(hist, f"{what}, {args.rpm:g} rpm"
+                                        + (", LTCA excitation" if args.excitation == "ltca" else ""),
+                                  mesh_frequencies_hz=np.asarray(system.mesh_orders, float) * args.rpm / 60.0)
         paths = write_all(args.out, {"simulate.csv": csv_bytes(cols),
                                      "simulate.png": figure_bytes(fig)})
         text += "\nwrote " + ", ".join(paths)
@@ -139,15 +151,15 @@ def cmd_sweep(args) -> int:
 
         return cmd_sweep_linear(args)
     from ..model.equations import make_model
-    from ..analysis.sweep import choose_windows, coexistence, parse_rpm_range, sweep_continuation, terminal_progress
-    from .campbell import check_out_dir
+    from ..analysis.metrics import MOTION_NAMES
+    from ..analysis.sweep import choose_windows, coexistence, sweep_continuation, terminal_progress
 
     check_out_dir(args.out)
+    rpm = parse_rpm(args.rpm)
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
                        damping_in_backlash=args.damping_in_backlash)
-    rpm = parse_rpm_range(args.rpm)
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
                              measure_revs=args.measure_revs)
     res = sweep_continuation(system, model, rpm, direction=args.direction, windows=windows,
@@ -156,14 +168,16 @@ def cmd_sweep(args) -> int:
     first = next(iter(res.branches.values()))
     payload = {"rpm": rpm.tolist(), "meshes": list(first.names[:nm]), "shafts": list(first.names[nm:])}
     for lab, br in res.branches.items():
-        payload[lab] = {"rms_um": (br.rms[:, :nm].T * 1e6).tolist(), "motion": br.motion_names(),
+        payload[lab] = {"rms_um": (br.rms[:, :nm].T * 1e6).tolist(), "motion": [list(m) for m in zip(*br.motion_names())],
                         "max_force_ratio": br.max_force_ratio.T.tolist(),
                         "separated_fraction": br.separated_fraction.T.tolist(),
                         "force_rms_n": br.force_rms.T.tolist(),
                         "shaft_torque_rms_nm": br.torque_rms.T.tolist()}
     payload["timing_s"] = {k: round(v, 4) for k, v in res.timing_s.items()}
     payload["windows"] = windows.note
-    lines = [f"{model.name} / {args.backlash} sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
+    what = f"{model.name} model, {backlash_label(model)}, {train_label(args, system)}"
+    lines = [f"{what}, {excitation_label(args)}:",
+             f"  sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
              f" {args.direction}: {res.timing_s['total']:.2f} s (compile {res.timing_s['compile']:.2f} s)",
              f"  windows: {windows.note}"]
     for lab, br in res.branches.items():
@@ -190,7 +204,7 @@ def cmd_sweep(args) -> int:
                 cols[f"{lab}_p2p_q{j + 1}_um"] = br.p2p[:, j] * 1e6
                 cols[f"{lab}_max_force_ratio{j + 1}"] = br.max_force_ratio[:, j]
                 cols[f"{lab}_separated_fraction{j + 1}"] = br.separated_fraction[:, j]
-                cols[f"{lab}_motion{j + 1}"] = br.motion[:, j]
+                cols[f"{lab}_motion{j + 1}"] = [MOTION_NAMES[int(c)] for c in br.motion[:, j]]
                 cols[f"{lab}_force_rms{j + 1}_n"] = br.force_rms[:, j]
             for i, name in enumerate(br.names[nm:]):
                 cols[f"{lab}_torque_rms_{name}_nm"] = br.torque_rms[:, i]
@@ -200,7 +214,9 @@ def cmd_sweep(args) -> int:
         curves = [(lab, br, styles[lab]) for lab, br in res.branches.items()]
         ze = float(np.asarray(system.motor.ze))
         fig = sweep_figure(curves, _resonances(system, ze, (rpm[0], rpm[-1])),
-                           f"{model.name}: {float(np.asarray(system.motor.torque)):g} Nm,"
+                           f"{model.name}, {backlash_label(model)}, {train_label(args, system)}"
+                           + (", LTCA excitation" if args.excitation == "ltca" else "")
+                           + f": {float(np.asarray(system.motor.torque)):g} Nm,"
                            f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}",
                            coordinates=tuple(range(nm)))
         paths = write_all(args.out, {"sweep.csv": csv_bytes(cols), "sweep.png": figure_bytes(fig)})
@@ -216,6 +232,7 @@ def cmd_reproduce(args) -> int:
 
     from .transient import run_transient_figure
 
+    check_out_dir(args.out)
     names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
     summary = {}
     written = []
@@ -276,7 +293,8 @@ def _parser() -> argparse.ArgumentParser:
     _common(c)
     _model_options(c, default_model="nti")
     c.add_argument("--rpm", default="4000:20000:100",
-                   help="speeds in rev/min: start:stop:step (stop included) or a comma list")
+                   help="speeds in rev/min, each > 0: start:stop:step (stop included, on the grid"
+                        " start + k step) or a comma list")
     c.add_argument("--method", choices=["rk4", "linear"], default="rk4",
                    help="rk4: time-marching continuation with backlash (default); linear: the"
                         " frequency-domain response, every mesh in contact at mean stiffness"
@@ -304,9 +322,39 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
+    """Run ``jaxgear`` with the arguments ``argv`` (default ``sys.argv[1:]``); the exit status.
+
+    0 success, 2 bad input (one line on stderr naming the option, value and unit;
+    nothing written), 3 solver failure, 130 interrupted (Ctrl-C: one line
+    ``jaxgear COMMAND: interrupted``), 141 stdout closed early (``| head``: no message).
+
+    With ``argv`` None (the ``jaxgear`` console script) the command runs in a worker
+    thread, so that Ctrl-C is answered at once even while XLA computes, and an
+    interrupt ends the process with ``os._exit(130)``: no interpreter shutdown runs
+    while an XLA thread is busy (which can abort the process), and a set of output
+    files being written is finished first (:data:`jaxgear.output.WRITING`). Called with
+    a list (tests, notebooks) an interrupt returns 130 instead.
+    """
+    console = argv is None
+    argv = join_negative_values(sys.argv[1:] if console else argv)
+    command = argv[0] if argv and not argv[0].startswith("-") else ""
     try:
-        return args.func(args)
+        args = _parser().parse_args(argv)
+        command = args.command
+        return _in_worker(_run, args) if console else _run(args)
+    except KeyboardInterrupt:
+        return _interrupted(command, console)
+    except BrokenPipeError:
+        return _broken_pipe()
+
+
+def _run(args) -> int:
+    """Check ``--out`` first (before any work), run the command, map errors to exit codes."""
+    try:
+        check_out_dir(getattr(args, "out", None))
+        code = args.func(args)
+        sys.stdout.flush()                 # a closed pipe shows here, inside the handlers
+        return code
     except ParameterError as err:
         print(f"jaxgear {args.command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -318,6 +366,50 @@ def main(argv=None) -> int:
         return EXIT_BAD_INPUT
 
 
+def _in_worker(fn, args) -> int:
+    """``fn(args)`` in a daemon thread; the main thread waits where Ctrl-C reaches it at once."""
+    box = {}
+
+    def work():
+        try:
+            box["code"] = fn(args)
+        except BaseException as err:   # re-raised in the main thread
+            box["error"] = err
+
+    t = threading.Thread(target=work, name=f"jaxgear-{args.command}", daemon=True)
+    t.start()
+    while t.is_alive():
+        t.join(0.05)
+    if "error" in box:
+        raise box["error"]
+    return box["code"]
+
+
+def _interrupted(command: str, console: bool) -> int:
+    if console:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)     # a second Ctrl-C changes nothing now
+    try:
+        print(f"jaxgear {command}: interrupted" if command else "jaxgear: interrupted",
+              file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
+    if not console:
+        return EXIT_INTERRUPTED
+    from ..output import WRITING
+
+    WRITING.acquire(timeout=60)        # let a set of files being written finish
+    os._exit(EXIT_INTERRUPTED)
+
+
+def _broken_pipe() -> int:
+    """stdout was closed by its reader: no traceback, and no second error at exit."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return EXIT_BROKEN_PIPE
+
+
 if __name__ == "__main__":
     sys.exit(main())
-

@@ -7,42 +7,21 @@
   natural frequencies as a table, ``--json``, ``--out DIR`` (campbell.png, campbell.json);
 * :func:`cmd_sweep_linear` is ``jaxgear sweep --method linear``: the frequency-domain
   rms of every coordinate over the speed grid (:func:`jaxgear.analysis.linear.linear_sweep`);
-* :func:`check_out_dir` refuses an ``--out`` that cannot be a folder before any work.
+* :func:`check_out_dir` (from :mod:`jaxgear.cli.common`) refuses an ``--out`` that cannot be a
+  folder before any work.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 import types
-from pathlib import Path
 
 import numpy as np
 
 from .._errors import ParameterError
-
-
-def check_out_dir(path) -> None:
-    """Raise ParameterError unless ``path`` is, or can be made, a writable folder.
-
-    Called before the computation, so that a bad ``--out`` costs nothing and writes nothing.
-    """
-    if path is None:
-        return
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise ParameterError(f"--out {path}: exists and is not a directory")
-    q = p
-    while not q.exists():                       # the first existing ancestor
-        if q.parent == q:
-            break
-        q = q.parent
-    if q.exists() and not q.is_dir():
-        raise ParameterError(f"--out {path}: {q} is a file, so the directory cannot be made")
-    if q.exists() and not os.access(q, os.W_OK | os.X_OK):
-        raise ParameterError(f"--out {path}: {q} is not writable")
+from .common import check_out_dir, parse_rpm
 
 
 def parse_rpm_span(text: str):
@@ -56,7 +35,9 @@ def parse_rpm_span(text: str):
     except ValueError:
         raise ParameterError(usage) from None
     if not (np.isfinite(lo) and np.isfinite(hi)) or not (0.0 < lo < hi):
-        raise ParameterError(f"--rpm {text!r}: need 0 < min < max (rev/min)")
+        why = ("; speeds must be > 0 (regen is a negative torque, not a negative speed)"
+               if np.isfinite(lo) and lo <= 0 else "")
+        raise ParameterError(f"--rpm {text!r}: need 0 < min < max (rev/min){why}")
     return lo, hi
 
 
@@ -132,13 +113,12 @@ def cmd_sweep_linear(args) -> int:
     """``jaxgear sweep --method linear``: rms of every coordinate, frequency domain, no up/down."""
     from ..analysis.campbell import campbell
     from ..analysis.linear import linear_sweep
-    from ..analysis.sweep import parse_rpm_range
     from ..model.graph import as_train
     from ..model.mechanics import is_grounded
     from . import common as cli
 
-    rpm = parse_rpm_range(args.rpm)
     check_out_dir(args.out)
+    rpm = parse_rpm(args.rpm)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     dof = 3 if args.model == "3dof" else 2
     train = as_train(system)
@@ -151,10 +131,14 @@ def cmd_sweep_linear(args) -> int:
     t2 = time.perf_counter()
     units = ["um"] * n_mesh + ["urad"] * (len(names) - n_mesh)
     timing = {"first_call": round(t1 - t0, 4), "warm": round(t2 - t1, 6)}
-    payload = {"method": "linear", "rpm": rpm.tolist(), "rms_um": (rms.T * 1e6).tolist(),
-               "coordinates": names, "units": units, "timing_s": timing}
+    payload = {"method": "linear", "rpm": rpm.tolist(), "coordinates": names, "units": units,
+               "meshes": names[:n_mesh], "shafts": names[n_mesh:],
+               "rms_um": (rms[:, :n_mesh].T * 1e6).tolist(), "timing_s": timing}
+    if len(names) > n_mesh:             # shaft twists are angles: their own key, in urad
+        payload["shaft_rms_urad"] = (rms[:, n_mesh:].T * 1e6).tolist()
     label = {"nti": "drive-mode", "ntv": "drive-mode, mean stiffness", "3dof": "general"}[args.model]
-    lines = [f"linear ({label}) sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds):"
+    lines = [f"linear ({label}) sweep, {cli.train_label(args, system)}, {cli.excitation_label(args)},"
+             f" over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds):"
              f" {1e3 * (t2 - t1):.2f} ms warm ({t1 - t0:.2f} s first call, with compile)",
              "  every mesh in contact at mean stiffness; rms about the mean, no up/down branches"]
     for j, n in enumerate(names):
@@ -177,7 +161,7 @@ def cmd_sweep_linear(args) -> int:
         fig = sweep_figure([("linear", branch, {"color": "C0", "lw": 1.0})], marks,
                            f"linear ({label}): {float(np.asarray(system.motor.torque)):g} Nm,"
                            f" That = {float(np.asarray(system.motor.ripple[0])):g}, Ze = {ze:g}",
-                           coordinates=tuple(range(n_mesh)), headroom=0.35,
+                           coordinates=tuple(range(n_mesh)),
                            ylabels=[f"{n} rms (um)" for n in names[:n_mesh]])
         paths = write_all(args.out, {"sweep.csv": csv_bytes(cols), "sweep.png": figure_bytes(fig)})
         lines.append("wrote " + ", ".join(paths))

@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
 
 from .. import config as cfg
 from .._errors import ParameterError
@@ -86,11 +91,173 @@ def _emit(args, payload: dict, text: str) -> None:
 
 def _model_options(c, default_model):
     """Options shared by the commands that integrate a model at a speed."""
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
     c.add_argument("--model", choices=["nti", "ntv", "3dof"], default=default_model)
     c.add_argument("--backlash", choices=["exact", "smooth"], default="exact")
     c.add_argument("--width", type=float, default=None,
                    help="smoothing width of --backlash smooth (m, default 0.25e-6)")
     c.add_argument("--damping-in-backlash", action="store_true",
                    help="keep the mesh damper on inside the backlash (default: contact only)")
+
+
+# ---- output folders ------------------------------------------------------------------
+def check_out_dir(path) -> None:
+    """Raise ParameterError unless ``path`` is, or can be made, a writable folder.
+
+    Called before the computation (by :func:`jaxgear.cli.main` for every command with
+    ``--out``, and again by each command), so that a bad ``--out`` costs nothing and
+    writes nothing.
+    """
+    if path is None:
+        return
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ParameterError(f"--out {path}: exists and is not a directory")
+    q = p
+    while not q.exists():                       # the first existing ancestor
+        if q.parent == q:
+            break
+        q = q.parent
+    if q.exists() and not q.is_dir():
+        raise ParameterError(f"--out {path}: {q} is a file, so the directory cannot be made")
+    if q.exists() and not os.access(q, os.W_OK | os.X_OK):
+        raise ParameterError(f"--out {path}: {q} is not writable")
+
+
+# ---- speed ranges --------------------------------------------------------------------
+#: Most speeds one ``--rpm`` range may hold.
+MAX_SPEEDS = 100_000
+#: A ``start:stop:step`` stop must be start + k step to within this fraction of a step.
+GRID_TOLERANCE = 1e-9
+
+RPM_OPTIONS = ("--rpm",)
+
+
+def _rpm_usage(text) -> str:
+    return (f"--rpm {text!r}: write start:stop:step (rev/min, stop included, e.g. 4000:20000:100)"
+            " or a comma list (e.g. 5000,6000)")
+
+
+def _number(text, part, what):
+    try:
+        v = float(part)
+    except ValueError:
+        raise ParameterError(f"--rpm {text!r}: {what} {part.strip()!r} is not a number (rev/min)") from None
+    if not math.isfinite(v):
+        raise ParameterError(f"--rpm {text!r}: {what} {part.strip()!r} must be finite (rev/min)")
+    return v
+
+
+def _summarise(values, limit: int = 4) -> str:
+    vals = [f"{v:g}" for v in values]
+    if len(vals) <= limit:
+        return ", ".join(vals)
+    return f"{', '.join(vals[:2])}, ..., {vals[-1]} ({len(vals)} speeds)"
+
+
+def parse_rpm(text) -> np.ndarray:
+    """The speeds of an ``--rpm`` option (rev/min): ``start:stop:step`` or a comma list.
+
+    ``start:stop:step`` includes the stop, which must lie on the grid (start + k step,
+    to within :data:`GRID_TOLERANCE` of a step); step > 0 and start <= stop. Every
+    speed must be finite and > 0 (the input shaft turns one way: regen is a negative
+    torque, not a negative speed) and within :func:`jaxgear._errors.check_speed`'s
+    limit, and a range holds at most :data:`MAX_SPEEDS` speeds.
+
+    Raises:
+        ParameterError: naming ``--rpm``, the text and, for bad speeds, only those.
+    """
+    text = "" if text is None else str(text)
+    s = text.strip()
+    if not s or not s.replace(",", "").strip():
+        raise ParameterError(f"--rpm {text!r}: rpm is empty: give start:stop:step or a comma list"
+                             " (rev/min)")
+    if ":" in s:
+        parts = s.split(":")
+        if len(parts) != 3 or "," in s:
+            raise ParameterError(_rpm_usage(text))
+        start, stop, step = (_number(text, p, w) for p, w in zip(parts, ("start", "stop", "step")))
+        if not step > 0:
+            raise ParameterError(f"--rpm {text!r}: step = {step:g} rev/min must be > 0")
+        if start > stop:
+            raise ParameterError(f"--rpm {text!r}: need start <= stop (start:stop:step, rev/min);"
+                                 f" got start {start:g} > stop {stop:g}")
+        k = (stop - start) / step
+        if k > MAX_SPEEDS:
+            raise ParameterError(f"--rpm {text!r}: {math.floor(k) + 1:.3g} speeds; at most {MAX_SPEEDS}"
+                                 " per range (take a larger step)")
+        kr = round(k)
+        if abs(k - kr) > GRID_TOLERANCE:
+            lo, hi = start + math.floor(k) * step, start + math.ceil(k) * step
+            raise ParameterError(f"--rpm {text!r}: stop {stop:g} rev/min is not start + k step;"
+                                 f" the nearest grid stops are {lo:g} and {hi:g}")
+        grid = start + step * np.arange(kr + 1)
+    else:
+        parts = [p for p in s.split(",") if p.strip()]
+        if len(parts) > MAX_SPEEDS:
+            raise ParameterError(f"--rpm: {len(parts)} speeds; at most {MAX_SPEEDS}")
+        grid = np.array([_number(text, p, "speed") for p in parts])
+    bad = grid[~(grid > 0)]
+    if bad.size:
+        raise ParameterError(f"--rpm {text!r}: speeds must be > 0 rev/min (the input shaft turns one"
+                             " way; regen is a negative torque, not a negative speed); not > 0: "
+                             + _summarise(bad))
+    from .._errors import check_speed
+
+    try:
+        check_speed("rpm", grid)        # and the upper limit of the speeds accepted
+    except ParameterError as err:
+        raise ParameterError(f"--rpm {text!r}: {err}") from None
+    return grid
+
+
+def join_negative_values(argv, options=RPM_OPTIONS) -> list:
+    """``["--rpm", "-4000:-2000:100"]`` to ``["--rpm=-4000:-2000:100"]``.
+
+    argparse takes a value that starts with "-" and is not a plain negative number
+    for an option; joined, it reaches :func:`parse_rpm`, which says what is wrong.
+    """
+    argv = list(argv)
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in options and i + 1 < len(argv) and _looks_negative(argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _looks_negative(value: str) -> bool:
+    return len(value) > 1 and value[0] == "-" and (value[1].isdigit() or value[1] in ".:,")
+
+
+# ---- labels for titles and headers ---------------------------------------------------------
+def train_label(args, system=None) -> str:
+    """``"train A, 200 N m"`` or ``"config mine.toml"``: what the drivetrain options name."""
+    if getattr(args, "config", None) is not None:
+        label = f"config {Path(args.config).name}"
+    else:
+        torque = 200.0 if getattr(args, "torque", None) is None else args.torque
+        label = f"train {getattr(args, 'train', None) or 'A'}, {torque:g} N m"
+    if getattr(args, "overrides", None):
+        label += " (with --set " + ", ".join(args.overrides) + ")"
+    return label
+
+
+def backlash_label(model) -> str:
+    """``"exact backlash"`` or ``"smooth backlash (width 0.25 um)"`` of a model."""
+    width = getattr(model.backlash, "width", None)
+    if width is None:
+        return "exact backlash"
+    return f"smooth backlash (width {float(np.asarray(width)) * 1e6:g} um)"
+
+
+def excitation_label(args) -> str:
+    """``"excitation: tables"`` or ``"excitation: LTCA (contact model, secant)"``."""
+    if getattr(args, "excitation", "tables") == "ltca":
+        return f"excitation: LTCA (tooth contact model, {getattr(args, 'ltca_definition', None) or 'secant'})"
+    return "excitation: the paper's tables"

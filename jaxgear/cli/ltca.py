@@ -49,13 +49,13 @@ def _um_values(text: str):
 def _modification_options(parser) -> None:
     g = parser.add_argument_group("tooth modifications (um; one value for both meshes or 'mesh1,mesh2')")
     g.add_argument("--profile-crown", type=_um_values, default=None, metavar="UM",
-                   help="profile crown at the ends of the active path (default: the train's, Table 3)")
+                   help="profile crown at the ends of the active path, um (default: the train's, Table 3)")
     g.add_argument("--lead-crown", type=_um_values, default=None, metavar="UM",
-                   help="lead crown at the face ends (default: the train's, Table 3)")
+                   help="lead crown at the face ends, um (default: the train's, Table 3)")
     g.add_argument("--tip-relief", type=_um_values, default=None, metavar="UM",
-                   help="tip relief at each tip (default 0)")
+                   help="tip relief at each tip, um (default 0)")
     g.add_argument("--tip-relief-length", type=_um_values, default=None, metavar="UM",
-                   help="roll length of each relief zone (default (eps_alpha - 1) p_bt)")
+                   help="roll length of each relief zone, um (default (eps_alpha - 1) p_bt)")
     g.add_argument("--tip-relief-shape", choices=["linear", "parabolic"], default="linear")
     g.add_argument("--ltca-definition", choices=list(DEFINITIONS), default=None,
                    help="how the loaded TE splits into unloaded TE and deflection: secant (default:"
@@ -103,14 +103,15 @@ def add_ltca_command(subparsers, common):
 
 
 def _ltca_payload(ex) -> dict:
+    """JSON of one mesh's excitation; each key names its unit (N/um, um, rad)."""
     f = lambda x: [float(v) for v in np.asarray(x)]  # noqa: E731
     return {
         "kbar_n_per_um": float(np.asarray(ex.kbar)) / 1e6,
         "dbar_um": float(np.asarray(ex.dbar)) / UM,
-        "kappa": [v / 1e6 for v in f(ex.kappa)],
-        "delta": [v / UM for v in f(ex.delta)],
-        "upsilon": [v / UM for v in f(ex.upsilon)],
-        "phases": {"phi": f(ex.phi), "psi": f(ex.psi), "theta": f(ex.theta)},
+        "kappa_n_per_um": [v / 1e6 for v in f(ex.kappa)],
+        "delta_um": [v / UM for v in f(ex.delta)],
+        "upsilon_um": [v / UM for v in f(ex.upsilon)],
+        "phases_rad": {"phi": f(ex.phi), "psi": f(ex.psi), "theta": f(ex.theta)},
     }
 
 
@@ -124,6 +125,9 @@ def cmd_ltca(args) -> int:
                              " --set does not apply")
     if args.harmonics < 0:
         raise ParameterError(f"--harmonics {args.harmonics}: must be >= 0")
+    from .common import check_out_dir
+
+    check_out_dir(args.out)
     train = args.train or "A"
     torque = 200.0 if args.torque is None else float(args.torque)
     if not np.isfinite(torque) or torque <= 0:
@@ -165,10 +169,10 @@ def _ltca_text(d, train, torque, j, mods, fbar, definition="secant") -> str:
         f" tip relief {float(np.asarray(mods.tip_relief_m)) / UM:g} um",
         f"  definition        {definition} (see --ltca-definition)",
         f"  kbar              {d['kbar_n_per_um']:.2f} N/um",
-        f"  kappa (N/um)      {row(d['kappa'])}    phi (rad)   {row(d['phases']['phi'], '{:.3f}')}",
+        f"  kappa (N/um)      {row(d['kappa_n_per_um'])}    phi (rad)   {row(d['phases_rad']['phi'], '{:.3f}')}",
         f"  dbar              {d['dbar_um']:.3f} um",
-        f"  delta (um)        {row(d['delta'])}    psi (rad)   {row(d['phases']['psi'], '{:.3f}')}",
-        f"  upsilon (um)      {row(d['upsilon'])}    theta (rad) {row(d['phases']['theta'], '{:.3f}')}",
+        f"  delta (um)        {row(d['delta_um'])}    psi (rad)   {row(d['phases_rad']['psi'], '{:.3f}')}",
+        f"  upsilon (um)      {row(d['upsilon_um'])}    theta (rad) {row(d['phases_rad']['theta'], '{:.3f}')}",
     ]
     return "\n".join(lines)
 

@@ -24,6 +24,13 @@ import numpy as np
 
 from .._errors import ParameterError
 
+#: The finite-difference reference of a parameter is negligible, and the AD/FD comparison
+#: absolute, where its elasticity is below this: ``|p dJ/dp| <= FD_NEGLIGIBLE |J|``
+#: (or dJ/dp = 0 exactly when p = 0). Central differences at h = 1e-4 |p| carry a
+#: rounding error near 1e-12 in that measure, so a relative difference there is noise
+#: (e.g. dJ/db1 = 0 for a mesh that never leaves contact).
+FD_NEGLIGIBLE = 1e-6
+
 OBJECTIVE_HELP = ("rms (one speed: --at, or a single --rpm), band-rms (mean over the speeds),"
                   " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j)")
 
@@ -36,10 +43,11 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
                     " states) and its derivatives by automatic differentiation, with the"
                     " elasticities d ln J / d ln p. SI units.")
     common(c)
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
     c.add_argument("--rpm", default="5000:9000:100",
-                   help="speeds in rev/min: start:stop:step (stop included) or a comma list")
+                   help="speeds in rev/min, each > 0: start:stop:step (stop included, on the grid"
+                        " start + k step) or a comma list")
     c.add_argument("--at", type=float, default=None,
                    help="for --objective rms: the speed (rev/min) on the --rpm sweep's branch")
     c.add_argument("--objective", default="band-rms", help=OBJECTIVE_HELP)
@@ -66,7 +74,9 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--measure-revs", type=float, default=8.0,
                    help="Hann-weighted measuring window in revolutions (default 8)")
     c.add_argument("--check-fd", action="store_true",
-                   help="also compute central finite differences and their relative difference")
+                   help="also compute central finite differences and their difference from the"
+                        " exact derivative: relative, or absolute (J's unit per SI unit of p)"
+                        f" where the reference is negligible (|p dJ/dp| <= {FD_NEGLIGIBLE:g} |J|)")
     c.add_argument("--out", metavar="DIR",
                    help="write sensitivity.json and sensitivity.png (elasticities as bars) here")
     c.set_defaults(func=cmd_sensitivity)
@@ -78,8 +88,7 @@ def _build(args):
     from ..analysis.design import check_names, get_params
     from ..model.equations import make_model
     from ..analysis.sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
-    from ..analysis.sweep import parse_rpm_range
-
+    rpm = cli.parse_rpm(args.rpm)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     design = None
     if getattr(args, "excitation", "tables") != "tables":
@@ -102,7 +111,6 @@ def _build(args):
                                  " contact model: add --excitation ltca")
         names = check_names(args.wrt)
         get_params(system, names)      # refuses e.g. crown off the family before any run
-    rpm = parse_rpm_range(args.rpm)
     n_coord = 2 if args.objective == "force-peak" else (3 if args.model == "3dof" else 2)
     if not 1 <= args.coordinate <= n_coord:
         what = "mesh" if args.objective == "force-peak" else "coordinate (q1, q2[, xi])"
@@ -155,6 +163,7 @@ def run_sensitivity(args) -> dict:
         "elasticity": elasticities(value, grad, system, design=design),
         "unit": objective.unit,
         "kind": args.objective,
+        "parameter_units": {n: parameter_unit(n) for n in names},
         "values": {n: float(np.asarray(get_param(system, n) if design is None else design.get(system, n)))
                    for n in names},
         "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size),
@@ -170,29 +179,74 @@ def run_sensitivity(args) -> dict:
         _status(f"central differences ({2 * len(names)} perturbed designs) ...")
         fd = finite_differences(objective, system, names, design=design)
         payload["finite_difference"] = fd
-        payload["fd_relative_difference"] = {n: abs(grad[n] - fd[n]) / max(abs(fd[n]), 1e-300)
-                                             for n in names}
+        payload.update(fd_comparison(value, grad, fd, payload["values"]))
     return payload
 
 
+def parameter_unit(name: str) -> str:
+    """SI unit of a ``--wrt`` parameter ("-" if none, "SI" for a dotted graph name)."""
+    from ..analysis.design import CONTACT_PARAMETERS, PARAMETERS
+
+    if name in PARAMETERS:
+        return PARAMETERS[name].unit
+    if name in CONTACT_PARAMETERS:
+        return "m"
+    return "SI"
+
+
+def fd_negligible(value: float, fd: float, p: float) -> bool:
+    """Whether the finite difference ``fd`` = dJ/dp is negligible at J = ``value``, p = ``p``
+    (see :data:`FD_NEGLIGIBLE`)."""
+    if p == 0.0 or value == 0.0:
+        return fd == 0.0
+    return abs(p * fd) <= FD_NEGLIGIBLE * abs(value)
+
+
+def fd_comparison(value: float, grad: dict, fd: dict, values: dict) -> dict:
+    """JSON keys of the AD/FD comparison.
+
+    ``fd_absolute_difference``: |AD - FD| per parameter (J's unit per SI unit of p);
+    ``fd_relative_difference``: |AD - FD| / |FD|, null where the reference is negligible;
+    ``fd_difference_kind``: "rel" or "abs", the one to read.
+    """
+    neg = {n: fd_negligible(value, fd[n], values[n]) for n in grad}
+    return {"fd_absolute_difference": {n: abs(grad[n] - fd[n]) for n in grad},
+            "fd_relative_difference": {n: None if neg[n] else abs(grad[n] - fd[n]) / abs(fd[n])
+                                       for n in grad},
+            "fd_difference_kind": {n: "abs" if neg[n] else "rel" for n in grad}}
+
+
 def text_report(p: dict) -> str:
-    """Plain-text form of a :func:`run_sensitivity` payload."""
+    """Plain-text form of a :func:`run_sensitivity` payload.
+
+    J and dJ/dp are in SI units: J in the objective's unit (m for the rms objectives,
+    also shown in um), dJ/dp in J's unit per unit of p (the row's unit column).
+    """
     unit = p["unit"]
-    scale, shown = (1e6, "um") if unit == "m" else (1.0, unit)
+    shown = f"{p['objective']:.6g} {unit}" + (f" ({p['objective'] * 1e6:.6g} um)" if unit == "m" else "")
     where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
              f"over {p['rpm']['min']:g}-{p['rpm']['max']:g} rpm ({p['rpm']['count']} speeds)")
     w = max([13] + [len(n) for n in p["gradient"]])
+    units = p.get("parameter_units", {})
+    uw = max([6] + [len(units.get(n, "SI")) for n in p["gradient"]])
+    dj = f"dJ/dp ({unit}/unit)"
+    fd = "finite_difference" in p
     lines = [f"{p['kind']} {where}, {p['branch']} branch, {p['model']}, {p['mode']} mode:"
-             f" J = {p['objective'] * scale:.6g} {shown}"
-             + ("; a mesh separates" if p["separation"] else "; no mesh separates"),
+             f" J = {shown}" + ("; a mesh separates" if p["separation"] else "; no mesh separates"),
              f"  windows: {p['windows']}",
-             f"  {'parameter':{w}s} {'value':>13s} {'dJ/dp (SI)':>14s} {'d ln J/d ln p':>14s}"
-             + ("  FD rel. diff" if "finite_difference" in p else "")]
+             f"  {'parameter':{w}s} {'unit':{uw}s} {'value':>13s} {dj:>17s} {'d ln J/d ln p':>14s}"
+             + ("  FD difference" if fd else "")]
     for n, g in p["gradient"].items():
-        row = f"  {n:{w}s} {p['values'][n]:13.6g} {g:14.6g} {p['elasticity'][n]:14.5f}"
-        if "finite_difference" in p:
-            row += f"  {p['fd_relative_difference'][n]:12.2e}"
+        row = (f"  {n:{w}s} {units.get(n, 'SI'):{uw}s} {p['values'][n]:13.6g} {g:17.6g}"
+               f" {p['elasticity'][n]:14.5f}")
+        if fd:
+            kind = p["fd_difference_kind"][n]
+            diff = p["fd_relative_difference"][n] if kind == "rel" else p["fd_absolute_difference"][n]
+            row += f"  {diff:9.2e} {kind}"
         lines.append(row)
+    if fd:
+        lines.append(f"  FD difference: rel = |AD - FD| / |FD|; abs = |AD - FD| ({unit}/unit) where FD is"
+                     f" negligible (|p FD| <= {FD_NEGLIGIBLE:g} |J|)")
     return "\n".join(lines)
 
 
@@ -223,6 +277,9 @@ def sensitivity_figure(p: dict):
 def cmd_sensitivity(args) -> int:
     """``jaxgear sensitivity``: print the objective, its gradient and elasticities (``--json``);
     ``--out`` writes them as JSON and a bar chart."""
+    from .common import check_out_dir
+
+    check_out_dir(args.out)
     payload = run_sensitivity(args)
     lines = [json.dumps(payload) if args.json else text_report(payload)]
     if args.out:

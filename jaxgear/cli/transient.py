@@ -42,8 +42,8 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--regen-torque", type=float, default=None,
                    help="mean torque after t* (N m; default minus --torque). Regen-to-drive:"
                         " --torque -200 --regen-torque 200")
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default 12)")
+    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
+    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
     c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
     c.add_argument("--tstar", type=float, default=0.05, help="reversal instant t* (s, default 0.05)")
     c.add_argument("--ramp", type=float, default=0.0, help="reversal duration (s, default 0: a step)")
@@ -128,7 +128,9 @@ def cmd_transient(args) -> int:
     """``jaxgear transient``: run a reversal, print metrics (``--json``), write ``--out``."""
     from ..model.equations import make_model
     from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics
+    from .common import check_out_dir
 
+    check_out_dir(args.out)
     system, scen = _system_and_scenario(args)
     model = make_model("3dof")
     kw = {} if args.settle is None else {"settle": args.settle}

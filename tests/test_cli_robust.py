@@ -1,0 +1,355 @@
+"""The command line under a new user's hands: Ctrl-C, bad --out, speed ranges, closed pipes,
+finite-difference checks where the derivative is zero, and units in what it writes."""
+
+import csv
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jaxgear import ParameterError
+from jaxgear.cli import main
+from jaxgear.cli.common import GRID_TOLERANCE, MAX_SPEEDS, parse_rpm
+
+# what the console script runs, with Python's SIGINT handler even where the test runner was
+# started with SIGINT ignored (a background job)
+CONSOLE = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler);"
+           " from jaxgear.cli import main; sys.exit(main())")
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _console(argv, **kw):
+    """``jaxgear ARGV`` as its own process."""
+    return subprocess.Popen([sys.executable, "-c", CONSOLE] + list(argv), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, **kw)
+
+
+def _cpu_seconds(pid):
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _wait_busy(p, cpu_s, timeout=120.0):
+    """Wait until process ``p`` has used ``cpu_s`` of CPU (past the imports: in the model run)."""
+    t0 = time.monotonic()
+    while _cpu_seconds(p.pid) < cpu_s:
+        assert p.poll() is None, "the command finished before it could be interrupted"
+        assert time.monotonic() - t0 < timeout
+        time.sleep(0.1)
+
+
+# ---- 1. Ctrl-C --------------------------------------------------------------------------
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc for the CPU clock")
+@pytest.mark.parametrize("argv", [
+    # two lanes in two threads (up and down), long enough to be caught in the middle
+    ["sweep", "--rpm", "4000:20000:20", "--direction", "both"],
+    # one thread: a single long XLA call (diffrax)
+    ["simulate", "--rpm", "5000", "--duration", "5"],
+], ids=["sweep-two-threads", "simulate"])
+def test_interrupt_stops_cleanly(tmp_path, argv):
+    """SIGINT in the middle of the run: exit 130, one line on stderr, no traceback, no
+    abort, nothing written, and at once (not at the end of the XLA call)."""
+    out_dir = tmp_path / "out"
+    p = _console(argv + ["--out", str(out_dir)], cwd=tmp_path)
+    _wait_busy(p, 5.0)
+    p.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
+    out, err = p.communicate(timeout=60)
+    latency = time.monotonic() - t0
+    err = err.decode()
+    assert p.returncode == 130, err
+    assert err.splitlines() == [f"jaxgear {argv[0]}: interrupted"]
+    assert "Traceback" not in err and "terminate" not in err
+    assert out == b""
+    assert not out_dir.exists() and [x.name for x in tmp_path.iterdir()] == []
+    assert latency < 10.0          # the model run would take far longer to end
+
+
+def test_interrupt_in_process_returns_130(capsys, monkeypatch):
+    """Called with a list (tests, notebooks), an interrupt returns 130 with the same line."""
+    from jaxgear.cli import app
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(app, "cmd_modes", interrupted)
+    code, out, err = run(capsys, "modes")
+    assert code == 130 and out == "" and err == "jaxgear modes: interrupted\n"
+
+
+def test_write_all_is_all_or_nothing(tmp_path, monkeypatch):
+    """A failure half-way (here: the second file) leaves no folder, no partial set and no
+    temporary folder; into an existing folder it leaves what was there."""
+    from jaxgear import output
+
+    files = {"a.csv": b"1\n", "b.png": b"png", "c.json": b"{}"}
+    real = Path.write_bytes
+
+    def failing(self, data):
+        if self.name == "b.png":
+            raise KeyboardInterrupt
+        return real(self, data)
+
+    monkeypatch.setattr(Path, "write_bytes", failing)
+    with pytest.raises(KeyboardInterrupt):
+        output.write_all(tmp_path / "new" / "deeper", files)
+    assert not (tmp_path / "new" / "deeper").exists()
+    assert [x for x in (tmp_path / "new").iterdir()] == []
+    keep = tmp_path / "keep"
+    keep.mkdir()
+    (keep / "a.csv").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        output.write_all(keep, files)
+    assert sorted(x.name for x in keep.iterdir()) == ["a.csv"] and (keep / "a.csv").read_text() == "old"
+    monkeypatch.setattr(Path, "write_bytes", real)
+    paths = output.write_all(tmp_path / "new" / "deeper", files)
+    assert sorted(Path(x).name for x in paths) == sorted(files)
+    assert sorted(x.name for x in (tmp_path / "new").iterdir()) == ["deeper"]   # no temporary left
+    assert (tmp_path / "new" / "deeper" / "c.json").read_bytes() == b"{}"
+    output.write_all(keep, files)
+    assert sorted(x.name for x in keep.iterdir()) == sorted(files)
+
+
+# ---- 2. --out checked before any work ---------------------------------------------------------
+COMMANDS_THAT_WRITE = [
+    ["modes"],
+    ["simulate", "--rpm", "5000"],
+    ["sweep", "--rpm", "5000"],
+    ["sweep", "--method", "linear", "--rpm", "5000"],
+    ["transient", "--rpm", "9000"],
+    ["sensitivity", "--rpm", "5000", "--objective", "rms"],
+    ["ltca"],
+    ["campbell"],
+    ["reproduce", "fig2"],
+]
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Every way a command starts its work raises: building the system, the figures, the
+    contact model."""
+    import jaxgear.cli.app as app
+    import jaxgear.cli.common as common
+    import jaxgear.cli.ltca as ltca
+    import jaxgear.cli.transient as transient
+    import jaxgear.figures as figures
+
+    def work(*a, **k):
+        raise AssertionError("the command started its work before checking --out")
+
+    for mod, name in ((common, "build_system"), (common, "_build_tables_system"), (app, "build_system"),
+                      (figures, "run_figure"), (transient, "run_transient_figure"),
+                      (ltca, "solve_contact")):
+        monkeypatch.setattr(mod, name, work)
+
+
+@pytest.mark.parametrize("argv", COMMANDS_THAT_WRITE, ids=lambda a: "-".join(a[:3:2]))
+@pytest.mark.parametrize("below", [False, True], ids=["file", "below-a-file"])
+def test_out_on_a_file_is_refused_before_any_work(capsys, tmp_path, no_work, argv, below):
+    f = tmp_path / "results.txt"
+    f.write_text("keep")
+    target = f / "run" if below else f
+    code, out, err = run(capsys, *argv, "--out", str(target))
+    assert code == 2 and out == ""
+    assert len(err.splitlines()) == 1 and f"--out {target}" in err and "Traceback" not in err
+    assert f.read_text() == "keep" and [x.name for x in tmp_path.iterdir()] == ["results.txt"]
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root may write anywhere")
+def test_out_in_a_read_only_folder_is_refused(capsys, tmp_path, no_work):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        code, out, err = run(capsys, "modes", "--out", str(ro / "m"))
+    finally:
+        ro.chmod(0o700)
+    assert code == 2 and "not writable" in err and not (ro / "m").exists()
+
+
+def test_reproduce_default_out_is_checked(capsys, tmp_path, monkeypatch, no_work):
+    """reproduce writes to ./figures by default: a file of that name is refused up front."""
+    monkeypatch.chdir(tmp_path)
+    Path("figures").write_text("not a folder")
+    code, _, err = run(capsys, "reproduce", "fig2")
+    assert code == 2 and "--out figures" in err
+
+
+# ---- 3. finite differences where the derivative is zero -----------------------------------
+def test_check_fd_is_absolute_where_the_derivative_vanishes(capsys):
+    """dJ/db1 = 0 while mesh 1 never leaves contact (ripple 0, 5000 rpm: the backlash never
+    enters the motion): the comparison is absolute there (no 1e283 'relative' difference),
+    relative for I1, and the two methods agree."""
+    from jaxgear.cli.sensitivity import FD_NEGLIGIBLE, text_report
+
+    code, out, _ = run(capsys, "sensitivity", "--check-fd", "--wrt", "b1,I1", "--rpm", "5000",
+                       "--objective", "rms", "--branch", "equilibrium", "--measure-revs", "1",
+                       "--steps-per-cycle", "8", "--mode", "forward", "--json")
+    assert code == 0
+    p = json.loads(out)
+    assert p["separation"] is False and p["unit"] == "m"
+    J, b1 = p["objective"], p["values"]["b1"]
+    for d in (p["gradient"]["b1"], p["finite_difference"]["b1"]):      # physics: zero
+        assert abs(b1 * d) <= FD_NEGLIGIBLE * J
+    assert p["fd_difference_kind"] == {"b1": "abs", "I1": "rel"}
+    assert p["fd_relative_difference"]["b1"] is None
+    assert p["fd_absolute_difference"]["b1"] * b1 <= 1e-6 * J
+    assert p["fd_relative_difference"]["I1"] < 1e-3
+    assert p["parameter_units"] == {"b1": "m", "I1": "kg m^2"}
+    text = text_report(p)
+    row = next(r for r in text.splitlines() if r.strip().startswith("b1"))
+    assert row.endswith(" abs") and "e+" not in row.split()[-2]
+    assert next(r for r in text.splitlines() if r.strip().startswith("I1")).endswith(" rel")
+    # J and dJ/dp are in the same, stated units
+    assert f"J = {J:.6g} m ({J * 1e6:.6g} um)" in text and "dJ/dp (m/unit)" in text
+
+
+# ---- 5. speed ranges ----------------------------------------------------------------------
+@pytest.mark.parametrize("text, want", [
+    ("4000:4200:100", [4000.0, 4100.0, 4200.0]),
+    ("5000", [5000.0]),
+    (" 5000, 6000, ", [5000.0, 6000.0]),
+    ("0.1:0.3:0.1", [0.1, 0.2, 0.3]),                  # 0.2 / 0.1 = 1.9999999999999998 steps
+    ("4000:4000:100", [4000.0]),
+])
+def test_parse_rpm(text, want):
+    np.testing.assert_allclose(parse_rpm(text), want, rtol=1e-12)
+
+
+@pytest.mark.parametrize("text, needles", [
+    ("4000:4050:100", ["stop 4050", "4000 and 4100"]),
+    ("4000:4250.5:100", ["4200 and 4300"]),
+    ("4000:5000:0", ["step = 0 rev/min"]),
+    ("4000:5000:-100", ["step = -100 rev/min"]),
+    ("5000:4000:100", ["need start <= stop"]),
+    ("", ["rpm is empty"]),
+    (",", ["rpm is empty"]),
+    ("4000:abc:100", ["stop 'abc' is not a number"]),
+    ("4000,fast", ["speed 'fast' is not a number"]),
+    ("4000:nan:100", ["must be finite"]),
+    ("4000:5000", ["start:stop:step"]),
+    ("1:1e9:1", [f"at most {MAX_SPEEDS}"]),
+    ("0:20000:100", ["must be > 0", "not > 0: 0"]),
+    ("-4000:-2000:100", ["must be > 0", "-4000, -3900, ..., -2000 (21 speeds)"]),
+    ("4000:1e6:1000", ["rpm[97] = 101000.0", "must be <="]),
+])
+def test_parse_rpm_refuses(text, needles):
+    with pytest.raises(ParameterError) as e:
+        parse_rpm(text)
+    msg = str(e.value)
+    assert msg.startswith(f"--rpm {text!r}") or msg.startswith("--rpm:")
+    for n in needles:
+        assert n in msg, msg
+
+
+def test_bad_speeds_are_named_not_listed():
+    """Only the speeds that are wrong: 0:20000:100 has one bad speed among 201."""
+    with pytest.raises(ParameterError) as e:
+        parse_rpm("0:20000:100")
+    assert "100," not in str(e.value) and "20000," not in str(e.value) and len(str(e.value)) < 250
+
+
+def test_grid_tolerance_is_a_fraction_of_a_step():
+    step = 100.0
+    assert parse_rpm(f"4000:{4100 + 0.1 * GRID_TOLERANCE * step!r}:{step}").size == 2
+    with pytest.raises(ParameterError, match="nearest grid stops"):
+        parse_rpm(f"4000:{4100 + 1e3 * GRID_TOLERANCE * step!r}:{step}")
+
+
+@pytest.mark.parametrize("argv", [
+    ["sweep"], ["sweep", "--method", "linear"], ["sensitivity"], ["campbell"],
+], ids=["sweep", "sweep-linear", "sensitivity", "campbell"])
+def test_negative_speeds_reach_the_real_error(capsys, tmp_path, argv):
+    """``--rpm -4000:-2000...`` is a value, not an option: the error is about the speed."""
+    rng = "-4000:-2000" if argv == ["campbell"] else "-4000:-2000:100"
+    code, out, err = run(capsys, *argv, "--rpm", rng, "--out", str(tmp_path / "o"))
+    assert code == 2 and out == ""
+    assert "expected one argument" not in err and "must be > 0" in err and f"--rpm '{rng}'" in err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("argv", [["sweep"], ["sweep", "--method", "linear"], ["sensitivity"]],
+                         ids=["sweep", "sweep-linear", "sensitivity"])
+def test_every_range_command_refuses_an_off_grid_stop(capsys, no_work, argv):
+    code, _, err = run(capsys, *argv, "--rpm", "4000:4050:100")
+    assert code == 2 and "4000 and 4100" in err
+
+
+# ---- 4. a record that cannot fit ---------------------------------------------------------------
+def test_simulate_refuses_a_record_that_cannot_fit(capsys):
+    code, out, err = run(capsys, "simulate", "--rpm", "5000", "--duration", "1e6")
+    assert code == 2 and out == ""
+    assert "duration = 1e+06 s" in err and "2 GiB" in err and "at most" in err and "TB" in err
+    assert len(err.splitlines()) == 1
+
+
+# ---- 6. a reader that closes the pipe early -----------------------------------------------
+@pytest.mark.parametrize("argv", [["config"], ["modes", "--json"]], ids=["config", "modes"])
+def test_closed_pipe_is_quiet(argv):
+    """``jaxgear ... | head -c 0``: the reader has gone before the output is written."""
+    p = _console(argv)
+    p.stdout.close()
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 141, err
+    assert err == b""
+
+
+# ---- 7. what the files and JSON say ---------------------------------------------------------------
+def test_csv_bytes_writes_text_columns():
+    from jaxgear.output import csv_bytes
+
+    text = csv_bytes({"rpm": np.array([4000.0, 4100.5]), "motion1": ["NI", "DSI"],
+                      "n": np.array([1, 2])}).decode()
+    assert text == "rpm,motion1,n\n4000,NI,1\n4100.5,DSI,2\n"
+    rows = list(csv.DictReader(io.StringIO(text)))
+    assert [r["motion1"] for r in rows] == ["NI", "DSI"] and float(rows[1]["rpm"]) == 4100.5
+    with pytest.raises(ValueError, match="rows"):
+        csv_bytes({"a": [1.0, 2.0], "b": [1.0]})
+    with pytest.raises(ValueError, match="comma"):
+        csv_bytes({"a": ["x,y"]})
+
+
+def test_csv_keeps_ten_digits():
+    from jaxgear.output import csv_bytes
+
+    x = np.array([1.234567890123e-7, -3.0e12])
+    back = np.loadtxt(io.StringIO(csv_bytes({"x": x}).decode()), skiprows=1)
+    np.testing.assert_allclose(back, x, rtol=1e-9)
+
+
+def test_ltca_json_keys_name_their_units(capsys):
+    code, out, _ = run(capsys, "ltca", "--train", "B", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert set(d) == {"kbar_n_per_um", "dbar_um", "kappa_n_per_um", "delta_um", "upsilon_um",
+                      "phases_rad"}
+    assert set(d["phases_rad"]) == {"phi", "psi", "theta"}
+    # the numbers are in the units the keys name: kbar of a few hundred N/um, dbar some um
+    assert 100 < d["kbar_n_per_um"] < 2000 and 1 < d["dbar_um"] < 100
+
+
+def test_linear_sweep_keys_name_their_units(capsys):
+    """3-DOF linear sweep: mesh deflections in um, the driveline twist in urad, apart; the
+    text header names the train and says when the contact model gives the excitations."""
+    code, out, _ = run(capsys, "sweep", "--method", "linear", "--model", "3dof", "--rpm", "4000:6000:1000",
+                       "--json")
+    d = json.loads(out)
+    assert d["meshes"] == ["m1", "m2"] and d["shafts"] == ["driveline"]
+    assert np.shape(d["rms_um"]) == (2, 3) and np.shape(d["shaft_rms_urad"]) == (1, 3)
+    code, out, _ = run(capsys, "sweep", "--method", "linear", "--rpm", "5000", "--excitation", "ltca",
+                       "--train", "B")
+    assert code == 0 and "train B, 200 N m" in out.splitlines()[0] and "LTCA" in out.splitlines()[0]
+    code, out, _ = run(capsys, "sweep", "--method", "linear", "--rpm", "5000")
+    assert "LTCA" not in out and "the paper's tables" in out.splitlines()[0]
