@@ -14,7 +14,10 @@ Two file forms, both SI units throughout:
 ``[[shaft]]``, ``[[planetary]]`` is a graph). :func:`apply_overrides` changes parameters
 by short name (``I1=0.015``) or, on graphs, by dotted name (``body.g1.inertia=0.015``,
 :mod:`jaxgear.model.paths`). Every path rejects unknown or missing keys and bad values
-with an error naming the key (and, in graph files, the table).
+with an error naming the key (and, in graph files, the table); what every path builds
+is checked by :func:`jaxgear.model.params.validate`, which holds the physical ranges
+(docs/model.md, "Validity ranges"): one validation for files, ``--set``, options and
+the Python API.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import numpy as np
 
 from ._errors import ParameterError
 from .model.graph import GROUND, Body, GearTrain, Mesh, Shaft, paper_graph
-from .model.params import Drivetrain, MeshExcitation, Motor
+from .model.params import Drivetrain, MeshExcitation, Motor, validate
 from .model.presets import with_driveline_frequency
 
 #: Schema: table -> key -> (unit, comment).  Lists are per harmonic (mesh tables,
@@ -78,6 +81,46 @@ OPTIONAL_KEYS = {("mesh1", "load"), ("mesh2", "load")}
 SCHEMA["mesh1"] = MESH_KEYS
 SCHEMA["mesh2"] = MESH_KEYS
 SOURCE_KEYS = {"train", "torque_nm", "damping", "fd_hz", "note"}
+
+
+def check_source(source) -> None:
+    """Refuse a ``[source]`` table that does not describe the paper's tables.
+
+    ``[source]`` records where a file's parameters came from (``jaxgear config``
+    writes it); nothing else reads it, so a wrong value there would pass silently.
+    ``train`` must be one of the paper's trains (A, B, C), ``torque_nm`` (N m) a
+    torque the paper tabulates for it (70 or 200 for A, 200 for B and C),
+    ``damping`` a damping set of :data:`jaxgear.model.presets.DAMPING`, ``fd_hz`` a
+    positive frequency (Hz), ``note`` a string. Errors name ``source.KEY`` and the value.
+    """
+    from .model.presets import DAMPING, TRAINS, available_tables
+
+    if not isinstance(source, dict):
+        raise ParameterError("[source] must be a table")
+    bad = set(source) - SOURCE_KEYS
+    if bad:
+        raise ParameterError(f"unknown key source.{sorted(bad)[0]} in [source] (known: {sorted(SOURCE_KEYS)})")
+    train = source.get("train")
+    if "train" in source and train not in TRAINS:
+        raise ParameterError(f"source.train = {train!r}: not one of the paper's trains"
+                             f" ({', '.join(TRAINS)})")
+    if "torque_nm" in source:
+        tq = source["torque_nm"]
+        if isinstance(tq, bool) or not isinstance(tq, (int, float)) or not math.isfinite(tq):
+            raise ParameterError(f"source.torque_nm = {tq!r}: must be a number (N m)")
+        have = [q for t, q in available_tables() if train is None or t == train]
+        if float(tq) not in have:
+            raise ParameterError(f"source.torque_nm = {tq!r} N m: the paper tabulates"
+                                 + (f" train {train} at" if train is not None else "")
+                                 + f" {' and '.join(f'{q:g}' for q in sorted(set(have)))} N m only")
+    if "damping" in source and source["damping"] not in DAMPING:
+        raise ParameterError(f"source.damping = {source['damping']!r}: choose one of {sorted(DAMPING)}")
+    if "fd_hz" in source:
+        fd = source["fd_hz"]
+        if isinstance(fd, bool) or not isinstance(fd, (int, float)) or not (math.isfinite(fd) and fd > 0):
+            raise ParameterError(f"source.fd_hz = {fd!r} Hz: must be a positive number")
+    if "note" in source and not isinstance(source["note"], str):
+        raise ParameterError(f"source.note = {source['note']!r}: must be a string")
 
 #: Short names for ``--set NAME=VALUE``: name -> (table, key, index or None, unit, meaning).
 SHORT_NAMES = {
@@ -133,9 +176,7 @@ def system_from_dict(d: dict) -> Drivetrain:
         raise ParameterError("configuration must be a table of tables")
     for table in d:
         if table == "source":
-            bad = set(d[table]) - SOURCE_KEYS
-            if bad:
-                raise ParameterError(f"unknown key source.{sorted(bad)[0]} (known: {sorted(SOURCE_KEYS)})")
+            check_source(d[table])
             continue
         if table not in SCHEMA:
             raise ParameterError(f"unknown table [{table}] (known: {', '.join(SCHEMA)})")
@@ -198,11 +239,7 @@ def _toml_value(v) -> str:
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        if math.isnan(v):
-            return "nan"
-        return repr(v)
+        return _float_text(v)          # 15 significant digits where that is float noise only
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} to TOML")
@@ -469,9 +506,7 @@ def graph_from_dict(d: dict) -> GearTrain:
             raise ParameterError(f"unknown table or key {key!r} at the top of a gear-train file"
                                  f" (known: name, {known})")
     if "source" in d:
-        bad = set(d["source"]) - SOURCE_KEYS
-        if bad:
-            raise ParameterError(f"unknown key source.{sorted(bad)[0]} in [source] (known: {sorted(SOURCE_KEYS)})")
+        check_source(d["source"])
     for key in ("motor", "damping"):
         if key not in d:
             raise ParameterError(f"missing table [{key}]")
@@ -526,8 +561,9 @@ def graph_from_dict(d: dict) -> GearTrain:
 
 
 def config_from_dict(d: dict):
-    """A :class:`GearTrain` (graph form) or the paper's :class:`Drivetrain` from a dict."""
-    return graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d)
+    """A :class:`GearTrain` (graph form) or the paper's :class:`Drivetrain` from a dict,
+    validated as a whole (:func:`jaxgear.model.params.validate`: physical ranges too)."""
+    return validate(graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d))
 
 
 def parse_config(text: str, where: str = "configuration"):
@@ -736,6 +772,12 @@ def apply_overrides(system, assignments):
     names and the short names that resolve on it (:mod:`jaxgear.model.paths`), plus
     ``fd`` (Hz): the stiffness of its one shaft to ground that puts the lowest mode
     of the general model at fd. Nothing changes unless every assignment is valid.
+
+    The result is validated as a whole (:func:`jaxgear.model.params.validate`): the
+    same checks and physical ranges as building it from a file or the API
+    (docs/model.md, Validity ranges), with the same message: a command-line option
+    (``--ripple X`` is ``ripple=X``), ``--set``, a file and a constructor all word one
+    bad value alike, naming the field (``motor.torque = ... N m: ...``).
     """
     if not assignments:
         return system
@@ -756,10 +798,24 @@ def apply_overrides(system, assignments):
         try:
             system = set_value(system, name, value)
         except ParameterError as err:
-            raise ParameterError(f"--set {item!r}: {err}") from None
+            raise _naming(item, system, name, err) from None
     if fd is not None:
         system = with_ground_shaft_frequency(system, fd[1])
-    return system
+    return validate(system)
+
+
+def _naming(item: str, system, name: str, err: ParameterError) -> ParameterError:
+    """``err`` as is when it starts with the parameter ``name`` stands for (as every
+    route words it: CLI option, --set, file, API), else prefixed with ``--set 'item'``."""
+    from .model.paths import names_field, resolve_name
+
+    try:
+        dotted = resolve_name(system, name)
+    except ParameterError:
+        dotted = None
+    if dotted is not None and names_field(str(err), dotted):
+        return err
+    return ParameterError(f"--set {item!r}: {err}")
 
 
 def _check_dotted_on_graph(system: Drivetrain, parsed) -> None:
@@ -777,7 +833,7 @@ def _check_dotted_on_graph(system: Drivetrain, parsed) -> None:
         except ParameterError as err:
             if name in SHORT_NAMES:
                 return                      # the paper-form path words its own error
-            raise ParameterError(f"--set {item!r}: {err}") from None
+            raise _naming(item, train, name, err) from None
 
 
 def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
@@ -795,7 +851,7 @@ def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
     out = system_from_dict(d)
     if fd is not None:
         out = with_driveline_frequency(out, fd)
-    return out
+    return validate(out)
 
 
 def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60, rtol=1e-12) -> GearTrain:

@@ -22,7 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import check_positive
+from .._errors import check_speed
 from ..model.equations import make_model, static_coordinates
 from ..model.excitation import rpm_to_rad_s
 from ..model.graph import as_train
@@ -141,7 +141,7 @@ def linear_response(system, rpm, dof=None) -> LinearResponse:
         :class:`LinearResponse` in the reported coordinates (mesh deflections q_j,
         including the flank offset b_j in ``mean``, then shaft twists).
     """
-    check_positive("rpm", rpm, "rev/min")
+    check_speed("rpm", rpm)
     train = as_train(system)
     return _response(train, is_grounded(train, dof), rpm_to_rad_s(jnp.asarray(rpm, float)))
 

@@ -259,21 +259,42 @@ def apply_excitation(system, args):
                                  definition=getattr(args, "ltca_definition", None) or "secant")
 
 
+_TORQUE_NAMES = {"torque": "torque", "motor.torque": "torque",
+                 "regen_torque": "regen_torque", "motor.regen_torque": "regen_torque"}
+
+
 def build_system_with_excitation(args, build_system, **kwargs):
     """``build_system(args, **kwargs)`` then :func:`apply_excitation`, at any torque for ltca.
 
     The paper tabulates trains A (70, 200 N m), B and C (200 N m) only; with
-    ``--excitation ltca`` and no ``--config`` the system is built at 200 N m and the
-    torque set afterwards (``--set torque=T``, ``--set regen_torque=T`` before the
-    user's own ``--set``), so that the contact model runs at the requested torque.
+    ``--excitation ltca`` and no ``--config`` the system is built at 200 N m, then its
+    torques are set (``--torque`` and any ``--set torque=``/``regen_torque=``, in order)
+    and the contact model computes the meshes at that torque. The ranges are checked
+    on the result (:func:`jaxgear.model.params.validate`): the tables' torque band
+    does not apply to excitations computed at the torque itself.
     """
     if getattr(args, "excitation", "tables") != "ltca" or getattr(args, "config", None) is not None:
         return apply_excitation(build_system(args, **kwargs), args)
+    import equinox as eqx
+
+    from ..config import _parse_assignment
+    from ..model.params import validate
+
     ns = argparse.Namespace(**vars(args))
     torque = 200.0 if args.torque is None else float(args.torque)
+    values = {"torque": torque, "regen_torque": torque}
     ns.torque = None
-    ns.overrides = [f"torque={torque!r}", f"regen_torque={torque!r}"] + list(args.overrides or [])
-    return apply_excitation(build_system(ns, **kwargs), args)
+    ns.overrides = []
+    for item in args.overrides or []:
+        name, value = _parse_assignment(item)
+        if name in _TORQUE_NAMES:
+            values[_TORQUE_NAMES[name]] = value
+        else:
+            ns.overrides.append(item)
+    system = build_system(ns, **kwargs)
+    system = eqx.tree_at(lambda s: (s.motor.torque, s.motor.regen_torque), system,
+                         (values["torque"], values["regen_torque"]))
+    return validate(apply_excitation(system, args))
 
 
 __all__ = ["add_ltca_command", "cmd_ltca", "add_excitation_options", "apply_excitation",

@@ -33,6 +33,7 @@ excitations) stay differentiable.
 
 from __future__ import annotations
 
+import contextvars
 from fractions import Fraction
 from math import gcd
 
@@ -41,9 +42,15 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
-from .params import MeshExcitation, Motor
+from .params import MeshExcitation, Motor, check_motor_loads
 
 GROUND = "ground"
+
+#: True while :func:`paper_graph` converts a Drivetrain: a view of an object that was
+#: checked where it arrived, which the analyses may have moved on purpose (the steady
+#: coast-flank start of a regen-to-drive transient), so the motor-load check is not
+#: repeated; :func:`jaxgear.model.params.validate` of the graph still runs it.
+_CONVERTING = contextvars.ContextVar("jaxgear_converting_paper_graph", default=False)
 
 
 def _f(x):
@@ -181,6 +188,12 @@ class GearTrain(eqx.Module):
         beta: Rayleigh stiffness-proportional damping (s): mesh damper
             ``c_j = beta kbar_j`` in contact, shaft damper ``beta k`` unless given.
         name: a label for reports (static).
+
+    Building checks the motor's mean torques against the meshes
+    (:func:`jaxgear.model.params.check_motor_loads`, with the static forces of
+    :meth:`mean_mesh_forces`): within 0.5x-2x the ``load`` of each mesh whose
+    excitation gives one, and no static deflection ``Fbar_j / kbar_j`` above 100 um
+    (docs/model.md, Validity ranges).
     """
 
     bodies: tuple
@@ -210,6 +223,10 @@ class GearTrain(eqx.Module):
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
         check_nonnegative("damping.beta", self.beta, "s")
+        if self.meshes and not _CONVERTING.get():
+            unit = _unit_mesh_forces(self)
+            if unit is not None:
+                check_motor_loads(self.motor, unit, [(f"mesh.{m.name}", m.excitation) for m in self.meshes])
 
     # ---- names and lookups ----------------------------------------------------------
     @property
@@ -344,6 +361,51 @@ class GearTrain(eqx.Module):
         drive = self.mean_mesh_forces() if need else None
         return jnp.stack([drive[j] if m.excitation.load is None else _f(m.excitation.load)
                           for j, m in enumerate(self.meshes)])
+
+
+def _unit_mesh_forces(train: GearTrain):
+    """Static mesh forces per N m of mean motor torque (N per N m), in numpy, or None
+    when a leaf they need is a tracer.
+
+    The same statics as :meth:`GearTrain.mean_mesh_forces` (all meshes in contact with
+    their mean stiffness; drive-mode model when the train has a load body, else the
+    shafts to ground carry the load), solved as ``R^T diag(k) R phi = f`` without JAX
+    so that building a train stays cheap. Positive on each mesh's oriented flank.
+    """
+    grounded = train.load_body is None
+    idx = {n: i for i, n in enumerate(train.body_names)}
+    nb = len(idx)
+    rows, k = [], []
+    for m, sign in zip(train.meshes, train.structure.orientation):
+        r, kb = _concrete(m.base_radius), _concrete(m.excitation.kbar)
+        rc, a = _concrete(m.carrier_radius), _concrete(m.pressure_angle)
+        if r is None or kb is None or rc is None or a is None:
+            return None
+        row = np.zeros(nb)
+        for b, v in _mesh_terms(m, r, float(rc) * np.cos(float(a))):
+            if b != GROUND:
+                row[idx[b]] += sign * v
+        rows.append(row)
+        k.append(float(kb))
+    for s in train.shafts_for(grounded):
+        ks = _concrete(s.stiffness)
+        if ks is None:
+            return None
+        row = np.zeros(nb)
+        row[idx[s.bodies[0]]] = 1.0
+        if s.bodies[1] != GROUND:
+            row[idx[s.bodies[1]]] = -1.0
+        rows.append(row)
+        k.append(float(ks))
+    rmat, k = np.array(rows).reshape(-1, nb), np.array(k)
+    if not (np.all(np.isfinite(rmat)) and np.all(np.isfinite(k)) and np.all(k > 0)):
+        return None                         # the parts' own checks name the bad value
+    f = np.zeros(nb)
+    f[idx[train.motor_body]] = 1.0
+    if not grounded:
+        f[idx[train.load_body]] -= 1.0 / train.speed_ratio(train.load_body)
+    phi = np.linalg.lstsq(rmat.T @ (k[:, None] * rmat), f, rcond=None)[0]
+    return (k * (rmat @ phi))[: len(train.meshes)]
 
 
 def _mesh_terms(m: Mesh, r, rc_cos):
@@ -549,7 +611,9 @@ def paper_graph(system) -> GearTrain:
     Bodies g1 (I1), g23 (I23), g4 (I4); meshes m1 = g1-g23 (r1, r2, b1) and
     m2 = g23-g4 (r3, r4, b2); shaft "driveline" from g4 to ground (kt, damping
     ``beta kt``); motor on g1, balanced load on g4. Every leaf of ``system`` maps to
-    a leaf of the graph, so gradients pass through; works under ``jit``.
+    a leaf of the graph, so gradients pass through; works under ``jit``. The
+    conversion does not repeat the motor-load check of ``Drivetrain`` (see
+    ``_CONVERTING``); ``validate(paper_graph(system))`` does.
     """
     r = system.radii
     hb = system.half_backlash
@@ -559,8 +623,12 @@ def paper_graph(system) -> GearTrain:
               Mesh("m2", ("g23", "g4"), (z[2], z[3]), r[2:4], hb[1], system.meshes[1]))
     shafts = (Shaft(PAPER_SHAFT, ("g4", GROUND), system.kt),)
     structure = _PAPER_STRUCTURES.get(z)
-    train = GearTrain(bodies, meshes, shafts, system.motor, "g1", "g4", system.alpha, system.beta,
-                      name="paper train", structure=structure)
+    token = _CONVERTING.set(True)
+    try:
+        train = GearTrain(bodies, meshes, shafts, system.motor, "g1", "g4", system.alpha, system.beta,
+                          name="paper train", structure=structure)
+    finally:
+        _CONVERTING.reset(token)
     _PAPER_STRUCTURES.setdefault(z, train.structure)
     return train
 

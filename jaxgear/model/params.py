@@ -11,6 +11,7 @@ paper (Donmez & Kahraman 2024), Eqs. (1)-(5).
 
 from __future__ import annotations
 
+import dataclasses
 from fractions import Fraction
 from math import gcd
 
@@ -21,10 +22,27 @@ import numpy as np
 from .._errors import (
     ParameterError,
     _concrete,
+    _fmt,
     check_finite,
+    check_interval,
     check_nonnegative,
     check_positive,
 )
+
+#: Band of mesh loads, as multiples of the load ``MeshExcitation.load`` its series were
+#: computed at, over which a motor torque may use those series (docs/model.md,
+#: "Validity ranges"). Between the paper's 70 and 200 N m tables (x2.86 in load) the
+#: first static-TE harmonic of mesh 1 grows x2.5 and kbar by 6 %: a factor 2 off the
+#: tabulated load keeps the excitation within about a factor 2 of the truth.
+LOAD_BAND = (0.5, 2.0)
+
+#: Largest static mesh deflection Fbar_j / kbar_j (m) the linear tooth-stiffness model
+#: is used for (docs/model.md, "Validity ranges"): loaded teeth deflect 4-22 um in the
+#: paper's tables; 100 um is several times the full-load deflection of any EV gear.
+MAX_STATIC_DEFLECTION_M = 100e-6
+
+#: Ripple ratios Ta_k / Tbar allowed per harmonic (docs/model.md, "Validity ranges").
+RIPPLE_RANGE = (0.0, 1.0)
 
 
 def base_radius(module_m, teeth, pressure_angle_rad):
@@ -119,18 +137,41 @@ class MeshExcitation(eqx.Module):
             )
             _check_same_length([(f"{p}.delta", self.delta), (f"{p}.psi", self.psi)])
             _check_same_length([(f"{p}.upsilon", self.upsilon), (f"{p}.theta", self.theta)])
-            kbar = float(np.asarray(self.kbar))
-            if np.sum(np.abs(np.asarray(self.kappa))) >= kbar:
-                raise ParameterError(
-                    f"{p}.kappa = {np.asarray(self.kappa)} N/m: the stiffness harmonics may"
-                    f" not add up to kbar = {kbar} N/m (k(t) would reach zero)"
-                )
-            dbar = float(np.asarray(self.dbar))
-            if np.sum(np.abs(np.asarray(self.delta))) >= dbar:
-                raise ParameterError(
-                    f"{p}.delta = {np.asarray(self.delta)} m: the deflection harmonics may"
-                    f" not add up to dbar = {dbar} m"
-                )
+        kbar, kappa = _concrete(self.kbar), _concrete(self.kappa)
+        if kbar is not None and kappa is not None and np.sum(np.abs(kappa)) >= float(kbar):
+            raise ParameterError(
+                f"{p}.kappa = {_fmt(kappa)} N/m: the stiffness harmonics may"
+                f" not add up to kbar = {float(kbar)!r} N/m (k(t) would reach zero)"
+            )
+        dbar, delta = _concrete(self.dbar), _concrete(self.delta)
+        if dbar is not None and delta is not None and np.sum(np.abs(delta)) >= float(dbar):
+            raise ParameterError(
+                f"{p}.delta = {_fmt(delta)} m: the deflection harmonics may"
+                f" not add up to dbar = {float(dbar)!r} m"
+            )
+        load = None if self.load is None else _concrete(self.load)
+        if load is not None and kbar is not None and float(load) / float(kbar) > MAX_STATIC_DEFLECTION_M:
+            raise ParameterError(
+                f"{p}.load = {float(load)!r} N: at kbar = {float(kbar)!r} N/m the teeth deflect"
+                f" {float(load) / float(kbar) * 1e6:.4g} um, above the"
+                f" {MAX_STATIC_DEFLECTION_M * 1e6:g} um of the linear tooth-stiffness model"
+                " (docs/model.md, Validity ranges)")
+
+
+def _check_ripple_keeps_sign(ripple, phase) -> None:
+    """Refuse ripple harmonics that together reverse the torque: ``1 + sum_k That_k
+    sin(k theta + gamma_k)`` must stay >= 0 over a ripple period (Eq. 1)."""
+    r, g = np.asarray(ripple, float).reshape(-1), np.asarray(phase, float).reshape(-1)
+    if r.size < 2 or np.sum(r) <= 1.0:
+        return
+    theta = np.linspace(0.0, 2 * np.pi, 4096, endpoint=False)
+    k = np.arange(1, r.size + 1)
+    low = float(np.min(1.0 + np.sin(np.outer(theta, k) + g) @ r))
+    if low < 0:
+        raise ParameterError(
+            f"motor.ripple = {_fmt(r)}: with motor.ripple_phase = {_fmt(g)} rad the harmonics"
+            f" together take the motor torque to {low:.3g} x its mean: it reverses every ripple"
+            " cycle (docs/model.md, Validity ranges)")
 
 
 class Motor(eqx.Module):
@@ -143,10 +184,17 @@ class Motor(eqx.Module):
 
     Attributes:
         torque: mean drive torque Tbar_d (N m); the excitations are given at this load.
-        ripple: ripple ratios That_k = Ta_k / Tbar (dimensionless), one per harmonic.
+            Finite and non-zero; against the meshes it must lie in the band the mesh
+            tables hold for (0.5x to 2x their load, of their sign) and deflect no mesh
+            by more than 100 um (checked by the train, docs/model.md "Validity ranges").
+        ripple: ripple ratios That_k = Ta_k / Tbar (dimensionless), one per harmonic,
+            each in [0, 1] (above 1 the torque reverses every ripple cycle; the paper
+            uses 0.3) and together such that ``Te`` keeps the sign of ``T``.
         ripple_phase: ripple phases gamma_k (rad).
         ze: ripple order Ze (ripple periods per input revolution); a real number.
-        regen_torque: mean torque after the reversal Tbar_r (N m).
+        regen_torque: mean torque after the reversal Tbar_r (N m); of either sign, its
+            magnitude in the same band as ``torque`` (checked by the train when
+            ``t_star`` is finite).
         t_star: reversal instant t* (s); ``inf`` for steady drive.
         ramp: duration of the reversal (s); 0 for the step of Eq. (10).
     """
@@ -176,8 +224,8 @@ class Motor(eqx.Module):
         t = _concrete(self.torque)
         if t is not None and float(t) == 0.0:
             raise ParameterError("motor.torque = 0.0 N m: the mesh excitations need a non-zero mean load")
-        check_finite("motor.ripple", self.ripple)
-        check_nonnegative("motor.ripple", self.ripple)
+        check_interval("motor.ripple", self.ripple, *RIPPLE_RANGE,
+                       why="Ta/Tbar; above 1 the motor torque reverses every ripple cycle")
         check_finite("motor.ripple_phase", self.ripple_phase, "rad")
         check_positive("motor.ze", self.ze)
         check_finite("motor.regen_torque", self.regen_torque, "N m")
@@ -187,6 +235,132 @@ class Motor(eqx.Module):
             raise ParameterError("motor.t_star = nan s: must be a time or inf")
         if _concrete(self.ripple) is not None:
             _check_same_length([("motor.ripple", self.ripple), ("motor.ripple_phase", self.ripple_phase)])
+            _check_ripple_keeps_sign(self.ripple, self.ripple_phase)
+
+
+def check_motor_loads(motor, force_per_torque, meshes) -> None:
+    """Refuse mean motor torques outside what the meshes' series hold for.
+
+    Args:
+        motor: the :class:`Motor`.
+        force_per_torque: static mesh force per unit mean motor torque, one per mesh
+            (N per N m), positive on the flank the train is oriented for: ``1/r1``,
+            ``r2/(r1 r3)`` for the paper's train (docs/model.md 4).
+        meshes: ``(name, MeshExcitation)`` per mesh; the name is for the messages.
+
+    For each mean torque the motor runs at (``torque``; ``regen_torque`` too when
+    ``t_star`` is finite) and each mesh, with ``Fbar = c T`` (c = force_per_torque):
+
+    * a mesh whose ``load`` L is given: ``|Fbar| / L`` must lie in :data:`LOAD_BAND`;
+      in steady running (``t_star = inf``) ``torque`` must load it on the tables' flank
+      (``Fbar > 0``); with a reversal, ``torque`` or ``regen_torque`` may be the other
+      flank, not both. Exempt: series that do not depend on the load (no harmonics and
+      ``dbar = L/kbar``, a linear spring without transmission error);
+    * every mesh: ``|Fbar| / kbar <= MAX_STATIC_DEFLECTION_M`` (linear tooth stiffness).
+
+    Only concrete values are checked (tracers are skipped). Raises
+    :class:`ParameterError` naming ``motor.torque`` or ``motor.regen_torque``, its value,
+    the mesh, and the torque range (N m) the series hold for. docs/model.md, Validity ranges.
+    """
+    c = [_concrete(x) for x in force_per_torque]
+    tq, rg, ts = (_concrete(x) for x in (motor.torque, motor.regen_torque, motor.t_star))
+    if any(x is None for x in c) or tq is None or rg is None or ts is None:
+        return
+    c = [float(x) for x in c]
+    rows = []            # (name, c, load or None, kbar)
+    for cj, (name, exc) in zip(c, meshes):
+        k = _concrete(exc.kbar)
+        load = None if exc.load is None else _concrete(exc.load)
+        if k is None or (exc.load is not None and load is None):
+            return
+        if load is not None and _load_free(exc, float(load), float(k)):
+            load = None
+        rows.append((name, cj, None if load is None else float(load), float(k)))
+    tq, rg, ts = float(tq), float(rg), float(ts)
+    lo_band, hi_band = LOAD_BAND
+    tabled = [(n, cj, L) for n, cj, L, _ in rows if L is not None and cj != 0.0]
+    lo = max([lo_band * L / abs(cj) for _, cj, L in tabled], default=0.0)
+    hi = min([hi_band * L / abs(cj) for _, cj, L in tabled]
+             + [MAX_STATIC_DEFLECTION_M * k / abs(cj) for _, cj, _, k in rows if cj != 0.0],
+             default=float("inf"))
+    span = f"{lo:.6g} to {hi:.6g} N m" + ("" if lo <= hi else " (none: the mesh loads disagree)")
+    reversal = ts < float("inf")
+    checks = [("motor.torque", tq)] + ([("motor.regen_torque", rg)] if reversal else [])
+    for field, t in checks:
+        for name, cj, L, k in rows:
+            f = cj * t
+            if L is not None and cj != 0.0:
+                at = L / abs(cj)
+                if not lo_band <= abs(f) / L <= hi_band:
+                    raise ParameterError(
+                        f"{field} = {t!r} N m: outside the torques the excitation series of"
+                        f" {name} hold for: |T| from {span} ({lo_band:g}x to {hi_band:g}x the"
+                        f" {at:.6g} N m, mesh load {L:.6g} N, they were computed at;"
+                        " docs/model.md, Validity ranges)")
+            if abs(f) / k > MAX_STATIC_DEFLECTION_M:
+                raise ParameterError(
+                    f"{field} = {t!r} N m: the static force {abs(f):.6g} N on mesh {name} deflects"
+                    f" its teeth {abs(f) / k * 1e6:.4g} um (Fbar/kbar), above the"
+                    f" {MAX_STATIC_DEFLECTION_M * 1e6:g} um of the linear tooth-stiffness model;"
+                    f" the meshes allow |T| up to {hi:.6g} N m (docs/model.md, Validity ranges)")
+    for name, cj, L, _ in rows:
+        if L is None or cj == 0.0:
+            continue
+        wrong = [t for t in ((tq,) + ((rg,) if reversal else ())) if cj * t < 0]
+        if (not reversal and wrong) or (reversal and len(wrong) == 2):
+            raise ParameterError(
+                f"motor.torque = {tq!r} N m: it loads {name} on the flank opposite to the one"
+                f" its excitation series were computed for (mesh load {L:.6g} N at"
+                f" {L / abs(cj):.6g} N m); steady running needs {span} of the tables' sign"
+                " (a reversal to the other flank: motor.regen_torque with a finite motor.t_star;"
+                " docs/model.md, Validity ranges)")
+
+
+def _load_free(exc, load: float, kbar: float) -> bool:
+    """True when the series of ``exc`` do not depend on the load: no harmonics and
+    ``dbar = load / kbar`` (a linear spring without transmission error, e_j = 0)."""
+    parts = [_concrete(getattr(exc, f)) for f in ("kappa", "delta", "upsilon", "dbar")]
+    if any(p is None for p in parts):
+        return False
+    kappa, delta, upsilon, dbar = parts
+    return (not np.any(kappa) and not np.any(delta) and not np.any(upsilon)
+            and abs(float(dbar) - load / kbar) <= 1e-9 * float(dbar))
+
+
+def validate(system):
+    """Re-run the checks of building on every part of ``system``; return ``system``.
+
+    ``eqx.tree_at`` edits skip the checks that construction runs (each class's
+    ``__check_init__``); this walks the pytree (dataclass fields, tuples, lists,
+    dicts) and runs the ``__check_init__`` of every :class:`equinox.Module` in it, the
+    parts before the whole (a mesh before its train), so the message names the most
+    specific field. Only concrete values are checked: tracer leaves are skipped, as in
+    building under ``jit``/``grad``. The ranges live in those ``__check_init__``
+    (docs/model.md, Validity ranges). Raises :class:`jaxgear.ParameterError`.
+
+    Example:
+        >>> s = eqx.tree_at(lambda s: s.motor.torque, paper_train("A", 200.0), 1e9)
+        >>> validate(s)     # ParameterError: motor.torque = 1000000000.0 N m: outside ...
+    """
+    _validate(system)
+    return system
+
+
+def _validate(obj) -> None:
+    if isinstance(obj, eqx.Module):
+        for f in dataclasses.fields(obj):
+            if not f.metadata.get("static", False):
+                _validate(getattr(obj, f.name, None))
+        for cls in type(obj).__mro__:
+            check = cls.__dict__.get("__check_init__")
+            if check is not None:
+                check(obj)
+    elif isinstance(obj, (tuple, list)):
+        for x in obj:
+            _validate(x)
+    elif isinstance(obj, dict):
+        for x in obj.values():
+            _validate(x)
 
 
 class Drivetrain(eqx.Module):
@@ -254,6 +428,11 @@ class Drivetrain(eqx.Module):
             raise ParameterError(f"meshes must hold two MeshExcitation, got {len(self.meshes)}")
         if len(self.teeth) != 4 or min(self.teeth) <= 0:
             raise ParameterError(f"teeth = {self.teeth}: need four positive tooth counts")
+        r = _concrete(self.radii)
+        if r is not None:
+            # meshes named as in its graph (paper_graph: m1, m2), as --set names them
+            check_motor_loads(self.motor, (1.0 / r[0], r[1] / (r[0] * r[2])),
+                              [(f"mesh.m{j}", m) for j, m in enumerate(self.meshes, start=1)])
 
     # ---- derived quantities -------------------------------------------------
     @property

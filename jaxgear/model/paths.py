@@ -48,9 +48,12 @@ every train ``torque``, ``ripple`` (harmonic 1), ``ripple_phase``, ``ze``,
 :func:`set_value` goes through ``eqx.tree_at`` and accepts JAX tracers (so
 ``jax.grad(lambda v: f(set_value(train, name, v)))`` works). A concrete value gets
 the checks of building: its own sign/finiteness check naming the dotted name, then
-the ``__check_init__`` of the part that holds it (cross-field checks: harmonics below
-the mean, planet geometry, ...). Unknown names raise :class:`ParameterError` with the
-closest known names.
+:func:`jaxgear.model.params.validate` of the whole new train, which re-runs the
+``__check_init__`` of every part (cross-field checks and physical ranges: harmonics
+below the mean, planet geometry, ripple in [0, 1], motor torque within the band the
+mesh tables hold for, docs/model.md "Validity ranges"), so an earlier ``eqx.tree_at``
+edit that broke a range is refused too. Unknown names raise :class:`ParameterError`
+with the closest known names.
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
 from .graph import GearTrain, as_train
+from .params import validate
 
 #: Short names that name a part of the paper's train (resolve where the part exists).
 PAPER_SHORT_NAMES = {
@@ -110,7 +114,7 @@ class _Path:
     where: Callable            # train -> the leaf (for eqx.tree_at)
     index: int | None          # entry of an array leaf, or None for a scalar leaf
     check: str                 # "positive", "nonnegative", "finite"
-    owner: Callable            # train -> the module whose __check_init__ re-checks it
+    owner: Callable            # train -> the part that holds it (validate re-checks all parts)
     read: Callable | None = None  # train -> value, for leaves that may be None
     alias_of: str | None = None
 
@@ -256,7 +260,8 @@ def set_value(train, name: str, value) -> GearTrain:
 
     Uses ``eqx.tree_at``: ``value`` may be a JAX tracer (then it is not checked, as
     in building under ``jit``/``grad``). A concrete value must be a number and passes
-    the same checks as building the train; a :class:`ParameterError` names the
+    the same checks as building the train (:func:`jaxgear.model.params.validate` of
+    the whole result, physical ranges included); a :class:`ParameterError` names the
     parameter and the value. A Drivetrain is converted to its graph first.
     """
     train = as_train(train)
@@ -280,12 +285,19 @@ def set_value(train, name: str, value) -> GearTrain:
         new = eqx.tree_at(p.where, train, old.at[p.index].set(value))
     if arr is not None:
         try:
-            p.owner(new).__check_init__()
+            validate(new)
         except ParameterError as err:
-            if str(err).startswith(dotted):
+            if names_field(str(err), dotted):
                 raise
             raise ParameterError(f"{dotted} = {value!r} {p.unit}: {err}") from None
     return new
+
+
+def names_field(message: str, dotted: str) -> bool:
+    """True when ``message`` starts with ``dotted`` or its field (``motor.ripple`` for
+    ``motor.ripple.1``): the error already names what was set."""
+    stem = dotted.rsplit(".", 1)[0] if dotted.rsplit(".", 1)[-1].isdigit() else dotted
+    return message.startswith(dotted) or message.startswith(stem + " ") or message.startswith(stem + "[")
 
 
 def set_values(train, values: dict) -> GearTrain:
@@ -306,4 +318,4 @@ def describe_names(train) -> str:
 
 
 __all__ = ["parameter_names", "short_names", "resolve_name", "get_value", "set_value", "set_values",
-           "describe_names", "SHORT_NAMES", "PAPER_SHORT_NAMES", "GENERAL_SHORT_NAMES"]
+           "describe_names", "names_field", "SHORT_NAMES", "PAPER_SHORT_NAMES", "GENERAL_SHORT_NAMES"]
