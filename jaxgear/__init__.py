@@ -6,86 +6,158 @@ into the vehicle, and generalised there to any gear train as a graph of bodies, 
 and meshes (:class:`GearTrain`), planetary stages included. SI units throughout. Importing jaxgear turns on 64-bit floats in
 JAX (``jax_enable_x64``): the mesh deflections (um) ride on backlash and static
 offsets a thousand times larger, and single precision loses them.
+
+Importing jaxgear also turns on JAX's persistent compilation cache (see
+:mod:`jaxgear._runtime`: where it lives, ``JAXGEAR_NO_CACHE=1`` to switch it off).
+
+The public names below are loaded lazily (PEP 562): ``import jaxgear`` imports JAX and
+nothing heavy; ``jaxgear.simulate`` (or ``from jaxgear import simulate``) imports the
+module that defines it on first use, so diffrax, the LTCA contact code, the
+sensitivity/design code and matplotlib load only when something needs them.
+
+Result conventions: the results of analyses hold NumPy ``float64`` arrays (integer codes
+for motion types), speeds ascending whatever order they were run in, per-speed arrays
+shaped ``(speeds, ...)``, e.g. ``(speeds, meshes)`` (:class:`Modes`, :class:`Branch`,
+:class:`SweepResult`, :func:`get_params`). Under ``jax.grad``/``jit`` a differentiable
+analysis (:func:`modes`) returns the traced JAX values instead. Parameters and models
+(:class:`Drivetrain`, :class:`GearTrain`, :class:`GearTrainModel`) are JAX pytrees.
 """
+
+import importlib as _importlib
 
 import jax as _jax
 
 _jax.config.update("jax_enable_x64", True)
 
-from ._errors import ParameterError as ParameterError  # noqa: E402
-from ._errors import SolverError as SolverError  # noqa: E402
-from .model.forcelaw import AbstractBacklash as AbstractBacklash  # noqa: E402
-from .model.forcelaw import ExactBacklash as ExactBacklash  # noqa: E402
-from .model.forcelaw import SmoothBacklash as SmoothBacklash  # noqa: E402
-from .analysis.linear import LinearResponse as LinearResponse  # noqa: E402
-from .analysis.linear import linear_response as linear_response  # noqa: E402
-from .analysis.metrics import motion_type as motion_type  # noqa: E402
-from .analysis.metrics import rms as rms  # noqa: E402
-from .analysis.metrics import steady_metrics as steady_metrics  # noqa: E402
-from .model.equations import AbstractStiffness as AbstractStiffness  # noqa: E402
-from .model.equations import GearTrainModel as GearTrainModel  # noqa: E402
-from .model.equations import MeanStiffness as MeanStiffness  # noqa: E402
-from .model.equations import TimeVaryingStiffness as TimeVaryingStiffness  # noqa: E402
-from .model.equations import make_model as make_model  # noqa: E402
-from .model.equations import mesh_state as mesh_state  # noqa: E402
-from .model.equations import static_equilibrium as static_equilibrium  # noqa: E402
-from .model.equations import vector_field as vector_field  # noqa: E402
-from .analysis.modes import Modes as Modes  # noqa: E402
-from .analysis.modes import modes as modes  # noqa: E402
-from .model.params import Drivetrain as Drivetrain  # noqa: E402
-from .model.graph import GROUND as GROUND  # noqa: E402
-from .model.graph import Body as Body  # noqa: E402
-from .model.graph import GearTrain as GearTrain  # noqa: E402
-from .model.graph import Mesh as Mesh  # noqa: E402
-from .model.graph import Shaft as Shaft  # noqa: E402
-from .model.graph import as_train as as_train  # noqa: E402
-from .model.graph import paper_graph as paper_graph  # noqa: E402
-from .model.planetary import planetary_stage as planetary_stage  # noqa: E402
-from .analysis.linear import linear_sweep as linear_sweep  # noqa: E402
-from .analysis.campbell import CampbellResult as CampbellResult  # noqa: E402
-from .analysis.campbell import campbell as campbell  # noqa: E402
-from .model.params import MeshExcitation as MeshExcitation  # noqa: E402
-from .model.params import Motor as Motor  # noqa: E402
-from .model.params import base_radius as base_radius  # noqa: E402
-from .analysis.simulate import TimeHistory as TimeHistory  # noqa: E402
-from .analysis.simulate import simulate as simulate  # noqa: E402
-from .analysis.sweep import SweepResult as SweepResult  # noqa: E402
-from .analysis.sweep import Branch as Branch  # noqa: E402
-from .analysis.sweep import Windows as Windows  # noqa: E402
-from .analysis.sweep import choose_windows as choose_windows  # noqa: E402
-from .analysis.sweep import coexistence as coexistence  # noqa: E402
-from .analysis.sweep import record_steady as record_steady  # noqa: E402
-from .analysis.sweep import sweep_continuation as sweep_continuation  # noqa: E402
-from .analysis.sweep import sweep_parallel as sweep_parallel  # noqa: E402
-from .model.presets import paper_train as paper_train  # noqa: E402
-from .analysis.transient import Scenario as Scenario  # noqa: E402
-from .analysis.transient import TransientResult as TransientResult  # noqa: E402
-from .analysis.transient import drive_regen_drive as drive_regen_drive  # noqa: E402
-from .analysis.transient import reversal as reversal  # noqa: E402
-from .analysis.transient import run_transient as run_transient  # noqa: E402
-from .analysis.transient import steady_start as steady_start  # noqa: E402
-from .analysis.transient import transient_metrics as transient_metrics  # noqa: E402
-from .contact.ltca import GearPair as GearPair  # noqa: E402
-from .contact.ltca import Modifications as Modifications  # noqa: E402
-from .contact.ltca import ltca_excitation as ltca_excitation  # noqa: E402
-from .contact.ltca import paper_gear_pair as paper_gear_pair  # noqa: E402
-from .contact.ltca import paper_train_ltca as paper_train_ltca  # noqa: E402
-from .contact.ltca import solve_contact as solve_contact  # noqa: E402
-from .contact.ltca import with_ltca_excitations as with_ltca_excitations  # noqa: E402
-from .contact.te_import import read_excitation_csv as read_excitation_csv  # noqa: E402
-from .analysis.sensitivity import Objective as Objective  # noqa: E402
-from .analysis.sensitivity import make_objective as make_objective  # noqa: E402
-from .analysis.sensitivity import evaluate as evaluate  # noqa: E402
-from .analysis.sensitivity import value_and_gradient as value_and_gradient  # noqa: E402
-from .analysis.sensitivity import finite_differences as finite_differences  # noqa: E402
-from .analysis.sensitivity import elasticities as elasticities  # noqa: E402
-from .analysis.sensitivity import sensitivity_profile as sensitivity_profile  # noqa: E402
-from .analysis.sensitivity import gradient_model as gradient_model  # noqa: E402
-from .analysis.sensitivity import gradient_windows as gradient_windows  # noqa: E402
-from .analysis.sensitivity import steady_response as steady_response  # noqa: E402
-from .analysis.design import get_params as get_params  # noqa: E402
-from .analysis.design import set_params as set_params  # noqa: E402
-from .analysis.design import with_crown as with_crown  # noqa: E402
-from . import config as config  # noqa: E402
+from . import _runtime as _runtime  # noqa: E402
+
+_runtime.enable_compilation_cache()
 
 __version__ = "0.1.0"
+
+# Public name -> "module:attribute" (module relative to this package; no ":attribute"
+# means the module itself). To export a new name, add ONE line here: nothing else to
+# edit (``__all__``, ``dir(jaxgear)`` and ``from jaxgear import NAME`` follow the table).
+_EXPORTS = {
+    # errors
+    "ParameterError": "._errors:ParameterError",
+    "SolverError": "._errors:SolverError",
+    # force laws
+    "AbstractBacklash": ".model.forcelaw:AbstractBacklash",
+    "ExactBacklash": ".model.forcelaw:ExactBacklash",
+    "SmoothBacklash": ".model.forcelaw:SmoothBacklash",
+    # parameters, graph, presets
+    "Drivetrain": ".model.params:Drivetrain",
+    "MeshExcitation": ".model.params:MeshExcitation",
+    "Motor": ".model.params:Motor",
+    "base_radius": ".model.params:base_radius",
+    "GROUND": ".model.graph:GROUND",
+    "Body": ".model.graph:Body",
+    "GearTrain": ".model.graph:GearTrain",
+    "Mesh": ".model.graph:Mesh",
+    "Shaft": ".model.graph:Shaft",
+    "as_train": ".model.graph:as_train",
+    "paper_graph": ".model.graph:paper_graph",
+    "planetary_stage": ".model.planetary:planetary_stage",
+    "paper_train": ".model.presets:paper_train",
+    # equations of motion
+    "AbstractStiffness": ".model.equations:AbstractStiffness",
+    "GearTrainModel": ".model.equations:GearTrainModel",
+    "MeanStiffness": ".model.equations:MeanStiffness",
+    "TimeVaryingStiffness": ".model.equations:TimeVaryingStiffness",
+    "make_model": ".model.equations:make_model",
+    "mesh_state": ".model.equations:mesh_state",
+    "static_equilibrium": ".model.equations:static_equilibrium",
+    "vector_field": ".model.equations:vector_field",
+    # linear analyses
+    "Modes": ".analysis.modes:Modes",
+    "modes": ".analysis.modes:modes",
+    "LinearResponse": ".analysis.linear:LinearResponse",
+    "linear_response": ".analysis.linear:linear_response",
+    "linear_sweep": ".analysis.linear:linear_sweep",
+    "CampbellResult": ".analysis.campbell:CampbellResult",
+    "campbell": ".analysis.campbell:campbell",
+    # metrics
+    "motion_type": ".analysis.metrics:motion_type",
+    "rms": ".analysis.metrics:rms",
+    "steady_metrics": ".analysis.metrics:steady_metrics",
+    # simulation, sweeps, transients (diffrax loads with simulate/transient)
+    "TimeHistory": ".analysis.simulate:TimeHistory",
+    "simulate": ".analysis.simulate:simulate",
+    "SweepResult": ".analysis.sweep:SweepResult",
+    "Branch": ".analysis.sweep:Branch",
+    "Windows": ".analysis.sweep:Windows",
+    "choose_windows": ".analysis.sweep:choose_windows",
+    "coexistence": ".analysis.sweep:coexistence",
+    "record_steady": ".analysis.sweep:record_steady",
+    "sweep_continuation": ".analysis.sweep:sweep_continuation",
+    "sweep_parallel": ".analysis.sweep:sweep_parallel",
+    "Scenario": ".analysis.transient:Scenario",
+    "TransientResult": ".analysis.transient:TransientResult",
+    "drive_regen_drive": ".analysis.transient:drive_regen_drive",
+    "reversal": ".analysis.transient:reversal",
+    "run_transient": ".analysis.transient:run_transient",
+    "steady_start": ".analysis.transient:steady_start",
+    "transient_metrics": ".analysis.transient:transient_metrics",
+    # tooth contact (LTCA) and TE import
+    "GearPair": ".contact.ltca:GearPair",
+    "Modifications": ".contact.ltca:Modifications",
+    "ltca_excitation": ".contact.ltca:ltca_excitation",
+    "paper_gear_pair": ".contact.ltca:paper_gear_pair",
+    "paper_train_ltca": ".contact.ltca:paper_train_ltca",
+    "solve_contact": ".contact.ltca:solve_contact",
+    "with_ltca_excitations": ".contact.ltca:with_ltca_excitations",
+    "read_excitation_csv": ".contact.te_import:read_excitation_csv",
+    # sensitivities and design parameters
+    "Objective": ".analysis.sensitivity:Objective",
+    "make_objective": ".analysis.sensitivity:make_objective",
+    "evaluate": ".analysis.sensitivity:evaluate",
+    "value_and_gradient": ".analysis.sensitivity:value_and_gradient",
+    "finite_differences": ".analysis.sensitivity:finite_differences",
+    "elasticities": ".analysis.sensitivity:elasticities",
+    "sensitivity_profile": ".analysis.sensitivity:sensitivity_profile",
+    "gradient_model": ".analysis.sensitivity:gradient_model",
+    "gradient_windows": ".analysis.sensitivity:gradient_windows",
+    "steady_response": ".analysis.sensitivity:steady_response",
+    "get_params": ".analysis.design:get_params",
+    "set_params": ".analysis.design:set_params",
+    "with_crown": ".analysis.design:with_crown",
+    "reflected_inertia": ".analysis.design:reflected_inertia",
+    "separation": ".analysis.sensitivity:separation",
+    "check_profile": ".analysis.sensitivity:check_profile",
+    # bounded design optimisation
+    "minimise": ".analysis.optimise:minimise",
+    "Budget": ".analysis.optimise:Budget",
+    "OptimisationHistory": ".analysis.optimise:OptimisationHistory",
+    "BandObjective": ".analysis.optimise:BandObjective",
+    "band_speeds": ".analysis.optimise:band_speeds",
+    "mesh_orders": ".analysis.optimise:mesh_orders",
+    "mesh_order_penalty": ".analysis.optimise:mesh_order_penalty",
+    "resonance_speeds": ".analysis.optimise:resonance_speeds",
+    # modules
+    "config": ".config",
+}
+
+# Subpackages reachable as attributes (``jaxgear.analysis`` ...) without an explicit import.
+_SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "output", "plotting",
+                         "figures"})
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    """Import the module that defines public ``name`` on first use (PEP 562)."""
+    target = _EXPORTS.get(name)
+    if target is None:
+        if name in _SUBMODULES:
+            return _importlib.import_module(f".{name}", __name__)
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module_name, _, attr = target.partition(":")
+    module = _importlib.import_module(module_name, __name__)
+    value = getattr(module, attr) if attr else module
+    globals()[name] = value                      # later look-ups skip __getattr__
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -85,3 +85,23 @@ def test_single_mesh_closed_form(train_a200):
     k1 = float(s.kbar[0])
     expect = np.sqrt(k1 * (r1 ** 2 / i1 + r2 ** 2 / ieq)) / (2 * np.pi)
     assert f == pytest.approx(expect, rel=1e-6)
+
+
+def test_modes_are_numpy_and_stay_differentiable(train_a200):
+    """Concrete calls return float64 numpy fields; under jit and grad the same function is
+    traced (the frequencies agree, the derivative matches central differences)."""
+    import jax
+
+    m = jg.modes(train_a200, 2)
+    for f in ("frequencies_hz", "shapes", "damping_ratios", "body_shapes"):
+        a = getattr(m, f)
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64, f
+    jitted = jax.jit(lambda s: jg.modes(s, 2).frequencies_hz)(train_a200)
+    np.testing.assert_allclose(np.asarray(jitted), m.frequencies_hz, rtol=1e-12)
+
+    def f1(i1):
+        return jg.modes(eqx.tree_at(lambda s: s.I1, train_a200, i1), 2).frequencies_hz[0]
+
+    i0, h = float(train_a200.I1), 1e-3 * float(train_a200.I1)
+    fd = (f1(i0 + h) - f1(i0 - h)) / (2 * h)
+    assert float(jax.grad(f1)(i0)) == pytest.approx(float(fd), rel=1e-5)

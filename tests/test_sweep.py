@@ -148,7 +148,7 @@ def test_smooth_sweep_is_close_to_exact(train_a200):
     ("", "rpm is empty"),
     ("abc", "start:stop:step"),
     ("4000:-1:5:3", "start:stop:step"),
-    ("-100,200", "rpm = "),
+    ("-100,200", "rpm[0] = -100.0 rev/min"),     # names the field, the value and the unit
 ])
 def test_bad_speed_ranges(text, needle):
     with pytest.raises(jg.ParameterError) as err:
@@ -178,3 +178,80 @@ def test_reproduce_fig2_and_fig3(fig2_nti, tmp_path):
 
     paths = write_all(tmp_path, {f"{k}.png": figure_bytes(f) for k, f in figs.items()})
     assert all(open(p, "rb").read(4) == b"\x89PNG" for p in paths)
+
+
+# ---- result conventions and honest timing ---------------------------------------------
+@pytest.fixture(scope="module")
+def three_speeds(train_a200):
+    """A 3-speed sweep, both ways, in chunks of 2 (shapes no other test compiles)."""
+    s, m = train_a200, jg.make_model("nti", "exact")
+    rpm = np.array([6400.0, 6600.0, 6800.0])
+    return s, m, rpm, jg.sweep_continuation(s, m, rpm, direction="both", chunk=2)
+
+
+def test_branches_are_numpy_ascending_and_aligned(three_speeds):
+    """Both branches hold float64 numpy rows with the speeds ascending; row i of the down
+    branch is the speed reached from row i + 1 (run order top down): restarting the same
+    integrator from row i + 1's state and shaft angle, settling as the continuation does,
+    reproduces row i (and row i - 1 for the up branch)."""
+    import dataclasses
+
+    s, m, rpm, res = three_speeds
+    for br in res.branches.values():
+        np.testing.assert_array_equal(br.rpm, rpm)
+        for f in ("rms", "p2p", "mean", "state", "theta", "force_rms", "torque_rms"):
+            a = getattr(br, f)
+            assert isinstance(a, np.ndarray) and a.dtype == np.float64, f
+            assert a.shape[0] == rpm.size, f
+    w = dataclasses.replace(res.windows, start_revs=res.windows.settle_revs)
+    for lab, src in (("down", slice(1, None)), ("up", slice(0, -1))):
+        br = res[lab]
+        dst = slice(0, -1) if lab == "down" else slice(1, None)
+        again = jg.sweep_parallel(s, m, rpm[dst], {"from": jnp.asarray(br.state[src])}, windows=w,
+                                  theta0=jnp.asarray(br.theta[src]))["from"]
+        np.testing.assert_allclose(again.rms, br.rms[dst], rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(again.state, br.state[dst], rtol=1e-9, atol=1e-12)
+
+
+def test_motion_names_shaped_like_motion(three_speeds):
+    from jaxgear.analysis.metrics import MOTION_NAMES
+
+    for br in three_speeds[3].branches.values():
+        names = br.motion_names()
+        assert np.array(names).shape == br.motion.shape        # (speeds, meshes)
+        assert all(names[i][j] == MOTION_NAMES[int(br.motion[i, j])]
+                   for i in range(br.motion.shape[0]) for j in range(br.motion.shape[1]))
+
+
+def test_parallel_sweep_returns_speeds_ascending(three_speeds):
+    s, m, rpm, res = three_speeds
+    w = res.windows
+    fwd = jg.sweep_parallel(s, m, rpm, windows=w)["equilibrium"]
+    rev = jg.sweep_parallel(s, m, rpm[::-1], windows=w)["equilibrium"]
+    np.testing.assert_array_equal(rev.rpm, rpm)
+    np.testing.assert_allclose(rev.rms, fwd.rms, rtol=1e-12)
+    np.testing.assert_allclose(rev.state, fwd.state, rtol=1e-12, atol=1e-18)
+
+
+def test_compile_time_is_reported_for_short_sweeps(three_speeds):
+    """A sweep shorter than one chunk used to report compile 0.00 s; the first run of new
+    shapes in this process does trace and compile (or load from the persistent cache), a
+    repeat compiles nothing."""
+    s, m, rpm, first = three_speeds
+    assert 0.0 < first.timing_s["compile"] <= first.timing_s["total"]
+    again = jg.sweep_continuation(s, m, rpm, direction="both", chunk=2, windows=first.windows)
+    assert again.timing_s["compile"] < 0.1 * first.timing_s["compile"]
+
+
+def test_cli_sweep_json_keeps_meshes_by_speeds(capsys):
+    """The JSON payload keeps its documented layout: per branch, lists by mesh then speed."""
+    import json
+
+    from jaxgear.cli import main
+
+    assert main(["sweep", "--train", "A", "--torque", "200", "--rpm", "6400,6600,6800", "--direction",
+                 "up", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    up = d["up"]
+    assert np.array(up["motion"]).shape == (2, 3) and np.array(up["rms_um"]).shape == (2, 3)
+    assert d["timing_s"]["compile"] >= 0.0

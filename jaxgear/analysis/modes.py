@@ -10,6 +10,7 @@ with ``k_j(t) = kbar_j``; for the paper's train ``K = diag(kbar_1, kbar_2[, kt])
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -21,6 +22,10 @@ from ..model.linear_form import linear_form
 
 class Modes(eqx.Module):
     """Natural modes of the linearised model.
+
+    Like every analysis result of jaxgear, the fields are NumPy ``float64`` arrays when
+    :func:`modes` runs on concrete parameters; under ``jax.grad``/``jit``/``vmap`` they are
+    the JAX values being traced, so the modes stay differentiable.
 
     Attributes:
         frequencies_hz: undamped natural frequencies f_n (Hz), ascending, shape (n,).
@@ -34,10 +39,10 @@ class Modes(eqx.Module):
         names: coordinate names; bodies: body names (static).
     """
 
-    frequencies_hz: jnp.ndarray
-    shapes: jnp.ndarray
-    damping_ratios: jnp.ndarray
-    body_shapes: jnp.ndarray = None
+    frequencies_hz: np.ndarray
+    shapes: np.ndarray
+    damping_ratios: np.ndarray
+    body_shapes: np.ndarray = None
     names: tuple = eqx.field(static=True, default=())
     bodies: tuple = eqx.field(static=True, default=())
 
@@ -73,11 +78,22 @@ def modes(system, dof=None) -> Modes:
             a load body.
 
     Returns:
-        :class:`Modes`: frequencies (Hz), shapes, body shapes and damping ratios.
-        Differentiable with respect to every leaf of ``system``.
+        :class:`Modes`: frequencies (Hz), shapes, body shapes and damping ratios, as
+        NumPy float64 arrays (JAX values under a transformation). Differentiable with
+        respect to every leaf of ``system``.
     """
     train = as_train(system)
     g = is_grounded(train, dof)
+    fields = _modal_arrays(train, g)
+    if not any(isinstance(v, jax.core.Tracer) for v in fields.values()):
+        fields = {k: np.asarray(v, dtype=np.float64) for k, v in fields.items()}
+    return Modes(**fields, names=train.coordinate_names(g), bodies=train.body_names)
+
+
+@eqx.filter_jit
+def _modal_arrays(train, g) -> dict:
+    """The arrays of :func:`modes` for a :class:`GearTrain` (one compiled program: a fresh
+    process loads it from the compilation cache instead of dispatching ~100 small ops)."""
     a = inverse_mass(train, g)
     k = stiffness_matrix(train, g)
     lch = jnp.linalg.cholesky(0.5 * (a + a.T))
@@ -92,8 +108,8 @@ def modes(system, dof=None) -> Modes:
     bodies = (form.t_rows.T @ jnp.linalg.solve(a, phi)) / form.inertia[:, None]
     i = jnp.argmax(jnp.abs(bodies), axis=0)
     bodies = bodies / bodies[i, jnp.arange(bodies.shape[1])][None, :]
-    return Modes(frequencies_hz=w / (2 * jnp.pi), shapes=_first_nonzero_scale(z), damping_ratios=zeta,
-                 body_shapes=bodies, names=train.coordinate_names(g), bodies=train.body_names)
+    return {"frequencies_hz": w / (2 * jnp.pi), "shapes": _first_nonzero_scale(z),
+            "damping_ratios": zeta, "body_shapes": bodies}
 
 
 __all__ = ["Modes", "modes", "driveline_stiffness_for_frequency"]

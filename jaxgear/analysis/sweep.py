@@ -37,7 +37,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_positive
+from .._errors import ParameterError, SolverError, check_positive, check_speed
+from .._runtime import compile_seconds
 from ..model.excitation import rpm_to_rad_s
 from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES
 from ..model.equations import (GearTrainModel, coordinate_count, coordinates, dynamics, excitation, mesh_forces, prepare,
@@ -106,7 +107,7 @@ def check_rpm_grid(rpm) -> np.ndarray:
     rpm = np.atleast_1d(np.asarray(rpm, float))
     if rpm.size == 0:
         raise ParameterError("rpm is empty: the speed range holds no speed")
-    check_positive("rpm", rpm, "rev/min")
+    check_speed("rpm", rpm)
     return rpm
 
 
@@ -282,11 +283,15 @@ def _motion_code(min_relative, half_backlash, depth=GRAZING_DEPTH):
 # ---- results -------------------------------------------------------------------------
 @dataclass
 class Branch:
-    """Metrics of one sweep direction or initial state, per speed (numpy arrays).
+    """Metrics of one sweep direction or initial state, per speed.
+
+    Convention (all analysis results): NumPy float64 arrays (``motion`` integer codes),
+    speeds ascending whatever order they were run in (the down sweep runs from the top
+    speed down; its rows are stored ascending), per-speed arrays shaped (speeds, ...).
 
     Attributes:
         label: "up", "down", or the initial-state name of a parallel sweep.
-        rpm: speeds in the order they were run (rev/min), shape (S,).
+        rpm: speeds (rev/min), ascending, shape (S,).
         rms: rms about the mean of (q1, q2[, xi]) (m[, rad]), shape (S, dof).
         p2p: peak-to-peak of the same, shape (S, dof).
         mean: mean of the same, shape (S, dof).
@@ -327,8 +332,8 @@ class Branch:
         return Branch(self.label, *(getattr(self, f)[i] for f in self._PER_SPEED), names=self.names)
 
     def motion_names(self):
-        """Motion types as strings, shape (meshes, S)."""
-        return [[MOTION_NAMES[int(c)] for c in self.motion[:, j]] for j in range(self.motion.shape[1])]
+        """Motion types as strings ("NI", "SSI", "DSI"), nested lists of shape (S, meshes) like ``motion``."""
+        return [[MOTION_NAMES[int(c)] for c in row] for row in self.motion]
 
     def at(self, rpm: float) -> int:
         """Index of the speed closest to ``rpm``."""
@@ -337,7 +342,16 @@ class Branch:
 
 @dataclass
 class SweepResult:
-    """A sweep: one :class:`Branch` per direction or initial state, and how it was run."""
+    """A sweep: one :class:`Branch` per direction or initial state, and how it was run.
+
+    Attributes:
+        branches: {label: :class:`Branch`}, each with the speeds ascending.
+        windows: the integration :class:`Windows`.
+        model: the model's name.
+        timing_s: wall times (s): ``total``, the whole run; ``compile``, the part JAX spent
+            tracing, lowering and compiling (or loading from the persistent compilation
+            cache), measured by JAX's own monitoring events (:func:`jaxgear._runtime.compile_seconds`).
+    """
 
     branches: dict
     windows: Windows
@@ -385,7 +399,8 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
         theta0: input-shaft angle at the start (rad), a scalar or one per speed.
 
     Returns:
-        :class:`SweepResult` with one branch per initial state.
+        :class:`SweepResult` with one branch per initial state, speeds ascending (rows of
+        a per-speed ``initial_states`` follow ``rpm`` as given, then are sorted with it).
     """
     rpm = check_rpm_grid(rpm)
     windows = windows or choose_windows(system, rpm)
@@ -404,14 +419,15 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
         y0.append(y)
     w1 = rpm_to_rad_s(jnp.asarray(rpm))
     t = time.perf_counter()
+    c0 = compile_seconds()
     out = {}
     for name, ys in zip(names, y0):
         th = jnp.broadcast_to(jnp.asarray(theta0, float), (rpm.size,))
         thetas, states, stats = _parallel(model, system, w1, ys, th, windows)
         out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash,
-                            as_train(system).coordinate_names(model.grounded))
+                            as_train(system).coordinate_names(model.grounded)).sorted()
     return SweepResult(branches=out, windows=windows, model=model.name,
-                       timing_s={"total": time.perf_counter() - t})
+                       timing_s={"total": time.perf_counter() - t, "compile": compile_seconds() - c0})
 
 
 # ---- continuation --------------------------------------------------------------------
@@ -442,23 +458,25 @@ def _run_lane(model, system, grid, y0, windows, c, lane_done, report, first_chun
     """Run one direction chunk by chunk; returns (pieces, timing dict)."""
     n = grid.size
     pad = (-n) % c
-    w1 = rpm_to_rad_s(jnp.asarray(np.concatenate([grid, np.repeat(grid[-1:], pad)])))
+    w1 = rpm_to_rad_s(np.concatenate([grid, np.repeat(grid[-1:], pad)]))   # numpy: no eager ops
     if wait_for is not None:
         wait_for.wait()
+    c0 = compile_seconds()                     # this thread's compile clock
     t0 = time.perf_counter()
-    theta, y = _start(model, system, w1[0], y0, windows)
+    theta, y = _start(model, system, jnp.asarray(w1[0]), y0, windows)
     jax.block_until_ready(y)
     timing = {"first": time.perf_counter() - t0, "chunks": []}
     pieces = []
     for k in range(0, n + pad, c):
         t_chunk = time.perf_counter()
-        theta, y, out = _continue(model, system, w1[k:k + c], y, theta, windows)
+        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows)
         jax.block_until_ready(y)
         timing["chunks"].append(time.perf_counter() - t_chunk)
         pieces.append(out)
         if first_chunk_done is not None:
             first_chunk_done.set()
         report(lane_done, min(k + c, n))
+    timing["compile"] = compile_seconds() - c0
     return pieces, timing
 
 
@@ -501,6 +519,7 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
         raise ParameterError(f"y0: need finite values of shape ({2 * n},), got {tuple(y0.shape)}")
 
     t_start = time.perf_counter()
+    c_start = compile_seconds()
     n = rpm.size
     c = max(1, min(chunk, n))
     done = [0] * len(labels)
@@ -534,19 +553,15 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
     branches = {}
     for i, lab in enumerate(labels):
         pieces, _ = results[i]
-        states = jnp.concatenate([p[0] for p in pieces])[:n]
-        thetas = jnp.concatenate([p[1] for p in pieces])[:n]
-        stats = {key: jnp.concatenate([p[2][key] for p in pieces])[:n] for key in pieces[0][2]}
+        states = np.concatenate([np.asarray(p[0]) for p in pieces])[:n]
+        thetas = np.concatenate([np.asarray(p[1]) for p in pieces])[:n]
+        stats = {key: np.concatenate([np.asarray(p[2][key]) for p in pieces])[:n] for key in pieces[0][2]}
         branches[lab] = _branch(lab, grids[i], stats, states, thetas, system.half_backlash,
                                 as_train(system).coordinate_names(model.grounded)).sorted()
     total = time.perf_counter() - t_start
-    # first-call overhead of the first lane: its start settle and first chunk ran compiled
-    # code too; subtract what they would have cost at the steady rate of its later chunks
-    timing = results[0][1]
-    chunks = timing["chunks"]
-    steady = float(np.median(chunks[1:])) if len(chunks) > 1 else 0.0
-    start_cost = steady * windows.start_blocks / max(1, c * (windows.settle_blocks + windows.measure_blocks))
-    compile_s = max(0.0, timing["first"] + chunks[0] - steady - start_cost) if steady else 0.0
+    # JAX's own trace + lower + compile time (or persistent-cache load), in this thread and
+    # in each lane's thread (jaxgear._runtime.compile_seconds), whatever the grid size
+    compile_s = compile_seconds() - c_start + sum(r[1]["compile"] for r in results)
     return SweepResult(branches=branches, windows=windows, model=model.name,
                        timing_s={"total": total, "compile": compile_s})
 

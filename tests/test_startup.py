@@ -1,0 +1,142 @@
+"""Start-up behaviour: the lazy public namespace, the persistent compilation cache and its
+switches, and the compile-time clock that the sweeps report."""
+
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import jax
+import pytest
+
+import jaxgear as jg
+from jaxgear import _runtime
+
+HEAVY = ("diffrax", "matplotlib", "jaxgear.contact.ltca", "jaxgear.contact.te_import",
+         "jaxgear.analysis.sensitivity", "jaxgear.analysis.design", "jaxgear.analysis.simulate")
+
+
+def _python(code: str, **env) -> dict:
+    """Run ``code`` in a fresh interpreter with ``env`` added (None removes a variable);
+    the code prints one JSON line, returned parsed."""
+    full = {k: v for k, v in os.environ.items()
+            if k not in ("JAX_COMPILATION_CACHE_DIR", "JAXGEAR_NO_CACHE", "XDG_CACHE_HOME")}
+    full.update({k: v for k, v in env.items() if v is not None})
+    out = subprocess.run([sys.executable, "-c", code], env=full, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_import_is_lazy_and_names_load_on_use(tmp_path):
+    """``import jaxgear`` loads JAX (x64 on) but none of the heavy layers; a name loads its
+    module on first use."""
+    code = f"""
+import json, sys
+import jaxgear
+heavy = {HEAVY!r}
+before = [m for m in heavy if m in sys.modules]
+import jax
+x64 = bool(jax.config.jax_enable_x64)
+from jaxgear import simulate
+after = [m for m in heavy if m in sys.modules]
+print(json.dumps({{"before": before, "x64": x64, "after": after}}))
+"""
+    r = _python(code, XDG_CACHE_HOME=str(tmp_path))
+    assert r["before"] == []
+    assert r["x64"] is True
+    assert "diffrax" in r["after"] and "jaxgear.analysis.simulate" in r["after"]
+    assert "matplotlib" not in r["after"]
+
+
+def test_every_exported_name_resolves_to_its_definition():
+    import importlib
+
+    assert sorted(jg.__all__) == sorted(jg._EXPORTS)
+    assert set(jg.__all__) <= set(dir(jg))
+    for name, target in jg._EXPORTS.items():
+        module, _, attr = target.partition(":")
+        want = importlib.import_module(module, "jaxgear")
+        want = getattr(want, attr) if attr else want
+        assert getattr(jg, name) is want, name
+    from jaxgear import Branch, config, modes  # noqa: F401  (the from-import path)
+
+    assert jg.analysis.sweep.Branch is Branch        # subpackages reachable as attributes
+
+
+def test_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no_such_name"):
+        jg.no_such_name  # noqa: B018
+    with pytest.raises(ImportError):
+        from jaxgear import no_such_name  # noqa: F401
+
+
+_STATUS = """
+import json, jax, jaxgear
+from jaxgear import _runtime
+jax.jit(lambda x: jax.numpy.sin(x) * 2.0 + 1.0)(jax.numpy.arange(7.0)).block_until_ready()
+print(json.dumps({"status": _runtime.cache_status(), "dir": jax.config.jax_compilation_cache_dir,
+                  "min_time": jax.config.jax_persistent_cache_min_compile_time_secs}))
+"""
+
+
+def test_cache_lives_in_the_user_cache_dir_and_is_reused(tmp_path):
+    """First process writes entries under $XDG_CACHE_HOME/jaxgear/jax; a second process
+    loads them (JAX reports a persistent-cache hit)."""
+    r = _python(_STATUS, XDG_CACHE_HOME=str(tmp_path))
+    where = tmp_path / "jaxgear" / "jax"
+    assert r["status"]["enabled"] and r["dir"] == str(where)
+    assert r["min_time"] == _runtime.MIN_COMPILE_TIME_S
+    assert any(p.name.endswith("-cache") for p in where.iterdir())
+    hits = _python("""
+import json, jax, jaxgear
+from jax import monitoring
+hits = []
+monitoring.register_event_listener(lambda e, **k: hits.append(e) if e.endswith("cache_hits") else None)
+jax.jit(lambda x: jax.numpy.sin(x) * 2.0 + 1.0)(jax.numpy.arange(7.0)).block_until_ready()
+print(json.dumps(len(hits)))
+""", XDG_CACHE_HOME=str(tmp_path))
+    assert hits >= 1
+
+
+def test_cache_switched_off_by_environment(tmp_path):
+    r = _python(_STATUS, XDG_CACHE_HOME=str(tmp_path), JAXGEAR_NO_CACHE="1")
+    assert not r["status"]["enabled"] and "JAXGEAR_NO_CACHE" in r["status"]["reason"]
+    assert r["dir"] is None
+    assert not (tmp_path / "jaxgear").exists()
+
+
+def test_user_cache_dir_is_left_alone(tmp_path):
+    mine = tmp_path / "mine"
+    r = _python(_STATUS, XDG_CACHE_HOME=str(tmp_path / "xdg"), JAX_COMPILATION_CACHE_DIR=str(mine))
+    assert r["dir"] == str(mine) and "user" in r["status"]["reason"]
+    assert r["min_time"] == 1.0                     # JAX's default threshold, not ours
+    assert not (tmp_path / "xdg").exists()
+
+
+def test_unusable_cache_dir_does_not_break_the_import(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    r = _python(_STATUS, XDG_CACHE_HOME=str(blocker))
+    assert not r["status"]["enabled"] and "unusable" in r["status"]["reason"]
+    assert r["dir"] is None
+
+
+def test_compile_clock_counts_compiles_in_this_thread_only():
+    f = jax.jit(lambda x: jax.numpy.cos(x) ** 3 - x)  # a new function: traced and compiled once
+    x = jax.numpy.arange(5.0) + 0.125
+    c0 = _runtime.compile_seconds()
+    f(x).block_until_ready()
+    c1 = _runtime.compile_seconds()
+    f(x).block_until_ready()                         # in-memory hit: nothing compiled
+    c2 = _runtime.compile_seconds()
+    assert c1 > c0 and c2 == c1
+
+    def other():
+        jax.jit(lambda x: jax.numpy.tan(x) + 3.0)(x).block_until_ready()
+
+    t = threading.Thread(target=other)
+    t.start()
+    t.join()
+    assert _runtime.compile_seconds() == c2         # another thread's compile is not ours
