@@ -41,7 +41,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_finite, check_positive
+from .._errors import ParameterError, SolverError, check_finite, check_positive, check_speed
 from ..model.excitation import rpm_to_rad_s
 from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES, motion_type
 from ..model.equations import GearTrainModel, excitation, prepare
@@ -284,7 +284,7 @@ def steady_start(system: Drivetrain, model: GearTrainModel, rpm: float, branch: 
     _need_3dof(model)
     if branch not in ("lower", "upper"):
         raise ParameterError(f"branch = {branch!r}: choose 'lower' or 'upper'")
-    check_positive("rpm", rpm, "rev/min")
+    check_speed("rpm", rpm)
     check_positive("settle", settle, "s")
     check_positive("check_window", check_window, "s")
     tq = float(np.asarray(system.motor.torque)) if torque is None else float(torque)
@@ -395,7 +395,7 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
         SolverError: an integration failed (raise ``max_steps`` if it ran out).
     """
     _need_3dof(model)
-    check_positive("rpm", rpm, "rev/min")
+    check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"scenario = {scenario!r}: build one with reversal() or drive_regen_drive()")
