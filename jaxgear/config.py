@@ -857,7 +857,7 @@ def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
 def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60, rtol=1e-12) -> GearTrain:
     """``train`` with the stiffness of its one shaft to ground set so that the lowest
     mode of the general model is at ``fd_hz`` (Hz); fixed point ``k <- k (fd / f1)^2``."""
-    from .model.mechanics import natural_frequencies_hz
+    from .model.mechanics import lowest_mode_stiffness
     from .model.paths import get_value, set_value
 
     if not np.isfinite(fd_hz) or fd_hz <= 0:
@@ -868,14 +868,12 @@ def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60
                              f" {len(grounds)}; set shaft.NAME.stiffness instead")
     name = f"shaft.{grounds[0].name}.stiffness"
     k = float(np.asarray(get_value(train, name)))
-    for _ in range(iterations):
-        f1 = float(natural_frequencies_hz(set_value(train, name, k), 3)[0])
-        new = k * (fd_hz / f1) ** 2
-        if abs(new - k) <= rtol * k:
-            return set_value(train, name, new)
-        k = new
-    raise ParameterError(f"fd = {fd_hz} Hz: {name} did not converge (last {k} N m/rad); the lowest"
-                         " mode may not be the driveline's")
+    new = lowest_mode_stiffness(lambda v: set_value(train, name, v), k, fd_hz,
+                                iterations=iterations, rtol=rtol)
+    if new is None:
+        raise ParameterError(f"fd = {fd_hz} Hz: {name} did not converge; the lowest"
+                             " mode may not be the driveline's")
+    return set_value(train, name, new)
 
 
 def describe_short_names() -> str:

@@ -20,16 +20,7 @@ import json
 import numpy as np
 
 from .._errors import ParameterError
-from ..contact.ltca import (
-    DEFINITIONS,
-    UM,
-    Modifications,
-    excitation_from_contact,
-    paper_gear_pair,
-    solve_contact,
-    table3_modifications,
-    with_ltca_excitations,
-)
+UM = 1e-6   # m per um; the contact model itself is imported by the commands that run it
 
 EXCITATIONS = ("tables", "ltca")
 
@@ -57,7 +48,7 @@ def _modification_options(parser) -> None:
     g.add_argument("--tip-relief-length", type=_um_values, default=None, metavar="UM",
                    help="roll length of each relief zone, um (default (eps_alpha - 1) p_bt)")
     g.add_argument("--tip-relief-shape", choices=["linear", "parabolic"], default="linear")
-    g.add_argument("--ltca-definition", choices=list(DEFINITIONS), default=None,
+    g.add_argument("--ltca-definition", choices=["secant", "tangent"], default=None,
                    help="how the loaded TE splits into unloaded TE and deflection: secant (default:"
                         " eps = TE at vanishing load, k = Fbar/(delta - eps)) or tangent (k = dF/d"
                         " delta, the small-vibration stiffness; q_s = Fbar/k, eps = delta - q_s)")
@@ -65,6 +56,7 @@ def _modification_options(parser) -> None:
 
 def modifications_from_args(args, train: str | None = None) -> tuple[Modifications, Modifications]:
     """(mesh 1, mesh 2) :class:`Modifications`: Table 3's for the train, then explicit options."""
+    from ..contact.ltca import Modifications, table3_modifications
     train = train or getattr(args, "train", None) or "A"
     base = table3_modifications(train)
     out = []
@@ -117,6 +109,7 @@ def _ltca_payload(ex) -> dict:
 
 def cmd_ltca(args) -> int:
     """``jaxgear ltca``: one mesh's excitation at the drive torque, as text or JSON."""
+    from ..contact.ltca import excitation_from_contact, paper_gear_pair, solve_contact
     if getattr(args, "config", None) is not None:
         raise ParameterError("jaxgear ltca works on the paper's Table 1 geometry: --config does not"
                              " apply (use --train and --torque)")
@@ -233,6 +226,7 @@ def apply_excitation(system, args):
     ``--config``) overridden by explicit options. The geometry is Table 1's, so a
     system whose base radii differ from it is refused. kt is kept as built.
     """
+    from ..contact.ltca import with_ltca_excitations
     if getattr(args, "excitation", "tables") != "ltca":
         if any(getattr(args, n, None) is not None for n in
                ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length", "ltca_definition")):

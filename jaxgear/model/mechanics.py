@@ -76,20 +76,43 @@ def natural_frequencies_hz(system, dof=None):
     return jnp.sqrt(jnp.linalg.eigvalsh(0.5 * (s + s.T))) / (2 * jnp.pi)
 
 
+def lowest_mode_stiffness(build, k0: float, fd_hz: float, *, dof=3, iterations=60, rtol=1e-12):
+    """The stiffness k (N m/rad) of one spring that puts the lowest mode of
+    ``build(k)`` at ``fd_hz`` (Hz), or None if the fixed point did not converge.
+
+    ``build(k)`` is the system with that spring at k. K is linear in k (K = K_c + k dK)
+    and M does not depend on it, so two builds give both, and the fixed-point iteration
+    ``k <- k (fd / f1)^2`` (converging because the driveline mode grows as sqrt(k) while
+    the meshes are much stiffer) runs on small numpy matrices: no JAX dispatch per step.
+    """
+    s1, s2 = build(k0), build(2.0 * k0)
+    a = np.asarray(inverse_mass(s1, dof), float)
+    k1 = np.asarray(stiffness_matrix(s1, dof), float)
+    dk = (np.asarray(stiffness_matrix(s2, dof), float) - k1) / k0
+    kc = k1 - k0 * dk
+    lch = np.linalg.cholesky(0.5 * (a + a.T))
+
+    def f1(k):
+        m = lch.T @ (kc + k * dk) @ lch
+        return float(np.sqrt(np.linalg.eigvalsh(0.5 * (m + m.T))[0])) / (2 * np.pi)
+
+    k = float(k0)
+    for _ in range(iterations):
+        new = k * (fd_hz / f1(k)) ** 2
+        if abs(new - k) <= rtol * k:
+            return new
+        k = new
+    return None
+
+
 def driveline_stiffness_for_frequency(system, fd_hz: float, *, iterations=60, rtol=1e-12) -> float:
     """The kt (N m/rad) that puts the lowest general-model mode of the paper's
-    Drivetrain at ``fd_hz`` (docs/model.md 7).
-
-    Fixed-point iteration ``kt <- kt (fd / f1)^2``, which converges because the
-    driveline mode frequency grows as sqrt(kt) while the meshes are much stiffer.
-    """
+    Drivetrain at ``fd_hz`` (docs/model.md 7), by :func:`lowest_mode_stiffness`."""
     if not np.isfinite(fd_hz) or fd_hz <= 0:
         raise ParameterError(f"fd = {fd_hz} Hz: must be finite and positive")
     kt = float(np.asarray(system.kt))
-    for _ in range(iterations):
-        f1 = float(natural_frequencies_hz(eqx.tree_at(lambda s: s.kt, system, kt), 3)[0])
-        new = kt * (fd_hz / f1) ** 2
-        if abs(new - kt) <= rtol * kt:
-            return new
-        kt = new
-    raise RuntimeError(f"kt for fd = {fd_hz} Hz did not converge (last kt = {kt} N m/rad)")
+    out = lowest_mode_stiffness(lambda k: eqx.tree_at(lambda s: s.kt, system, k), kt, fd_hz,
+                                iterations=iterations, rtol=rtol)
+    if out is None:
+        raise RuntimeError(f"kt for fd = {fd_hz} Hz did not converge")
+    return out
