@@ -35,7 +35,7 @@ RATE_SCALE = 1e-6 * 1e4    # m/s per unit of the integrated rates
 
 
 class TimeHistory(eqx.Module):
-    """A simulated time history (SI units).
+    """A simulated time history (SI units; numpy float64 arrays, samples along axis 0).
 
     Attributes:
         t: times (s), shape (N,).
@@ -69,9 +69,9 @@ class TimeHistory(eqx.Module):
     @property
     def contact_state(self):
         """Per sample and mesh: +1 drive flank, 0 backlash, -1 coast flank (exact rule)."""
-        b = self.half_backlash
-        rel = self.relative
-        return jnp.where(rel > b, 1, jnp.where(rel < -b, -1, 0))
+        b = np.asarray(self.half_backlash)
+        rel = np.asarray(self.relative)
+        return np.where(rel > b, 1, np.where(rel < -b, -1, 0))
 
     def window(self, start: float):
         """Boolean mask of the samples with t >= ``start`` (s)."""
@@ -187,10 +187,16 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     check_result(result, f"simulate at {rpm} rpm")
     if not np.all(np.isfinite(np.asarray(q))) or not np.all(np.isfinite(np.asarray(qd))):
         raise SolverError(f"simulate at {rpm} rpm: the state became non-finite")
-    return TimeHistory(t=ts, q=q, qd=qd, force=force, relative=rel,
-                       half_backlash=train.half_backlash, mean_force=train.mean_mesh_forces(),
-                       rpm=float(rpm), num_steps=int(steps), shaft_torque=tau,
-                       names=train.coordinate_names(model.grounded), final_state=y_end)
+    a = _numpy
+    return TimeHistory(t=a(ts), q=a(q), qd=a(qd), force=a(force), relative=a(rel),
+                       half_backlash=a(train.half_backlash), mean_force=a(train.mean_mesh_forces()),
+                       rpm=float(rpm), num_steps=int(steps), shaft_torque=a(tau),
+                       names=train.coordinate_names(model.grounded), final_state=a(y_end))
+
+
+def _numpy(x):
+    """A result array as numpy float64 (the convention of every analysis result)."""
+    return np.asarray(x, dtype=float)
 
 
 def saved_values_per_sample(n_coordinates: int, n_meshes: int) -> int:

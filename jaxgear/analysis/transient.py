@@ -328,7 +328,7 @@ class TransientResult(eqx.Module):
     history: TimeHistory
     scenario: Scenario
     start: SteadyStart
-    reference_force: jnp.ndarray
+    reference_force: np.ndarray
 
 
 def _carry_state(model, old, new, t, y, rpm):
@@ -348,11 +348,11 @@ def _carry_state(model, old, new, t, y, rpm):
 
 
 def _concat(histories, mean_force):
-    t = jnp.concatenate([histories[0].t] + [h.t[1:] for h in histories[1:]])
+    t = np.concatenate([histories[0].t] + [h.t[1:] for h in histories[1:]])
 
     def cat(name):
         parts = [getattr(histories[0], name)] + [getattr(h, name)[1:] for h in histories[1:]]
-        return jnp.concatenate(parts)
+        return np.concatenate(parts)
 
     return TimeHistory(t=t, q=cat("q"), qd=cat("qd"), force=cat("force"), relative=cat("relative"),
                        half_backlash=histories[0].half_backlash, mean_force=mean_force,
@@ -438,9 +438,9 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
         histories.append(h)
         y = h.final_state
         prev = seg
-    hist = _concat(histories, first.mean_mesh_forces())
+    hist = _concat(histories, np.asarray(first.mean_mesh_forces(), float))
     tmax = max(abs(float(t)) for t in scenario.torques)
-    ref = jnp.abs(system.mean_mesh_forces(tmax))
+    ref = np.abs(np.asarray(system.mean_mesh_forces(tmax), float))
     return TransientResult(history=hist, scenario=scenario, start=start, reference_force=ref)
 
 
