@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
+import os
 import subprocess
 import sys
 
@@ -39,8 +40,9 @@ print(json.dumps({"file": jg.__file__, "warm_s": ts,
 
 
 def run(path, repeats):
+    env = dict(os.environ, JAXGEAR_NO_CACHE="1")   # the old commit has no cache: compare alike
     out = subprocess.run([sys.executable, "-c", RUN, str(path), str(repeats)], capture_output=True,
-                         text=True, check=True)
+                         text=True, check=True, env=env)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -2,7 +2,8 @@
 
     python benchmarks/fig2_sweep.py [--scipy-speeds 4]
 
-Prints: the cold time (a fresh process: import, compile and run), the warm time (a
+Prints: the cold time (a fresh process without the compilation cache: import, compile
+and run), the warm time (a
 second sweep in one process), the rms error against a converged run (4x smaller
 step, 5x longer window, twice the settle), and a plain scipy ``solve_ivp`` (RK45)
 implementation of the same NTI equations run at matched accuracy on a few speeds of
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
@@ -90,7 +92,10 @@ def main():
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
 
-    out = subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True, check=True)
+    # a first-ever cold start: the persistent compilation cache off (benchmarks/startup.py
+    # times the second cold start, with the cache)
+    env = dict(os.environ, JAXGEAR_NO_CACHE="1")
+    out = subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True, check=True, env=env)
     cold = json.loads(out.stdout.strip().splitlines()[-1])
 
     import jaxgear as jg
