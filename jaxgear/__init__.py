@@ -121,6 +121,8 @@ _EXPORTS = {
     "steady_response": ".analysis.sensitivity:steady_response",
     "get_params": ".analysis.design:get_params",
     "set_params": ".analysis.design:set_params",
+    "validate": ".model.params:validate",
+    "ContactDesign": ".analysis.design:ContactDesign",
     "with_crown": ".analysis.design:with_crown",
     "reflected_inertia": ".analysis.design:reflected_inertia",
     "separation": ".analysis.sensitivity:separation",

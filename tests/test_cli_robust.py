@@ -142,8 +142,8 @@ def no_work(monkeypatch):
     contact model."""
     import jaxgear.cli.app as app
     import jaxgear.cli.common as common
-    import jaxgear.cli.ltca as ltca
     import jaxgear.cli.transient as transient
+    import jaxgear.contact.ltca as ltca
     import jaxgear.figures as figures
 
     def work(*a, **k):

@@ -5,10 +5,14 @@ with small grids and few iterations, so a notebook that no longer runs against t
 package fails the tests. Nothing is written back.
 """
 
+import ast
 import os
+import re
 from pathlib import Path
 
 import pytest
+
+import jaxgear as jg
 
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
@@ -19,6 +23,36 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("
 
 def test_there_are_four_notebooks():
     assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04"]
+
+
+#: What a notebook may import: the public package and the libraries a user has anyway.
+ALLOWED_IMPORTS = {"os", "time", "numpy", "matplotlib", "matplotlib.pyplot", "jax", "jax.numpy",
+                   "optax", "jaxgear"}
+
+
+def _code(path):
+    nb = nbformat.read(path, as_version=4)
+    lines = "\n".join(c.source for c in nb.cells if c.cell_type == "code").splitlines()
+    return "\n".join(line for line in lines if not line.lstrip().startswith(("%", "!")))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_uses_the_public_api_only(path):
+    """A notebook is a how-to on the public API: it imports jaxgear as a whole (no
+    ``jaxgear.analysis`` or private module) and every ``jg.NAME`` it uses is exported."""
+    tree = ast.parse(_code(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            mods = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            mods = [node.module or ""]
+        else:
+            continue
+        for m in mods:
+            assert m in ALLOWED_IMPORTS, f"{path.name} imports {m}"
+    used = set(re.findall(r"\bjg\.([A-Za-z_][A-Za-z0-9_]*)", _code(path)))
+    assert used, path.name
+    assert not (used - set(jg.__all__)), f"{path.name} uses non-public {sorted(used - set(jg.__all__))}"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])

@@ -293,3 +293,35 @@ def test_command_line_out_writes_json_and_chart(tmp_path, capsys):
     with pytest.raises(jg.ParameterError):
         bad.func(bad)
     assert not (tmp_path / "b").exists()
+
+
+def test_check_profile_finds_a_wrong_derivative(train_a200):
+    """``check_profile`` compares a profile's derivatives with central differences: the
+    forward-mode ones agree (1e-4), a derivative off by 10% is reported as 0.1 (the check can
+    fail), and ``separation`` is False off resonance from the equilibrium (q1 stays above b1)."""
+    s = design.set_param(train_a200, "ripple", 0.3)
+    rpm = [5000.0, 8000.0]
+    w = sens.gradient_windows(s, rpm)
+    rms, drms, obj = sens.sensitivity_profile(s, sens.gradient_model(), rpm, ["I1", "ze"],
+                                              branch="equilibrium", windows=w)
+    chk = jg.check_profile(obj, s, ["I1", "ze"], drms, at=[8000.0])
+    assert chk["rpm"].tolist() == [8000.0] and chk["branch"] == ["equilibrium"]
+    assert chk["worst"] < 1e-4
+    wrong = {"I1": drms["I1"] * 1.1, "ze": drms["ze"]}
+    bad = jg.check_profile(obj, s, ["I1", "ze"], wrong, at=[8000.0])
+    assert bad["relative_difference"]["I1"][0] == pytest.approx(0.1, rel=1e-3)
+    sep = jg.separation(obj, s)
+    r = sens.steady_response(s, obj.model, obj.starts, obj.windows)
+    np.testing.assert_array_equal(sep, np.asarray(r.min_relative) < np.asarray(s.half_backlash))
+    assert sep.shape == (2, 2) and not sep.any()
+    with pytest.raises(jg.ParameterError, match=r"at = \[6000.0\] rev/min"):
+        jg.check_profile(obj, s, ["I1"], drms, at=[6000.0])
+
+
+def test_get_params_returns_numpy_float64(train_a200):
+    """Results are NumPy float64 (they print and serialise as numbers) and feed back unchanged."""
+    p = jg.get_params(train_a200, "I1,ze,b1,crown")
+    assert all(type(v) is np.float64 for v in p.values())
+    assert p == {"I1": 0.012, "ze": float(train_a200.motor.ze), "b1": float(train_a200.half_backlash[0]),
+                 "crown": 0.0}
+    assert jg.get_params(jg.set_params(train_a200, p), list(p)) == p

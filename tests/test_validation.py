@@ -113,7 +113,6 @@ def test_every_route_gives_the_same_error(train_a200, capsys, name, value, start
     assert err == f"jaxgear sweep: error: {api}\n"
 
 
-@pytest.mark.xfail(strict=True, reason="needs validate(system) in jaxgear/analysis/design.py set_params")
 def test_set_params_on_the_drivetrain_checks_ranges(train_a200):
     with pytest.raises(ParameterError, match=r"motor\.ripple = 50\.0"):
         jg.set_params(train_a200, {"ripple": 50.0})

@@ -328,8 +328,14 @@ def get_param(system: Drivetrain, name: str):
 
 
 def get_params(system: Drivetrain, names) -> dict:
-    """{name: value} of the named parameters (SI units)."""
-    return {n: get_param(system, n) for n in check_names(names)}
+    """{name: value} of the named parameters, NumPy ``float64`` scalars (SI units).
+
+    A result, so NumPy (the package's convention for results): the values print, compare
+    and serialise as plain numbers, and feed straight back into :func:`set_params`. The
+    system must be concrete; inside ``jit``/``grad`` use :func:`get_param`, which returns
+    a (traceable) 0-d JAX array.
+    """
+    return {n: np.float64(np.asarray(get_param(system, n))) for n in check_names(names)}
 
 
 def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
@@ -368,10 +374,14 @@ def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
 
 
 def set_params(system: Drivetrain, values: dict) -> Drivetrain:
-    """``system`` with every ``{name: value}`` set (in the order given)."""
+    """``system`` with every ``{name: value}`` set (in the order given), then checked
+    as a whole (:func:`jaxgear.validate`: the ranges of docs/model.md, "Validity
+    ranges"; traced values are skipped, so this works inside ``jit``/``grad``)."""
+    from ..model.params import validate
+
     for n, v in values.items():
         system = set_param(system, n, v)
-    return system
+    return validate(system)
 
 
 def bounds(system: Drivetrain, name: str) -> tuple[float, float]:

@@ -679,11 +679,62 @@ def _profile(obj, system, p0, mode):
     return v, g
 
 
+
+# ---- checks of a profile (added for the notebooks; nothing above depends on them) ---------
+def separation(objective: Objective, system: Drivetrain) -> np.ndarray:
+    """Whether mesh j leaves its drive flank in run i of ``objective``: the measuring window's
+    minimum of ``q_j - e_j`` is below ``b_j`` (m). NumPy bool, shape (S, meshes)."""
+    r = _response(objective, system)
+    return np.asarray(r.min_relative) < np.asarray(system.half_backlash)[None, :]
+
+
+def check_profile(objective: Objective, system: Drivetrain, names, gradient: dict, *, at=None,
+                  rel_step: float = 1e-4, threshold: float = 1e-3) -> dict:
+    """Automatic derivatives of a :func:`sensitivity_profile` against central differences.
+
+    Args:
+        objective, gradient: the objective and {name: d rms / dp (S,)} that
+            :func:`sensitivity_profile` returned.
+        names: the parameters to check.
+        at: speeds (rev/min) to check, every branch at each; default every run.
+        rel_step: the finite-difference step (:func:`finite_difference_steps`).
+        threshold: derivatives whose scaled size ``|dJ/dp| u / J`` (u = |p|, or 1 for
+            ze, ripple_phase, crown and p = 0) is below it are not compared (NaN).
+
+    Returns:
+        dict of NumPy arrays over the checked runs: ``rpm`` (rev/min), ``branch`` (names),
+        ``separates`` (mesh 1 leaves its drive flank), ``relative_difference``
+        {name: |AD - FD| / |FD|} and ``worst`` (the largest, float).
+    """
+    names = check_names(names)
+    idx = np.arange(objective.starts.size)
+    if at is not None:
+        want = np.atleast_1d(np.asarray(at, float))
+        idx = idx[np.isin(np.asarray(objective.starts.rpm), want)]
+        if idx.size == 0:
+            raise ParameterError(f"at = {want.tolist()!r} rev/min: none of these speeds is in the profile")
+    sub = Objective(kind=objective.kind, model=objective.model, starts=objective.starts.select(idx),
+                    windows=objective.windows, index=objective.index, exponent=objective.exponent,
+                    temperature=objective.temperature, checkpoint=objective.checkpoint)
+    fd = profile_finite_differences(sub, system, names, rel_step=rel_step)
+    rms = np.asarray(_response(sub, system).rms)[:, objective.index]
+    rel = {}
+    for n in names:
+        p = abs(float(np.asarray(get_param(system, n))))
+        u = 1.0 if (p == 0 or n in ("ze", "ripple_phase", "crown")) else p
+        ad, f = np.asarray(gradient[n])[idx], np.asarray(fd[n])
+        significant = np.abs(f) * u / rms > threshold
+        rel[n] = np.where(significant, np.abs(ad - f) / np.where(significant, np.abs(f), 1.0), np.nan)
+    worst = max([float(np.nanmax(r)) for r in rel.values() if np.any(np.isfinite(r))], default=0.0)
+    return {"rpm": np.asarray(sub.starts.rpm, float), "branch": sub.starts.labels,
+            "separates": separation(sub, system)[:, 0], "relative_difference": rel, "worst": worst}
+
 __all__ = [
     "GRADIENT_WIDTH", "GRADIENT_STEPS_PER_CYCLE", "FORCE_TEMPERATURE", "PEAK_EXPONENT", "OBJECTIVES",
     "gradient_model", "gradient_windows", "Starts", "starts_from_equilibrium", "starts_from_sweep",
     "Response", "steady_response", "power_mean", "Objective", "make_objective", "evaluate", "response",
     "value_and_gradient", "exact_is_smooth", "finite_difference_steps", "finite_differences",
-    "elasticities", "sensitivity_profile", "profile_finite_differences", "BRANCHES",
+    "elasticities", "sensitivity_profile", "profile_finite_differences", "BRANCHES", "separation",
+    "check_profile",
 ]
 
