@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .._errors import ParameterError
+from .._errors import ParameterError, check_speed
 from ..model.graph import as_train
 from ..model.mechanics import is_grounded
 from .modes import modes
@@ -125,6 +125,7 @@ def _check_range(rpm_min, rpm_max):
         raise ParameterError(f"rpm range = ({rpm_min!r}, {rpm_max!r}): need two numbers (rev/min)") from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or not (0.0 < lo < hi):
         raise ParameterError(f"rpm range = {lo:g}:{hi:g} rev/min: need 0 < rpm_min < rpm_max, finite")
+    check_speed("rpm_max", hi)
     return lo, hi
 
 
