@@ -337,3 +337,21 @@ def test_floats_are_written_as_typed_and_read_back(capsys, train_a200, form):
     assert len(la) == len(lb)
     for a, b in zip(la, lb):
         np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-12)
+
+
+def test_a_transient_scenario_is_checked_before_any_work(monkeypatch):
+    """run_transient checks every reversal of its scenario against the tables' torque band
+    (docs/model.md, Validity ranges) before it integrates: 200 -> -1e9 N m on the 200 N m
+    tables is refused naming motor.regen_torque; the paper's 200 -> -200 N m is not."""
+    from jaxgear.analysis import transient as T
+
+    def no_work(*a, **k):
+        raise AssertionError("integrated before checking the scenario")
+
+    monkeypatch.setattr(T, "steady_start", no_work)
+    s = jg.paper_train(damping="transient")
+    m = jg.make_model("3dof")
+    with pytest.raises(ParameterError, match=r"motor\.regen_torque = -1000000000\.0 N m"):
+        T.run_transient(s, m, 9000.0, T.reversal(200.0, -1e9, 0.05), 0.1)
+    with pytest.raises(AssertionError, match="integrated"):     # valid: it goes on to work
+        T.run_transient(s, m, 9000.0, T.reversal(200.0, -200.0, 0.05), 0.1)

@@ -399,6 +399,10 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
     check_positive("duration", duration, "s")
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"scenario = {scenario!r}: build one with reversal() or drive_regen_drive()")
+    from ..model.params import validate
+
+    for i in range(len(scenario.times)):       # each reversal within the tables' torque band
+        validate(segment_system(system, scenario, i))
     first = steady_system(system, scenario.torques[0], scenario.ripple)
     if isinstance(start, str):
         start = steady_start(first, model, rpm, start, settle=settle, kicks=kicks, rtol=rtol,
