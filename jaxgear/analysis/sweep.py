@@ -162,6 +162,34 @@ def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
 # ---- the integrator ------------------------------------------------------------------
 
 
+def rk4_steps(model, form, ex, y, h):
+    """Classical RK4 steps of length ``h`` (s) under precomputed excitations.
+
+    Args:
+        ex: the :class:`jaxgear.model.equations.Excitation` at the 2 N + 1 half-step
+            times ``t0, t0 + h/2, ..., t0 + N h`` (leading axis).
+        y: state at ``t0``, shape (2 n,).
+
+    Returns (ys, stages): the N step-end states, shape (N, 2 n), and the excitations at
+    (step starts, midpoints, step ends).
+    """
+    stages = (jax.tree_util.tree_map(lambda a: a[0:-1:2], ex),
+              jax.tree_util.tree_map(lambda a: a[1::2], ex),
+              jax.tree_util.tree_map(lambda a: a[2::2], ex))
+
+    def step(y, e):
+        e0, em, e1 = e
+        k1 = dynamics(model, form, y, e0)
+        k2 = dynamics(model, form, y + h / 2 * k1, em)
+        k3 = dynamics(model, form, y + h / 2 * k2, em)
+        k4 = dynamics(model, form, y + h * k3, e1)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return y, y
+
+    _, ys = jax.lax.scan(step, y, stages)
+    return ys, stages
+
+
 def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=None, acc0=None,
             record=False, checkpoint=False):
     """Integrate ``n_blocks`` blocks of RK4 steps from shaft angle ``theta`` (rad).
@@ -192,21 +220,8 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     def one_block(carry, kb):
         y, acc = carry
         ts = t0 + (kb * block + jnp.arange(2 * block + 1) / 2.0) * h
-        ex = ex_at(ts)
-        stages = (jax.tree_util.tree_map(lambda a: a[0:-1:2], ex),
-                  jax.tree_util.tree_map(lambda a: a[1::2], ex),
-                  jax.tree_util.tree_map(lambda a: a[2::2], ex))
-
-        def step(y, e):
-            e0, em, e1 = e
-            k1 = dynamics(model, form, y, e0)
-            k2 = dynamics(model, form, y + h / 2 * k1, em)
-            k3 = dynamics(model, form, y + h / 2 * k2, em)
-            k4 = dynamics(model, form, y + h * k3, e1)
-            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            return y, y
-
-        y, ys = jax.lax.scan(step, y, stages)
+        ys, stages = rk4_steps(model, form, ex_at(ts), y, h)
+        y = ys[-1]
         if accumulate is not None or record:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
             zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])

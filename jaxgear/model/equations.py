@@ -169,30 +169,40 @@ def _form(model, system):
     return system if isinstance(system, LinearForm) else prepare(model, system)[1]
 
 
-def mesh_forces(model: GearTrainModel, form, y, exc: Excitation) -> MeshState:
-    """Mesh forces of Eq. (4), ``F = k g(q - e) + c h (q' - e')``, for the state y (SI)."""
+def mesh_forces(model: GearTrainModel, form, y, exc: Excitation, side=None) -> MeshState:
+    """Mesh forces of Eq. (4), ``F = k g(q - e) + c h (q' - e')``, for the state y (SI).
+
+    ``side`` (exact law only): hold every mesh on a given branch of the law (+1 drive flank,
+    0 backlash, -1 coast flank) instead of the one its deflection is on; the event-located
+    steps of :mod:`jaxgear.analysis.shooting` use it to end a step at a contact change.
+    """
     form = _form(model, form)
     n, m = form.n, form.n_mesh
     z, zd = apply_q(form, y[:n])[:m], apply_q(form, y[n:])[:m]
     b = form.half_backlash
     rel = z - exc.offset
-    g = model.backlash.gap(rel, b)
-    h = model.backlash.contact(rel, b)
+    if side is None:
+        g = model.backlash.gap(rel, b)
+        h = model.backlash.contact(rel, b)
+    else:
+        g = model.backlash.gap_on(rel, b, side)
+        h = model.backlash.contact_on(side)
     h_damp = jnp.ones_like(h) if model.damping_in_backlash else h
     force = exc.stiffness * g + form.mesh_c * h_damp * (zd - exc.offset_rate)
     return MeshState(force=force, contact=h, relative=rel)
 
 
-def dynamics(model: GearTrainModel, form, y, exc: Excitation):
+def dynamics(model: GearTrainModel, form, y, exc: Excitation, side=None):
     """State derivative y' for state y = (x, x') under the excitation ``exc`` (Eqs. 5-7).
 
     ``form`` is the train's :class:`LinearForm` (or the train itself). The small
     matrix products are written as broadcast sums, which XLA fuses into a few kernels.
+    ``side``: see :func:`mesh_forces`.
     """
     form = _form(model, form)
     n, m = form.n, form.n_mesh
     x, v = y[:n], y[n:]
-    ms = mesh_forces(model, form, y, exc)
+    ms = mesh_forces(model, form, y, exc, side)
     if form.shaft_k.shape[0]:
         z, zd = apply_q(form, x)[m:], apply_q(form, v)[m:]
         lam = jnp.concatenate([ms.force, form.shaft_k * z + form.shaft_c * zd])

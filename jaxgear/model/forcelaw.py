@@ -41,6 +41,18 @@ class ExactBacklash(AbstractBacklash):
     def contact(self, x, b):
         return (jnp.abs(x) > b).astype(x.dtype)
 
+    def side(self, x, b):
+        """Which branch x is on: +1 drive flank (x > b), -1 coast flank (x < -b), 0 in the backlash."""
+        return jnp.where(x > b, 1.0, jnp.where(x < -b, -1.0, 0.0)).astype(x.dtype)
+
+    def gap_on(self, x, b, side):
+        """g(x) on a given branch ``side`` (held fixed, e.g. over a step that ends at a switch)."""
+        return jnp.where(side > 0, x - b, jnp.where(side < 0, x + b, 0.0 * x))
+
+    def contact_on(self, side):
+        """h on a given branch: 1 on either flank, 0 in the backlash."""
+        return jnp.abs(side)
+
 
 class SmoothBacklash(AbstractBacklash):
     """Softplus-smoothed dead zone of width ``width`` (m).
