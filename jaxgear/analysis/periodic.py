@@ -1,0 +1,232 @@
+"""Periodic steady states: the problem interface shared by shooting and harmonic balance.
+
+A periodic problem is a residual ``F(u, lam) = 0`` (a JAX function, differentiable in
+both arguments) whose zeros are the periodic orbits of one gear train at the value
+``lam`` of one continuation parameter: the input speed (``"rpm"``, rev/min) or any
+named design parameter (:func:`jaxgear.analysis.design.set_param`: ``ripple``,
+``torque``, ``I1``, a dotted graph name such as ``body.g1.inertia``, ...), in SI units.
+
+The period is the forcing's fundamental period (docs/model.md 10):
+``tau_f = 2 pi / (w1 GCD(orders))`` with the GCD over the rationals of every mesh order
+and the ripple order Ze (:meth:`GearTrain.fundamental_order`); for the paper's train
+with Ze = 12 it is 20.5 input revolutions (246 ripple cycles, 410 and 165 mesh cycles).
+
+Ze as a continuous parameter: the period holds the ripple's cycle count (``tau_f`` in
+revolutions scales as ``Ze0 / Ze``), so derivatives and continuation in ``ze`` move the
+ripple frequency with the period, and only the mesh excitations drift in phase over the
+period. That is exact for a ripple-only excitation and otherwise as small as the mesh
+excitation's share of the response (docs/model.md 10).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._errors import ParameterError, check_speed
+from ..model.equations import GearTrainModel, prepare
+from ..model.excitation import rpm_to_rad_s
+from ..model.graph import as_train
+
+#: Parameter name of the input speed (rev/min).
+SPEED = "rpm"
+
+
+def excited_orders(system, model: GearTrainModel | None = None) -> list:
+    """The base orders (per input revolution, exact fractions) of the excitations that are on:
+    mesh j when it has a static-deflection or unloaded-TE harmonic (or, for a time-varying
+    stiffness model, a stiffness harmonic); the ripple order Ze when a ripple harmonic is on.
+    With ``model`` None every mesh order and Ze count."""
+    from fractions import Fraction
+
+    from ..model.equations import TimeVaryingStiffness
+
+    train = as_train(system)
+    orders = list(train.structure.orders)
+    ze = Fraction(float(np.asarray(train.motor.ze))).limit_denominator(1000)
+    if model is None:
+        return orders + [ze]
+    tv = isinstance(model.stiffness, TimeVaryingStiffness)
+    out = []
+    for order, mesh in zip(orders, train.meshes):
+        ex = mesh.excitation
+        amps = [ex.delta, ex.upsilon] + ([ex.kappa] if tv else [])
+        if any(np.any(np.asarray(a) != 0) for a in amps):
+            out.append(order)
+    if np.any(np.asarray(train.motor.ripple) != 0):
+        out.append(ze)
+    return out
+
+
+EXCITATIONS = ("all", "ripple", "mesh")
+
+
+def excitation_only(system, which: str = "all"):
+    """``system`` with only some of its excitations: "all" (as given), "ripple" (every mesh
+    harmonic, kappa, delta and upsilon, set to zero: the motor ripple alone, so the period is
+    the ripple period) or "mesh" (the ripple set to zero). Returns a :class:`GearTrain`.
+
+    With the paper's TE tables the Fig. 2 jump region is a ripple resonance modulated by a
+    weak mesh combination tone one fundamental harmonic away (orders 20 - 330/41 = 11.95 and
+    Ze = 12): near the folds the 20.5-revolution orbits form canard-like families in
+    parameter windows of 1e-6 rpm (docs/model.md 10), so its S-curve is traced on "ripple".
+    """
+    if which not in EXCITATIONS:
+        raise ParameterError(f"excitation = {which!r}: choose one of {', '.join(EXCITATIONS)}")
+    if which == "all":
+        return as_train(system)
+    return scale_excitation(system, mesh=0.0 if which == "ripple" else 1.0,
+                            ripple=0.0 if which == "mesh" else 1.0)
+
+
+def scale_excitation(system, mesh=1.0, ripple=1.0):
+    """``system`` (as a :class:`GearTrain`) with every mesh harmonic (kappa, delta, upsilon)
+    scaled by ``mesh`` and the ripple by ``ripple`` (traceable; e.g. a homotopy from a
+    ripple-only orbit to the orbit with the full TE tables)."""
+    train = as_train(system)
+    meshes = []
+    for mesh_ in train.meshes:
+        ex = mesh_.excitation
+        ex = eqx.tree_at(lambda e: (e.kappa, e.delta, e.upsilon), ex,
+                         (ex.kappa * mesh, ex.delta * mesh, ex.upsilon * mesh))
+        meshes.append(eqx.tree_at(lambda m: m.excitation, mesh_, ex))
+    train = eqx.tree_at(lambda t: t.meshes, train, tuple(meshes))
+    return eqx.tree_at(lambda t: t.motor.ripple, train, jnp.asarray(train.motor.ripple) * ripple)
+
+
+def period_revolutions(system, model: GearTrainModel | None = None) -> float:
+    """Fundamental period tau_f in input revolutions: 1 / GCD over the rationals of the
+    :func:`excited_orders` (20.5 for the paper's train at Ze = 12 with its TE tables; one
+    ripple period, 1 / Ze, for a ripple-only excitation)."""
+    from ..model.graph import rational_gcd
+
+    orders = excited_orders(system, model)
+    if not orders:
+        raise ParameterError("the train has no periodic excitation (no ripple and no mesh harmonics):"
+                             " its steady state is the static equilibrium")
+    order = rational_gcd(orders)
+    if order <= 0:
+        raise ParameterError("the excitation orders have no common period (fundamental order 0)")
+    return float(1 / order)
+
+
+def check_parameter(system, name: str) -> str:
+    """``name`` if it is ``"rpm"`` or a design parameter of ``system``; ParameterError otherwise."""
+    if name == SPEED:
+        return name
+    from .design import check_names
+
+    check_names([name])
+    return name
+
+
+def apply_parameter(system, name: str, value, rpm=None):
+    """(system, w1 rad/s) at the parameter value ``value`` (traceable).
+
+    ``name == "rpm"``: ``value`` is the input speed (rev/min) and the system is unchanged;
+    otherwise the named parameter is set (:func:`jaxgear.analysis.design.set_param`)
+    and the speed is ``rpm`` (rev/min).
+    """
+    if name == SPEED:
+        return system, rpm_to_rad_s(value)
+    from .design import set_param
+
+    if rpm is None:
+        raise ParameterError(f"continuation in {name!r} needs the speed rpm")
+    return set_param(system, name, value), rpm_to_rad_s(rpm)
+
+
+class AbstractPeriodicProblem(eqx.Module):
+    """Interface: the periodic orbits of ``system`` under ``model`` as zeros of a residual.
+
+    Final subclasses (:class:`jaxgear.analysis.shooting.Shooting`,
+    :class:`jaxgear.analysis.hbm.HarmonicBalance`) choose the unknowns ``u`` (a flat
+    float64 vector of ``size`` entries); everything else (Newton, continuation,
+    bifurcations, fold gradients) works on this interface.
+
+    Attributes:
+        model: the equations (:func:`jaxgear.make_model`).
+        system: the gear train (a :class:`GearTrain` or the paper's Drivetrain), SI units.
+        parameter: "rpm" or a design-parameter name (see the module doc).
+        rpm: input speed (rev/min) when the parameter is not the speed.
+        revs: nominal fundamental period in input revolutions (:func:`period_revolutions`).
+        ze0: the ripple order Ze at which ``revs`` holds (see the module doc).
+    """
+
+    model: GearTrainModel
+    system: object
+    parameter: str = eqx.field(static=True)
+    rpm: float | None = eqx.field(static=True)
+    revs: float = eqx.field(static=True)
+    ze0: float = eqx.field(static=True)
+
+    def at(self, lam):
+        """(system, w1 rad/s, period s) at the parameter value ``lam`` (traceable)."""
+        system, w1 = apply_parameter(self.system, self.parameter, lam, self.rpm)
+        period = 2 * jnp.pi * self.revs * self.ze0 / jnp.asarray(as_train(system).motor.ze, float) / w1
+        return system, w1, period
+
+    @property
+    def n(self) -> int:
+        """Integrated coordinates n (the state has 2 n entries)."""
+        return prepare(self.model, self.system)[1].n
+
+    @property
+    @abc.abstractmethod
+    def size(self) -> int:
+        """Number of unknowns in ``u``."""
+
+    @abc.abstractmethod
+    def residual(self, u, lam):
+        """F(u, lam), shape (size,); zero on a periodic orbit (scaled to O(1) per unknown)."""
+
+    @abc.abstractmethod
+    def state(self, u, lam):
+        """The state y = (x, x') at t = 0 (SI), shape (2 n,), of the orbit ``u``."""
+
+    @abc.abstractmethod
+    def from_state(self, y0, lam):
+        """Unknowns ``u`` of the orbit through the state y0 at t = 0 (an initial guess)."""
+
+    @abc.abstractmethod
+    def rms(self, u, lam):
+        """rms about the mean over one period of the reported coordinates (mesh
+        deflections q_j m, shaft twists rad), shape (C,)."""
+
+    def linearise(self, u, lam):
+        """(F, dF/du (size, size), dF/dlam (size,)) at (u, lam); forward mode by default."""
+        f = lambda uu, ll: self.residual(uu, ll)
+        r = f(u, lam)
+        fu = jax.jacfwd(f, 0)(u, lam)
+        fl = jax.jvp(lambda ll: f(u, ll), (lam,), (jnp.ones_like(lam),))[1]
+        return r, fu, fl
+
+    def monodromy(self, u, lam):
+        """Monodromy matrix of the orbit (2 n, 2 n): by default the RK4 period map's Jacobian at
+        :meth:`state` (:func:`jaxgear.analysis.shooting.monodromy_at`)."""
+        from .shooting import monodromy_at
+
+        return monodromy_at(self, self.state(u, lam), lam)
+
+    def with_system(self, system) -> "AbstractPeriodicProblem":
+        """The same problem on another (e.g. perturbed or traced) system."""
+        return eqx.tree_at(lambda p: p.system, self, system)
+
+
+def check_value(name: str, value) -> float:
+    """A parameter value as a finite float (the speed also within the speed limit)."""
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} = {value!r}: must be finite")
+    if name == SPEED:
+        check_speed("rpm", np.asarray([v]))
+    return v
+
+
+__all__ = ["SPEED", "EXCITATIONS", "excitation_only", "scale_excitation", "excited_orders", "period_revolutions", "check_parameter", "apply_parameter",
+           "AbstractPeriodicProblem", "check_value"]

@@ -1,0 +1,317 @@
+"""Periodic orbits by multiple shooting on the sweep's RK4 map, and their Floquet multipliers.
+
+The fundamental period tau_f (:mod:`jaxgear.analysis.periodic`) is cut into ``segments``
+equal pieces; the unknowns are the states at the segment starts, ``u = (y_0, ..., y_{M-1})``
+(scaled: deflections per 1 um, rates per 1e-2 m/s), and the residual is
+
+    r_i = Phi_i(y_i) - y_{i+1},   i = 0 .. M-1,   y_M = y_0,
+
+with Phi_i the fixed-step RK4 map over segment i (:func:`jaxgear.analysis.sweep.rk4_steps`,
+the integrator of every sweep, ``steps`` RK4 steps per period). Cutting the period keeps
+Newton well conditioned when an unstable orbit grows by many orders of magnitude over
+tau_f (20.5 revolutions on the paper's train). Each segment's Jacobian ``J_i = dPhi_i/dy_i``
+and its parameter derivative come from forward-mode derivatives of the integrator (one
+``jacfwd`` over the 2 n + 1 tangents per segment, all segments at once under ``vmap``), and
+the monodromy matrix is their product ``M = J_{M-1} ... J_0``; its eigenvalues are the
+Floquet multipliers.
+
+Kinks of the exact backlash law (docs/model.md 10): plain RK4 steps make the step map jump
+wherever a stage crosses a contact boundary (the contact damper switches on there), which
+breaks a branch into pieces. With the exact law the steps are event located
+(:func:`rk4_located_steps`): a step that changes a contact is split at the located crossing,
+so the map is continuous, smooth away from grazing, and ``jacfwd`` gives its exact
+derivative; Newton converges quadratically (``tests/test_orbits.py``). The smoothed law uses
+plain steps. The sweeps keep plain RK4; orbits and sweeps agree within the RK4 error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._errors import ParameterError
+from ..model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, prepare
+from ..model.linear_form import apply_q
+from ..model.graph import as_train
+from .periodic import AbstractPeriodicProblem, check_parameter, period_revolutions
+from .sweep import rk4_steps
+
+LENGTH_SCALE = 1e-6      # m per unit of the scaled deflection unknowns
+RATE_SCALE = 1e-2        # m/s per unit of the scaled rate unknowns
+
+
+class Shooting(AbstractPeriodicProblem):
+    """Multiple shooting over the fundamental period (see the module doc).
+
+    Attributes (besides the interface's):
+        segments: number of shooting segments M.
+        steps: RK4 steps per period (a multiple of ``segments``).
+        located: end steps at contact changes (exact backlash; :func:`rk4_located_steps`).
+    """
+
+    segments: int = eqx.field(static=True)
+    steps: int = eqx.field(static=True)
+    located: bool = eqx.field(static=True, default=False)
+
+    @property
+    def size(self) -> int:
+        return self.segments * 2 * self.n
+
+    def _scale(self):
+        n = self.n
+        return jnp.concatenate([jnp.full(n, LENGTH_SCALE), jnp.full(n, RATE_SCALE)])
+
+    def _states(self, u):
+        return u.reshape(self.segments, 2 * self.n) * self._scale()
+
+    def _segment(self, system, w1, period, i, y):
+        """Phi_i(y): RK4 over segment i (start time i period / M); (step-end states, step-end excitations)."""
+        model = self.model
+        train, form = prepare(model, system)
+        per = self.steps // self.segments
+        h = period / self.steps
+        if self.located:
+            ex_at = lambda t: excitation(model, train, t, w1)
+            t0 = i * per * h
+            ys = rk4_located_steps(model, form, ex_at, y, t0, h, per)
+            return ys, jax.vmap(ex_at)(t0 + (jnp.arange(per) + 1.0) * h)
+        ts = (i * per + jnp.arange(2 * per + 1) / 2.0) * h
+        ex = jax.vmap(lambda t: excitation(model, train, t, w1))(ts)
+        ys, stages = rk4_steps(model, form, ex, y, h)
+        return ys, stages[2]
+
+    def _maps(self, u, lam):
+        system, w1, period = self.at(lam)
+        ys = self._states(u)
+        idx = jnp.arange(self.segments, dtype=float)
+        ends = jax.vmap(lambda i, y: self._segment(system, w1, period, i, y)[0][-1])(idx, ys)
+        return ys, ends
+
+    def residual(self, u, lam):
+        ys, ends = self._maps(u, lam)
+        return ((ends - jnp.roll(ys, -1, axis=0)) / self._scale()).ravel()
+
+    def linearise(self, u, lam):
+        """(F, dF/du, dF/dlam) from per-segment forward-mode Jacobians (2 n + 1 tangents each)."""
+        m, d = self.segments, 2 * self.n
+        scale = self._scale()
+        ys = self._states(u)
+        idx = jnp.arange(m, dtype=float)
+
+        def seg(i, y, lam):
+            system, w1, period = self.at(lam)
+            return self._segment(system, w1, period, i, y)[0][-1]
+
+        def seg_jac(i, y):
+            end = seg(i, y, lam)
+            jy = jax.jacfwd(seg, 1)(i, y, lam)
+            jl = jax.jvp(lambda ll: seg(i, y, ll), (lam,), (jnp.ones_like(lam),))[1]
+            return end, jy, jl
+
+        ends, jy, jl = jax.vmap(seg_jac)(idx, ys)
+        r = ((ends - jnp.roll(ys, -1, axis=0)) / scale).ravel()
+        blocks = jy * scale[None, None, :] / scale[None, :, None]        # D^-1 J_i D
+        fu = jnp.zeros((m, d, m, d))
+        fu = fu.at[jnp.arange(m), :, jnp.arange(m), :].set(blocks)
+        fu = fu.at[jnp.arange(m), :, (jnp.arange(m) + 1) % m, :].add(-jnp.eye(d))
+        fl = (jl / scale).ravel()
+        return r, fu.reshape(m * d, m * d), fl, jy
+
+    def doubled(self) -> "Shooting":
+        """The same problem over twice the period (for period-doubled orbits)."""
+        return dataclasses.replace(self, revs=2 * self.revs, steps=2 * self.steps, segments=2 * self.segments)
+
+    def monodromy(self, u, lam):
+        """Monodromy matrix M = J_{M-1} ... J_0 (SI state coordinates), shape (2 n, 2 n)."""
+        return monodromy_from_blocks(self.linearise(u, lam)[3])
+
+    def state(self, u, lam):
+        return self._states(u)[0]
+
+    def from_state(self, y0, lam):
+        """Unknowns of the trajectory from y0 at t = 0: the states reached at the segment starts."""
+        system, w1, period = self.at(lam)
+
+        def step(y, i):
+            y_next = self._segment(system, w1, period, i, y)[0][-1]
+            return y_next, y
+
+        _, ys = jax.lax.scan(step, jnp.asarray(y0, float), jnp.arange(self.segments, dtype=float))
+        return (ys / self._scale()).ravel()
+
+    def trajectory(self, u, lam):
+        """Step-end coordinates (mesh deflections m, shaft twists rad) over one period, shape (steps, C)."""
+        system, w1, period = self.at(lam)
+        _, form = prepare(self.model, system)
+        ys = self._states(u)
+        idx = jnp.arange(self.segments, dtype=float)
+
+        def one(i, y):
+            ys_i, ends = self._segment(system, w1, period, i, y)
+            return jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys_i, ends)
+
+        z = jax.vmap(one)(idx, ys)
+        return z.reshape(-1, z.shape[-1])
+
+    def samples(self, u, lam):
+        """(t (steps,), y (steps, 2 n)): the orbit's states at the step times t = 0, h, ..., tau - h (SI)."""
+        system, w1, period = self.at(lam)
+        ys = self._states(u)
+        idx = jnp.arange(self.segments, dtype=float)
+        ends = jax.vmap(lambda i, y: self._segment(system, w1, period, i, y)[0])(idx, ys)
+        ends = ends.reshape(-1, ends.shape[-1])
+        return jnp.arange(self.steps) * (period / self.steps), jnp.roll(ends, 1, axis=0)
+
+    def rms(self, u, lam):
+        z = self.trajectory(u, lam)
+        return jnp.sqrt(jnp.mean((z - z.mean(0)) ** 2, axis=0))
+
+
+def rk4_located_steps(model, form, ex_at, y, t0, h, n):
+    """``n`` RK4 steps of length h (s) from t0 that end a step at the first contact change.
+
+    Each step is first taken with every mesh held on the branch of the exact law it starts
+    on (:func:`jaxgear.model.equations.mesh_forces` ``side``). If a mesh ends on another
+    branch, the crossing of the boundary it passed is placed by linear interpolation of its
+    relative deflection, ``theta = (r0 - B) / (r0 - r1)``, and the step is redone as two RK4
+    steps: theta h on the old branches, then (1 - theta) h with that mesh on its new branch.
+    So the step map stays continuous where a contact begins or ends (the contact damper
+    switches on exactly at the located instant) instead of jumping when a stage crosses the
+    boundary; a second switch in the same step is taken at the next step.
+
+    Args:
+        ex_at: t -> :class:`Excitation` at time t (s).
+    Returns the n step-end states, shape (n, 2 n).
+    """
+    law, b, m = model.backlash, form.half_backlash, form.n_mesh
+
+    def rel(y, e):
+        return apply_q(form, y[:form.n])[:m] - e.offset
+
+    def rk4(y, t, dt, side):
+        e0, em, e1 = ex_at(t), ex_at(t + dt / 2), ex_at(t + dt)
+        k1 = dynamics(model, form, y, e0, side)
+        k2 = dynamics(model, form, y + dt / 2 * k1, em, side)
+        k3 = dynamics(model, form, y + dt / 2 * k2, em, side)
+        k4 = dynamics(model, form, y + dt * k3, e1, side)
+        return y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def step(y, k):
+        t = t0 + k * h
+        r0 = rel(y, ex_at(t))
+        s0 = law.side(r0, b)
+        y1 = rk4(y, t, h, s0)
+        r1 = rel(y1, ex_at(t + h))
+        s1 = law.side(r1, b)
+        switch = s1 != s0
+        bound = jnp.where((s0 > 0) | ((s0 == 0) & (s1 > 0)), b, -b)
+        den = jnp.where(switch, r0 - r1, 1.0)
+        theta = jnp.where(switch, jnp.clip((r0 - bound) / den, 0.0, 1.0), 2.0)
+        j = jnp.argmin(theta)
+        th = theta[j]
+        hit = th <= 1.0
+        s_new = s0.at[j].set(jnp.where(s0[j] == 0, jnp.sign(bound[j]), 0.0))
+        th = jnp.where(hit, th, 0.5)
+        ya = rk4(y, t, th * h, s0)
+        yb = rk4(ya, t + th * h, (1.0 - th) * h, s_new)
+        y_next = jnp.where(hit, yb, y1)
+        return y_next, y_next
+
+    _, ys = jax.lax.scan(step, y, jnp.arange(n, dtype=float))
+    return ys
+
+
+def shooting_like(problem) -> Shooting:
+    """``problem`` itself if it is a :class:`Shooting`, else the default shooting problem of the same
+    train, model and parameter (for marching and the monodromy of another method's orbits)."""
+    if isinstance(problem, Shooting):
+        return problem
+    steps = default_steps(problem.system, problem.revs)
+    return Shooting(model=problem.model, system=problem.system, parameter=problem.parameter,
+                    rpm=problem.rpm, revs=problem.revs, ze0=problem.ze0,
+                    segments=default_segments(problem.revs, steps), steps=steps,
+                    located=isinstance(problem.model.backlash, ExactBacklash))
+
+
+def period_map(problem, y, lam):
+    """The state one fundamental period after y at t = 0 (the RK4 map of :func:`shooting_like`)."""
+    sh = shooting_like(problem)
+    return sh._maps(sh.from_state(y, lam), lam)[1][-1]
+
+
+def monodromy_at(problem, y0, lam):
+    """Monodromy matrix of the period map at the state y0 (t = 0), shape (2 n, 2 n)."""
+    sh = shooting_like(problem)
+    return monodromy_from_blocks(sh.linearise(sh.from_state(y0, lam), lam)[3])
+
+
+def monodromy_from_blocks(jy):
+    """Product ``J_{M-1} ... J_0`` of the segment Jacobians, shape (M, 2 n, 2 n) -> (2 n, 2 n)."""
+    def mul(acc, j):
+        return j @ acc, None
+
+    out, _ = jax.lax.scan(mul, jnp.eye(jy.shape[-1], dtype=jy.dtype), jy)
+    return out
+
+
+def default_steps(system, revs: float, steps_per_cycle: int = 16) -> int:
+    """RK4 steps per period: ``steps_per_cycle`` per cycle of the fastest excitation (as the sweeps)."""
+    from .sweep import BLOCKS_PER_REV
+
+    train = as_train(system)
+    order = max(max(train.mesh_orders), float(np.asarray(train.motor.ze)))
+    per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
+    steps = per_rev * revs
+    if abs(steps - round(steps)) > 1e-9 * steps:       # a short period: steps per cycle of Ze
+        steps = math.ceil(steps_per_cycle * order * revs)
+    return int(round(steps))
+
+
+def default_segments(revs: float, steps: int) -> int:
+    """About two segments per input revolution, dividing ``steps``."""
+    target = max(1, int(round(2 * revs)))
+    divisors = [d for d in range(1, steps + 1) if steps % d == 0]
+    return min(divisors, key=lambda d: (abs(d - target), d))
+
+
+def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None, segments=None,
+             steps_per_cycle: int = 16, steps=None, located: bool | None = None) -> Shooting:
+    """The multiple-shooting problem of ``system`` under ``model``.
+
+    Args:
+        system: a :class:`GearTrain` or the paper's Drivetrain (SI units).
+        model: :func:`jaxgear.make_model` (NTI, NTV or 3-DOF; exact or smooth backlash).
+        parameter: the continuation parameter: "rpm" (input speed, rev/min) or a design
+            parameter name (:func:`jaxgear.analysis.design.set_param`).
+        rpm: the input speed (rev/min) when ``parameter`` is not the speed.
+        segments: shooting segments (default about two per revolution of the period).
+        steps_per_cycle: RK4 steps per cycle of the fastest excitation (16, as the sweeps).
+        steps: RK4 steps per period (overrides ``steps_per_cycle``).
+        located: end steps at contact changes (default: with the exact law; see
+            :func:`rk4_located_steps`).
+    """
+    parameter = check_parameter(system, parameter)
+    if parameter != "rpm" and rpm is None:
+        raise ParameterError(f"parameter = {parameter!r}: give the speed rpm at which it varies")
+    revs = period_revolutions(system, model)
+    if steps is None:
+        if steps_per_cycle < 4:
+            raise ParameterError(f"steps_per_cycle = {steps_per_cycle}: need at least 4")
+        steps = default_steps(system, revs, steps_per_cycle)
+    if segments is None:
+        segments = default_segments(revs, int(steps))
+    if int(segments) < 1 or int(steps) % int(segments):
+        raise ParameterError(f"segments = {segments}: need a positive divisor of steps = {steps}")
+    return Shooting(model=model, system=system, parameter=parameter,
+                    rpm=None if rpm is None else float(rpm), revs=revs,
+                    ze0=float(np.asarray(as_train(system).motor.ze)), segments=int(segments),
+                    steps=int(steps),
+                    located=isinstance(model.backlash, ExactBacklash) if located is None else bool(located))
+
+
+__all__ = ["Shooting", "shooting", "shooting_like", "period_map", "monodromy_at", "rk4_located_steps", "monodromy_from_blocks", "default_steps", "default_segments"]
