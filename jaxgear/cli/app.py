@@ -251,6 +251,7 @@ def cmd_reproduce(args) -> int:
 def _parser() -> argparse.ArgumentParser:
     from .campbell import add_campbell_command
     from .ltca import add_excitation_options, add_ltca_command
+    from .orbits import add_orbits_command
     from .sensitivity import add_sensitivity_command
     from .transient import add_transient_command
 
@@ -318,6 +319,7 @@ def _parser() -> argparse.ArgumentParser:
     add_ltca_command(sub, _common)
     add_excitation_options(add_sensitivity_command(sub, _common))
     add_excitation_options(add_campbell_command(sub, _common))
+    add_orbits_command(sub, _common)
     return p
 
 

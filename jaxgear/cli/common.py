@@ -131,7 +131,7 @@ MAX_SPEEDS = 100_000
 #: A ``start:stop:step`` stop must be start + k step to within this fraction of a step.
 GRID_TOLERANCE = 1e-9
 
-RPM_OPTIONS = ("--rpm",)
+RPM_OPTIONS = ("--rpm", "--range")
 
 
 def _rpm_usage(text) -> str:

@@ -1,0 +1,552 @@
+"""Command-line pieces of the periodic-orbit continuation: ``jaxgear orbits``.
+
+``jaxgear/cli/app.py`` wires them in:
+
+* :func:`add_orbits_command` adds ``jaxgear orbits`` to the subparsers;
+* :func:`cmd_orbits` runs it: the first periodic orbit at the start of the range (multiple
+  shooting or harmonic balance), pseudo-arclength continuation across the range through
+  the folds (:func:`jaxgear.analysis.continuation.continue_orbits`), the branch's
+  stability and bifurcations; ``--fold-gradient`` and ``--fold-curve``
+  (:mod:`jaxgear.analysis.folds`); ``--json``; ``--out DIR`` (orbits.json, branch.csv,
+  branch.png, multipliers.png and, with ``--fold-curve``, fold_curve.png).
+
+Every option is checked before any computation: a bad one names the option and its
+value (exit status 2) and nothing is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+
+import numpy as np
+
+from .._errors import ParameterError, SolverError
+
+#: --excitation choices (:func:`jaxgear.analysis.periodic.excitation_only`).
+EXCITATION_CHOICES = ("all", "ripple", "mesh")
+EXCITATION_TEXT = {"all": "every excitation (motor ripple and the mesh tables)",
+                   "ripple": "motor ripple only (mesh TE harmonics off)",
+                   "mesh": "mesh excitations only (ripple off)"}
+#: Default number of steps of a --fold-curve range.
+FOLD_CURVE_STEPS = 12
+#: Most parameter values one --fold-curve may hold.
+MAX_FOLD_CURVE_VALUES = 1000
+#: Parameters that move the ripple, meaningless with --excitation mesh.
+RIPPLE_PARAMETERS = ("ripple", "ripple_phase", "ze", "motor.ze")
+
+DESCRIPTION = """\
+Periodic orbits of the gear train continued across a parameter range: the first orbit at
+the start of the range (multiple shooting on the sweep's RK4 map, or harmonic balance),
+then pseudo-arclength continuation through the folds, so that the unstable middle branch
+of a jump region is traced too. Every point's stability comes from its Floquet
+multipliers (stable: every |mu| < 1); folds, period doublings and Neimark-Sacker points
+are detected and refined on the branch.
+
+  jaxgear orbits --train A --torque 200 --ripple 0.3 --ze 12 --rpm 6900:7200 \\
+      --excitation ripple --backlash smooth --fold-gradient I1,I23,ze --out orbits/
+
+--rpm A:B continues in the speed from A towards B (rev/min; A > B runs down). With
+--continue-in NAME (a design parameter: ripple, torque, ze, I1, ... or a dotted name of
+`jaxgear config --names`) the range is --range A:B in the parameter's SI unit and --rpm is
+one speed. --excitation ripple sets the mesh TE harmonics to zero (a period of one ripple
+cycle, fast; the paper's Fig. 2 S-curve is traced so, see docs/model.md 10).
+
+--json prints {"branch": {"rpm": [...], "rms_um": [[...] per point], "stable": [...],
+"multipliers": [[[re, im], ...] per point]}, "bifurcations": [{"type", "rpm", "rms_um"}],
+"fold_gradient": [{"rpm", "gradient": {NAME: d rpm / d NAME}}] (with --fold-gradient),
+"fold_curve": {"parameter", "values", "folds_rpm", "cusp"} (with --fold-curve),
+"timing_s": {"total", "compile"}}: the branch in the order traced, rms of every coordinate
+(mesh deflections um, shaft twists urad), numbers in SI except rpm and um. Continuing in
+another parameter, its name replaces the key "rpm" in "branch", "bifurcations" and
+"fold_gradient". A fold speed that no longer exists on the fold curve is null."""
+
+
+def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
+    """Add ``orbits`` to ``subparsers``; ``common(parser)`` adds the drivetrain options."""
+    from .common import _model_options
+
+    c = subparsers.add_parser(
+        "orbits", help="periodic orbits continued over speed or a parameter: stability, folds,"
+                       " bifurcations (shooting or harmonic balance)",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    common(c)
+    _model_options(c, default_model="nti")
+    c.add_argument("--rpm", required=True, metavar="A:B | RPM",
+                   help="speed range A:B (rev/min, from A towards B) when continuing in rpm;"
+                        " one speed with --continue-in NAME")
+    c.add_argument("--method", choices=["shooting", "hbm"], default="shooting",
+                   help="shooting: multiple shooting on the sweep's RK4 map (default); hbm:"
+                        " harmonic balance (AFT)")
+    c.add_argument("--excitation", choices=EXCITATION_CHOICES, default="all",
+                   help="all: ripple and mesh tables (default); ripple: the motor ripple alone (mesh"
+                        " TE harmonics zero, as for the Fig. 2 S-curve); mesh: the mesh tables alone")
+    c.add_argument("--continue-in", dest="continue_in", default="rpm", metavar="NAME",
+                   help="the continuation parameter: rpm (default), ripple, torque, ze, I1, ... or a"
+                        " dotted name; not rpm: give --range, and --rpm is one speed; the JSON then"
+                        " uses NAME instead of the key rpm")
+    c.add_argument("--range", dest="range", default=None, metavar="A:B",
+                   help="range of the --continue-in parameter (SI units, from A towards B); a"
+                        " negative start as --range=-200:-100")
+    c.add_argument("--fold-curve", dest="fold_curve", default=None, metavar="NAME:A:B[:STEP]",
+                   help="trace every fold of the branch over parameter NAME from A to B (SI units;"
+                        f" default step (B - A)/{FOLD_CURVE_STEPS}, B included) and find the cusp where"
+                        " two folds meet (continuing in rpm only)")
+    c.add_argument("--fold-gradient", dest="fold_gradient", default=None, metavar="NAME,...",
+                   help="d(fold speed)/d(NAME) of every fold (rpm per SI unit), e.g. I1,I23,ze,ripple")
+    c.add_argument("--steps-per-cycle", type=int, default=16,
+                   help="RK4 steps per cycle of the fastest excitation (shooting; the start march of"
+                        " hbm); default 16, as the sweeps")
+    c.add_argument("--max-points", type=int, default=400,
+                   help="most points on the branch before the continuation gives up (default 400)")
+    c.add_argument("--sweep-points", type=int, default=31,
+                   help="speeds of the up and down sweep drawn over branch.png with --out (default"
+                        " 31; 0: no sweep)")
+    c.add_argument("--out", metavar="DIR",
+                   help="write orbits.json, branch.csv, branch.png, multipliers.png (and"
+                        " fold_curve.png with --fold-curve) here")
+    c.set_defaults(func=cmd_orbits)
+    return c
+
+
+# ---- option parsing (every check before any computation) ------------------------------------
+def _float(option, text, part, what):
+    try:
+        v = float(part)
+    except ValueError:
+        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} is not a number") from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} must be finite")
+    return v
+
+
+def parse_span(option: str, text, *, speed: bool = False):
+    """``"A:B"`` to (A, B), finite, A != B; speeds also > 0 and within the speed limit."""
+    text = "" if text is None else str(text)
+    unit = " (rev/min)" if speed else " (SI units)"
+    if not text.strip():
+        raise ParameterError(f"{option} {text!r}: the range is empty: write A:B{unit}")
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise ParameterError(f"{option} {text!r}: write the range as A:B{unit}, e.g."
+                             + (" 6900:7200" if speed else " 0.1:0.3"))
+    a, b = (_float(option, text, p, w) for p, w in zip(parts, ("start", "stop")))
+    if a == b:
+        raise ParameterError(f"{option} {text!r}: the range is empty (start = stop = {a:g}{unit})")
+    if speed:
+        _check_speeds(option, text, (a, b))
+    return a, b
+
+
+def _check_speeds(option, text, values):
+    from .._errors import check_speed
+
+    bad = [v for v in values if not v > 0]
+    if bad:
+        raise ParameterError(f"{option} {text!r}: speeds must be > 0 rev/min (the input shaft turns one"
+                             f" way); not > 0: {', '.join(f'{v:g}' for v in bad)}")
+    try:
+        check_speed("rpm", np.asarray(values, float))
+    except ParameterError as err:
+        raise ParameterError(f"{option} {text!r}: {err}") from None
+
+
+def parse_speed(text) -> float:
+    """One speed (rev/min) for ``--rpm`` when the continuation is in another parameter."""
+    text = "" if text is None else str(text)
+    if ":" in text or "," in text:
+        raise ParameterError(f"--rpm {text!r}: continuing in another parameter than rpm, --rpm is one"
+                             " speed (rev/min), e.g. --rpm 7000; the range is --range A:B")
+    if not text.strip():
+        raise ParameterError(f"--rpm {text!r}: the speed is empty (rev/min)")
+    v = _float("--rpm", text, text, "speed")
+    _check_speeds("--rpm", text, (v,))
+    return v
+
+
+def parse_fold_curve(text):
+    """``"NAME:A:B[:STEP]"`` to (NAME, values from A to B, B included)."""
+    usage = (f"--fold-curve {text!r}: write NAME:A:B[:STEP] (a parameter name, then its range in SI"
+             " units), e.g. ripple:0:0.3 or ripple:0:0.3:0.05")
+    parts = str(text).split(":")
+    if len(parts) not in (3, 4) or not parts[0].strip():
+        raise ParameterError(usage)
+    name = parts[0].strip()
+    a = _float("--fold-curve", text, parts[1], "start")
+    b = _float("--fold-curve", text, parts[2], "stop")
+    if a == b:
+        raise ParameterError(f"--fold-curve {text!r}: the range is empty (start = stop = {a:g})")
+    span = abs(b - a)
+    if len(parts) == 4:
+        step = _float("--fold-curve", text, parts[3], "step")
+        if not step > 0:
+            raise ParameterError(f"--fold-curve {text!r}: step = {step:g} must be > 0")
+        if step > span:
+            raise ParameterError(f"--fold-curve {text!r}: step {step:g} is longer than the range"
+                                 f" {a:g}:{b:g}")
+    else:
+        step = span / FOLD_CURVE_STEPS
+    k = span / step
+    if k + 1 > MAX_FOLD_CURVE_VALUES:
+        raise ParameterError(f"--fold-curve {text!r}: {math.floor(k) + 1} values; at most"
+                             f" {MAX_FOLD_CURVE_VALUES} (take a larger step)")
+    n = int(math.floor(k + 1e-9))
+    values = a + math.copysign(step, b - a) * np.arange(n + 1)
+    if abs(values[-1] - b) > 1e-9 * span:
+        values = np.append(values, b)
+    else:
+        values[-1] = b
+    return name, values
+
+
+def parse_names(option: str, text) -> list:
+    names = [n.strip() for n in str(text).split(",")]
+    if not any(names):
+        raise ParameterError(f"{option} {text!r}: name at least one parameter, e.g. I1,I23,ze,ripple")
+    if any(not n for n in names):
+        raise ParameterError(f"{option} {text!r}: an empty name in the comma list")
+    if len(set(names)) != len(names):
+        raise ParameterError(f"{option} {text!r}: a name is repeated")
+    return names
+
+
+def resolve_parameter(train, option: str, name: str) -> str:
+    """The library's name of parameter ``name`` on ``train`` (a dotted name); ParameterError
+    naming ``option`` if the train has no such parameter."""
+    from ..model.paths import get_value, resolve_name
+
+    try:
+        dotted = resolve_name(train, name)
+        get_value(train, dotted)
+    except ParameterError as err:
+        raise ParameterError(f"{option} {name!r}: {err}") from None
+    return dotted
+
+
+def _check_settable(train, option, text, dotted, values):
+    """Each value of a range can be set (positive where physical, ...): checked before any work."""
+    from ..model.paths import set_value
+
+    for v in values:
+        try:
+            set_value(train, dotted, float(v))
+        except ParameterError as err:
+            raise ParameterError(f"{option} {text!r}: {err}") from None
+
+
+class OrbitProgress:
+    """Progress of a continuation on ``stream`` (stderr): ``callable(points, value)``."""
+
+    def __init__(self, label, stream):
+        self.label, self.stream, self.t0, self.shown = label, stream, time.perf_counter(), False
+
+    def __call__(self, points, value):
+        el = time.perf_counter() - self.t0
+        self.stream.write(f"\r{self.label}: {points} points, at {value:.6g}  {el:6.1f} s ")
+        self.stream.flush()
+        self.shown = True
+
+    def finish(self):
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def orbit_progress(label: str, stream=None):
+    """An :class:`OrbitProgress` when ``stream`` (default stderr) is a terminal, else None."""
+    stream = stream or sys.stderr
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    return OrbitProgress(label, stream) if tty else None
+
+
+def _num(x):
+    """A JSON number: a float, or None where not finite."""
+    v = float(x)
+    return v if math.isfinite(v) else None
+
+
+# ---- the command ------------------------------------------------------------------------------
+def cmd_orbits(args) -> int:
+    """``jaxgear orbits``: continue the periodic orbits, report the branch, ``--json``, ``--out``."""
+    from .._runtime import compile_seconds
+    from ..analysis.continuation import continue_orbits
+    from ..analysis.periodic import SPEED, excitation_only, excited_orders
+    from ..model.equations import make_model
+    from . import common as cli
+
+    cli.check_out_dir(args.out)
+    # -- the range and the parameter
+    name = (args.continue_in or "").strip()
+    if not name:
+        raise ParameterError(f"--continue-in {args.continue_in!r}: name the parameter (rpm, ripple,"
+                             " torque, ...)")
+    if name == SPEED:
+        if args.range is not None:
+            raise ParameterError(f"--range {args.range!r}: needs --continue-in NAME (a parameter other"
+                                 " than rpm); continuing in rpm the range is --rpm A:B")
+        if ":" not in str(args.rpm):
+            raise ParameterError(f"--rpm {args.rpm!r}: continuing in rpm needs the speed range A:B"
+                                 " (rev/min), e.g. 6900:7200")
+        start, stop = parse_span("--rpm", args.rpm, speed=True)
+        speed = None
+    else:
+        if args.range is None:
+            raise ParameterError(f"--continue-in {name}: give the range of {name} as --range A:B"
+                                 " (SI units); --rpm is then one speed")
+        speed = parse_speed(args.rpm)
+        start, stop = parse_span("--range", args.range)
+    for option, value, least in (("--steps-per-cycle", args.steps_per_cycle, 4),
+                                 ("--max-points", args.max_points, 2)):
+        if value < least:
+            raise ParameterError(f"{option} {value}: need an integer >= {least}")
+    if args.sweep_points < 0 or args.sweep_points == 1:
+        raise ParameterError(f"--sweep-points {args.sweep_points}: need 0 (no sweep) or at least 2")
+    fold_curve_spec = parse_fold_curve(args.fold_curve) if args.fold_curve is not None else None
+    gradient_names = (parse_names("--fold-gradient", args.fold_gradient)
+                      if args.fold_gradient is not None else None)
+    if fold_curve_spec is not None and name != SPEED:
+        raise ParameterError(f"--fold-curve {args.fold_curve!r}: traces fold speeds, so it needs"
+                             f" --continue-in rpm (not {name})")
+
+    # -- the drivetrain and the names on it
+    system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    train = excitation_only(system, args.excitation)
+    parameter = name
+    if name != SPEED:
+        parameter = resolve_parameter(train, "--continue-in", name)
+        if args.excitation == "mesh" and (name in RIPPLE_PARAMETERS or parameter.startswith("motor.ripple")
+                                          or parameter == "motor.ze"):
+            raise ParameterError(f"--continue-in {name} with --excitation mesh: the ripple is off;"
+                                 " use --excitation all or ripple")
+        _check_settable(train, "--range", args.range, parameter, (start, stop))
+    gradient_params = None
+    if gradient_names is not None:
+        gradient_params = []
+        for g in gradient_names:
+            if g in (SPEED, name):
+                raise ParameterError(f"--fold-gradient {g!r}: the fold's {name} is what the gradient"
+                                     " is of; name design parameters (I1, I23, ze, ripple, ...)")
+            gradient_params.append(resolve_parameter(train, "--fold-gradient", g))
+            if gradient_params[-1] == parameter:
+                raise ParameterError(f"--fold-gradient {g!r}: the same parameter as --continue-in {name}")
+        if len(set(gradient_params)) != len(gradient_params):
+            raise ParameterError(f"--fold-gradient {args.fold_gradient!r}: two names stand for the same"
+                                 " parameter")
+    fold_curve_param = None
+    if fold_curve_spec is not None:
+        fc_name, fc_values = fold_curve_spec
+        if fc_name == SPEED:
+            raise ParameterError(f"--fold-curve {args.fold_curve!r}: the fold speeds are the result;"
+                                 " name a design parameter (ripple, torque, ...)")
+        fold_curve_param = resolve_parameter(train, "--fold-curve", fc_name)
+        _check_settable(train, "--fold-curve", args.fold_curve, fold_curve_param, fc_values)
+    model = make_model(args.model, args.backlash, width=args.width,
+                       damping_in_backlash=args.damping_in_backlash)
+    if not excited_orders(train, model):
+        raise ParameterError(f"--excitation {args.excitation}"
+                             + (f" (--ripple {args.ripple:g})" if args.ripple is not None else " (no --ripple)")
+                             + ": the train has no periodic excitation left, so its steady state is the"
+                               " static equilibrium; give --ripple or another --excitation")
+    problem = _problem(args, train, model, parameter, speed)
+
+    # -- the numerics
+    t0, c0 = time.perf_counter(), compile_seconds(all_threads=True)
+    progress = orbit_progress(f"orbits {args.method} in {name}")
+    try:
+        branch = continue_orbits(problem, start, stop, progress=progress, max_points=args.max_points,
+                                 method=args.method)
+    except SolverError as err:
+        raise SolverError(str(err).replace("raise max_points", "raise --max-points")) from None
+    finally:
+        if progress is not None:
+            progress.finish()
+    folds = branch.folds()
+    gradients = None
+    if gradient_params is not None:
+        from ..analysis.folds import fold_gradient
+
+        gradients = []
+        for f in folds:
+            g = fold_gradient(problem, f, list(gradient_params))
+            gradients.append((f, {user: float(g[lib]) for user, lib in zip(gradient_names, gradient_params)}))
+    curve = None
+    if fold_curve_spec is not None:
+        curve = _fold_curve(problem, folds, fold_curve_spec[0], fold_curve_param, fold_curve_spec[1])
+    timing = {"total": time.perf_counter() - t0, "compile": compile_seconds(all_threads=True) - c0}
+
+    payload = orbits_payload(branch, name, gradients, curve, timing)
+    lines = summary_lines(args, system, model, branch, name, start, stop, gradients, curve, timing,
+                          problem)
+    if args.out:
+        sweep, sweep_s = None, None
+        if name == SPEED and args.sweep_points:
+            sweep, sweep_s = _overlay_sweep(train, model, start, stop, args.sweep_points)
+            lines.append(f"  overlay sweep (up and down, {args.sweep_points} speeds): {sweep_s:.2f} s")
+        files = output_files(args, system, model, branch, name, curve, payload, sweep)
+        from ..output import write_all
+
+        lines.append("wrote " + ", ".join(write_all(args.out, files)))
+    cli._emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def _problem(args, train, model, parameter, speed):
+    if args.method == "hbm":
+        from ..analysis.hbm import harmonic_balance
+
+        return harmonic_balance(train, model, parameter=parameter, rpm=speed,
+                                steps_per_cycle=args.steps_per_cycle)
+    from ..analysis.shooting import shooting
+
+    return shooting(train, model, parameter=parameter, rpm=speed, steps_per_cycle=args.steps_per_cycle)
+
+
+class _Curve:
+    """A fold curve as reported: ``name`` (as given), ``values`` (K,), ``folds`` (K, F) rpm, ``cusp``
+    (NaN if none); without folds on the branch, F = 0."""
+
+    def __init__(self, name, values):
+        self.name, self.values = name, np.asarray(values, float)
+        self.folds, self.cusp = np.zeros((self.values.size, 0)), float("nan")
+        self.cusp_at = float("nan")
+
+
+def _fold_curve(problem, folds, user_name, param, values):
+    if not folds:
+        return _Curve(user_name, values)
+    from ..analysis.folds import fold_curve
+
+    curve = fold_curve(problem, folds, param, values)
+    out = _Curve(user_name, curve.values)          # labelled with the name given
+    out.folds = np.asarray(curve.folds, float).reshape(out.values.size, -1)
+    out.cusp = float("nan") if curve.cusp is None else float(curve.cusp)
+    out.cusp_at = float(getattr(curve, "cusp_at", float("nan")))
+    return out
+
+
+def _overlay_sweep(train, model, start, stop, points):
+    """Up and down sweep of the band (rpm), for the markers of branch.png; (SweepResult, seconds)."""
+    from ..analysis.sweep import sweep_continuation, terminal_progress
+
+    t0 = time.perf_counter()
+    grid = np.linspace(min(start, stop), max(start, stop), int(points))
+    res = sweep_continuation(train, model, grid, direction="both",
+                             progress=terminal_progress("overlay sweep"))
+    return res, time.perf_counter() - t0
+
+
+def orbits_payload(branch, key, gradients, curve, timing) -> dict:
+    """The ``--json`` structure (see the command's description)."""
+    mu = np.asarray(branch.multipliers)
+    d = {"branch": {key: [float(v) for v in branch.values],
+                    "rms_um": (np.asarray(branch.rms) * 1e6).tolist(),
+                    "stable": [bool(s) for s in branch.stable],
+                    "multipliers": np.stack([mu.real, mu.imag], axis=-1).tolist()},
+         "bifurcations": [{"type": b.kind, key: float(b.value),
+                           "rms_um": (np.asarray(b.rms) * 1e6).tolist()} for b in branch.bifurcations]}
+    if gradients is not None:
+        d["fold_gradient"] = [{key: float(f.value), "gradient": {k: _num(v) for k, v in g.items()}}
+                              for f, g in gradients]
+    if curve is not None:
+        folds = np.asarray(curve.folds, float).reshape(len(curve.values), -1)
+        d["fold_curve"] = {"parameter": curve.name, "values": [float(v) for v in curve.values],
+                           "folds_rpm": [[_num(x) for x in row] for row in folds],
+                           "cusp": _num(curve.cusp) if curve.cusp is not None else None}
+    d["timing_s"] = {"total": round(float(timing["total"]), 4), "compile": round(float(timing["compile"]), 4)}
+    return d
+
+
+def _what(args, system, model, problem):
+    from .common import backlash_label, train_label
+
+    ripple = float(np.ravel(np.asarray(system.motor.ripple))[0])
+    ze = float(np.asarray(system.motor.ze))
+    if args.method == "shooting":
+        how = (f"shooting ({problem.segments} segments, {problem.steps} RK4 steps per period of"
+               f" {problem.revs:.4g} rev)")
+    else:
+        how = f"harmonic balance ({len(problem.harmonics)} harmonics, period {problem.revs:.4g} rev)"
+    return (f"{how}, {model.name} model, {backlash_label(model)}, {train_label(args, system)},"
+            f" excitation: {EXCITATION_TEXT[args.excitation]}, That = {ripple:g}, Ze = {ze:g}")
+
+
+def summary_lines(args, system, model, branch, key, start, stop, gradients, curve, timing, problem):
+    """The short human summary: folds with their speeds, stable/unstable counts, timing."""
+    values = np.asarray(branch.values)
+    stable = np.asarray(branch.stable, bool)
+    unit = " rpm" if key == "rpm" else ""
+    lines = [f"orbits: {_what(args, system, model, problem)}:",
+             f"  branch in {key} from {start:g} towards {stop:g}: {values.size} points, {int(stable.sum())}"
+             f" stable, {int((~stable).sum())} unstable, spanning {values.min():.6g}-{values.max():.6g}{unit}"]
+    names = list(branch.names)
+    first = names[0] if names else "q1"
+    folds = branch.folds()
+    for i, f in enumerate(folds):
+        lines.append(f"  fold {i + 1} at {f.value:.6g}{unit} ({first} rms {float(np.asarray(f.rms)[0]) * 1e6:.4g} um)")
+    if not folds:
+        lines.append("  no fold on the branch")
+    others = [b for b in branch.bifurcations if b.kind != "fold"]
+    for b in others:
+        lines.append(f"  {b.kind} at {b.value:.6g}{unit} ({first} rms {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")
+    if gradients is not None:
+        per = "rpm" if key == "rpm" else key
+        lines.append(f"  fold gradients (d fold {per} / d parameter, {per} per SI unit):")
+        if not gradients:
+            lines.append("    (no fold)")
+        for i, (f, g) in enumerate(gradients):
+            lines.append(f"    fold {i + 1} at {f.value:.6g}{unit}: "
+                         + ", ".join(f"{k} {v:.4g}" for k, v in g.items()))
+    if curve is not None:
+        vals = np.asarray(curve.values)
+        cusp = curve.cusp
+        where = (f"cusp at {curve.name} = {cusp:.6g}" if cusp is not None and np.isfinite(cusp)
+                 else "no cusp found in the range")
+        nf = np.asarray(curve.folds).reshape(vals.size, -1).shape[1]
+        lines.append(f"  fold curve over {curve.name} {vals[0]:g}-{vals[-1]:g} ({vals.size} values,"
+                     f" {nf} folds): {where}")
+    lines.append(f"  time {timing['total']:.2f} s (compile {timing['compile']:.2f} s)")
+    return lines
+
+
+def branch_columns(branch, key, n_mesh) -> dict:
+    """branch.csv: parameter value, rms of every coordinate (um; shaft twists urad), stable, |mu|max."""
+    cols = {key: np.asarray(branch.values, float)}
+    rms = np.asarray(branch.rms, float) * 1e6
+    names = list(branch.names) or [f"q{j + 1}" for j in range(rms.shape[1])]
+    for j in range(rms.shape[1]):
+        cols[f"rms_{names[j]}_{'um' if j < n_mesh else 'urad'}"] = rms[:, j]
+    cols["stable"] = np.asarray(branch.stable, bool).astype(int)
+    cols["mu_max"] = np.max(np.abs(np.asarray(branch.multipliers)), axis=1)
+    return cols
+
+
+def output_files(args, system, model, branch, key, curve, payload, sweep) -> dict:
+    """{name: bytes} of ``--out``."""
+    from .._plot_orbits import branch_figure, fold_curve_figure, multipliers_figure
+    from ..model.graph import as_train
+    from ..output import csv_bytes, figure_bytes
+    from .common import backlash_label, train_label
+
+    n_mesh = len(as_train(system).meshes)
+    ripple = float(np.ravel(np.asarray(system.motor.ripple))[0])
+    ze = float(np.asarray(system.motor.ze))
+    title = (f"{args.method}: {model.name}, {backlash_label(model)}, {train_label(args, system)},"
+             f" {args.excitation} excitation: That = {ripple:g}, Ze = {ze:g}")
+    files = {"orbits.json": json.dumps(payload, indent=1).encode(),
+             "branch.csv": csv_bytes(branch_columns(branch, key, n_mesh)),
+             "branch.png": figure_bytes(branch_figure(branch, sweep, title,
+                                                      coordinates=tuple(range(min(2, n_mesh))))),
+             "multipliers.png": figure_bytes(multipliers_figure(branch, "Floquet multipliers\n" + title))}
+    if curve is not None:
+        files["fold_curve.png"] = figure_bytes(fold_curve_figure(curve, "fold curve\n" + title))
+    return files
+
+
+__all__ = ["add_orbits_command", "cmd_orbits", "parse_span", "parse_speed", "parse_fold_curve",
+           "parse_names", "resolve_parameter", "orbits_payload", "branch_columns", "orbit_progress"]
