@@ -211,7 +211,11 @@ def _newton_fixed(problem, u, lam, tol, max_iter):
             return u, it, np.asarray(res), mono
         if it == max_iter:
             break
-        u = u - np.linalg.solve(np.asarray(fu), r)
+        try:
+            u = u - np.linalg.solve(np.asarray(fu), r)
+        except np.linalg.LinAlgError:
+            raise SolverError(f"Newton at {problem.parameter} = {lam:g}: the Jacobian is singular (a fold"
+                              " or a branch point here; continue through it instead)") from None
     raise SolverError(f"Newton at {problem.parameter} = {lam:g} did not converge in {max_iter} iterations"
                       f" (residual {res[-1]:.3g}, tolerance {tol:g})")
 
@@ -267,7 +271,11 @@ class _Curve:
         a = np.vstack([np.hstack([fu, fl[:, None]]), (self.w * t_prev)[None, :]])
         b = np.zeros(a.shape[0])
         b[-1] = 1.0
-        t = np.linalg.solve(a, b)
+        try:
+            t = np.linalg.solve(a, b)
+        except np.linalg.LinAlgError:          # t_prev orthogonal to the curve: use the null vector
+            t = self.null_tangent(fu, fl)
+            t = t if np.sum(self.w * t * t_prev) >= 0 else -t
         return t / np.sqrt(np.sum(self.w * t * t))
 
     def null_tangent(self, fu, fl):
@@ -291,7 +299,10 @@ class _Curve:
                 return None
             a = np.vstack([np.hstack([fu, fl[:, None]]), (self.w * t)[None, :]])
             rhs = np.concatenate([r, [np.sum(self.w * t * (z - z_pred))]])
-            dz = np.linalg.solve(a, -rhs)
+            try:
+                dz = np.linalg.solve(a, -rhs)
+            except np.linalg.LinAlgError:
+                return None
             z = z + dz
         return None
 

@@ -76,7 +76,7 @@ from .._errors import ParameterError, SolverError
 from ..model.equations import GearTrainModel, coordinates, dynamics, excitation, prepare
 from ..model.graph import as_train
 from ..model.linear_form import mass_matrices
-from .periodic import (AbstractPeriodicProblem, SPEED, check_parameter, check_value,
+from .periodic import (AbstractPeriodicProblem, SPEED, as_arrays, check_parameter, check_value,
                        period_revolutions)
 from .sweep import BLOCKS_PER_REV, rk4_steps
 
@@ -388,7 +388,7 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
     if isinstance(steps_per_cycle, bool) or not isinstance(steps_per_cycle, (int, np.integer)) \
             or steps_per_cycle < 4:
         raise ParameterError(f"steps_per_cycle = {steps_per_cycle!r}: need an integer >= 4")
-    return HarmonicBalance(model=model, system=system, parameter=parameter, rpm=rpm,
+    return HarmonicBalance(model=model, system=as_arrays(system), parameter=parameter, rpm=rpm,
                            revs=period_revolutions(system), ze0=float(as_train(system).motor.ze),
                            harmonics=harmonics, samples=int(samples),
                            w_ref=_reference_frequency(model, system),
@@ -874,7 +874,7 @@ def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=
         if len(grid) != d or any(g < 2 * e + 1 and e > 0 for g, e in zip(grid, ext)):
             raise ParameterError(f"grid = {grid!r}: need {d} sizes, each >= 2 max|k_i| + 1 ="
                                  f" {tuple(int(2 * e + 1) for e in ext)}")
-    return TorusBalance(model=model, system=system, parameter=parameter, rpm=rpm,
+    return TorusBalance(model=model, system=as_arrays(system), parameter=parameter, rpm=rpm,
                         revs=period_revolutions(system), ze0=float(as_train(system).motor.ze),
                         lattice=lattice, grid=tuple(grid), w_ref=_reference_frequency(model, system),
                         steps_per_cycle=int(steps_per_cycle))

@@ -215,7 +215,13 @@ class AbstractPeriodicProblem(eqx.Module):
 
     def with_system(self, system) -> "AbstractPeriodicProblem":
         """The same problem on another (e.g. perturbed or traced) system."""
-        return eqx.tree_at(lambda p: p.system, self, system)
+        return eqx.tree_at(lambda p: p.system, self, as_arrays(system))
+
+
+def as_arrays(system):
+    """``system`` with its Python-float leaves as 0-d arrays: ``eqx.filter_jit`` holds Python
+    scalars static, so a changed inertia or ripple would otherwise compile again."""
+    return jax.tree_util.tree_map(lambda x: jnp.asarray(x, float) if isinstance(x, float) else x, system)
 
 
 def check_value(name: str, value) -> float:
@@ -229,4 +235,4 @@ def check_value(name: str, value) -> float:
 
 
 __all__ = ["SPEED", "EXCITATIONS", "excitation_only", "scale_excitation", "excited_orders", "period_revolutions", "check_parameter", "apply_parameter",
-           "AbstractPeriodicProblem", "check_value"]
+           "AbstractPeriodicProblem", "check_value", "as_arrays"]

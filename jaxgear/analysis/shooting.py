@@ -38,7 +38,7 @@ from .._errors import ParameterError
 from ..model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, prepare
 from ..model.linear_form import apply_q
 from ..model.graph import as_train
-from .periodic import AbstractPeriodicProblem, check_parameter, period_revolutions
+from .periodic import AbstractPeriodicProblem, as_arrays, check_parameter, period_revolutions
 from .sweep import rk4_steps
 
 LENGTH_SCALE = 1e-6      # m per unit of the scaled deflection unknowns
@@ -231,7 +231,7 @@ def shooting_like(problem) -> Shooting:
     train, model and parameter (for marching and the monodromy of another method's orbits)."""
     if isinstance(problem, Shooting):
         return problem
-    steps = default_steps(problem.system, problem.revs)
+    steps = default_steps(problem.system, problem.revs, ze=problem.ze0)
     return Shooting(model=problem.model, system=problem.system, parameter=problem.parameter,
                     rpm=problem.rpm, revs=problem.revs, ze0=problem.ze0,
                     segments=default_segments(problem.revs, steps), steps=steps,
@@ -259,12 +259,14 @@ def monodromy_from_blocks(jy):
     return out
 
 
-def default_steps(system, revs: float, steps_per_cycle: int = 16) -> int:
-    """RK4 steps per period: ``steps_per_cycle`` per cycle of the fastest excitation (as the sweeps)."""
+def default_steps(system, revs: float, steps_per_cycle: int = 16, ze: float | None = None) -> int:
+    """RK4 steps per period: ``steps_per_cycle`` per cycle of the fastest excitation (as the sweeps).
+    ``ze``: the ripple order to use (default the system's; give it where the system is traced)."""
     from .sweep import BLOCKS_PER_REV
 
     train = as_train(system)
-    order = max(max(train.mesh_orders), float(np.asarray(train.motor.ze)))
+    ze = float(np.asarray(train.motor.ze)) if ze is None else float(ze)
+    order = max(max(train.mesh_orders), ze)
     per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
     steps = per_rev * revs
     if abs(steps - round(steps)) > 1e-9 * steps:       # a short period: steps per cycle of Ze
@@ -307,7 +309,7 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
         segments = default_segments(revs, int(steps))
     if int(segments) < 1 or int(steps) % int(segments):
         raise ParameterError(f"segments = {segments}: need a positive divisor of steps = {steps}")
-    return Shooting(model=model, system=system, parameter=parameter,
+    return Shooting(model=model, system=as_arrays(system), parameter=parameter,
                     rpm=None if rpm is None else float(rpm), revs=revs,
                     ze0=float(np.asarray(as_train(system).motor.ze)), segments=int(segments),
                     steps=int(steps),
