@@ -136,6 +136,10 @@ def test_fold_gradient_matches_central_differences_of_the_fold_speed(fig2_ripple
             assert g[n] == pytest.approx((plus - minus) / (2 * h), rel=0.02), (fold.value, n)
         # physics: the folds sit at fixed ripple frequencies, so d rpm / d ze ~ -rpm / ze
         assert g["ze"] == pytest.approx(-fold.value / 12.0, rel=0.05)
+        # torque and ripple together scale the whole motion (static deflection and ripple alike):
+        # at a fixed ripple ratio the folds do not move with the torque (the paper: "the ratio
+        # Ta/Tbar dictates tooth separations")
+        assert abs(jg.fold_gradient(problem, fold, ["torque"])["torque"]) < 1e-9 * abs(g["ripple"])
 
 
 def test_coexistence_map_over_ripple_has_a_cusp(fig2_ripple):

@@ -309,11 +309,11 @@ def check_names(names) -> list[str]:
 
 def get_param(system: Drivetrain, name: str):
     """Value of the named parameter (SI units), a 0-d array (``crown``: a float)."""
-    check_names([name])
-    if _graph(system) and name != "crown":
+    if _graph(system) and name != "crown":         # the graph's own names (dotted or short)
         from ..model.paths import get_value
 
         return jnp.asarray(get_value(system, name), float)
+    check_names([name])
     if name in _LEAVES:
         return jnp.asarray(_LEAVES[name](system), float)
     if name == "ripple":
@@ -344,11 +344,11 @@ def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
     Concrete values are checked (positive where physical, the crown scale in [0, 2]);
     the error names the parameter.
     """
-    check_names([name])
-    if _graph(system) and name != "crown":
+    if _graph(system) and name != "crown":         # the graph's own names (dotted or short)
         from ..model.paths import set_value
 
         return set_value(system, name, value)
+    check_names([name])
     p = PARAMETERS[name]
     v = _concrete(value)
     if v is not None:

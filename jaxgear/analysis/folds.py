@@ -27,8 +27,8 @@ import numpy as np
 
 from .._errors import ParameterError, SolverError
 from .continuation import Bifurcation, _Curve, _point, _rms, default_scale
-from .design import check_names, get_param, set_param
-from .periodic import AbstractPeriodicProblem
+from .design import get_param, set_param
+from .periodic import AbstractPeriodicProblem, check_names
 
 
 @eqx.filter_jit
@@ -62,7 +62,7 @@ def fold_gradient(problem: AbstractPeriodicProblem, fold: Bifurcation, names) ->
     """
     if fold.kind != "fold":
         raise ParameterError(f"fold_gradient: the bifurcation is a {fold.kind}, not a fold")
-    names = check_names(list(names) if not isinstance(names, str) else [names])
+    names = check_names(problem.system, names)
     if problem.parameter in names:
         raise ParameterError(f"fold_gradient: {problem.parameter!r} is the continuation parameter itself")
     curve = _Curve(problem, default_scale(problem.parameter, fold.value), 1e-9, 8)
@@ -178,7 +178,7 @@ def fold_curve(problem: AbstractPeriodicProblem, folds, name: str, values, *, mi
     folds = [f for f in folds if f.kind == "fold"]
     if not folds:
         raise ParameterError("fold_curve: the branch has no fold to follow")
-    (name,) = check_names([name])
+    (name,) = check_names(problem.system, [name])
     vals = np.unique(np.asarray(values, float))
     if vals.size < 2 or not np.all(np.isfinite(vals)):
         raise ParameterError(f"fold_curve: {name} values {values!r}: need two or more finite values")

@@ -115,13 +115,31 @@ def period_revolutions(system, model: GearTrainModel | None = None) -> float:
     return float(1 / order)
 
 
+def check_names(system, names) -> list:
+    """``names`` if every one is a design parameter of ``system``: on a :class:`GearTrain` any
+    dotted or short name of :mod:`jaxgear.model.paths` (``torque``, ``I1``, ``mesh.m1.kbar``, ...),
+    on the paper's Drivetrain the names of :func:`jaxgear.analysis.design.check_names`.
+    ParameterError naming the first unknown one otherwise."""
+    from ..model.graph import GearTrain
+
+    names = [names] if isinstance(names, str) else list(names)
+    if isinstance(system, GearTrain):
+        from ..model.paths import resolve_name
+
+        dotted = [resolve_name(system, n) for n in names]
+        if len(set(dotted)) != len(dotted):
+            raise ParameterError(f"parameters {names}: two names stand for the same parameter")
+        return names
+    from .design import check_names as design_names
+
+    return design_names(names)
+
+
 def check_parameter(system, name: str) -> str:
-    """``name`` if it is ``"rpm"`` or a design parameter of ``system``; ParameterError otherwise."""
+    """``name`` if it is ``"rpm"`` or a design parameter of ``system`` (:func:`check_names`)."""
     if name == SPEED:
         return name
-    from .design import check_names
-
-    check_names([name])
+    check_names(system, [name])
     return name
 
 
@@ -234,5 +252,5 @@ def check_value(name: str, value) -> float:
     return v
 
 
-__all__ = ["SPEED", "EXCITATIONS", "excitation_only", "scale_excitation", "excited_orders", "period_revolutions", "check_parameter", "apply_parameter",
+__all__ = ["SPEED", "check_names", "EXCITATIONS", "excitation_only", "scale_excitation", "excited_orders", "period_revolutions", "check_parameter", "apply_parameter",
            "AbstractPeriodicProblem", "check_value", "as_arrays"]
