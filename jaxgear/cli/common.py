@@ -139,13 +139,14 @@ def _rpm_usage(text) -> str:
             " or a comma list (e.g. 5000,6000)")
 
 
-def _number(text, part, what):
+def _number(text, part, what, option="--rpm", unit=" (rev/min)"):
+    """``part`` of the option value ``text`` as a finite float; ParameterError naming both."""
     try:
         v = float(part)
     except ValueError:
-        raise ParameterError(f"--rpm {text!r}: {what} {part.strip()!r} is not a number (rev/min)") from None
+        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} is not a number{unit}") from None
     if not math.isfinite(v):
-        raise ParameterError(f"--rpm {text!r}: {what} {part.strip()!r} must be finite (rev/min)")
+        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} must be finite{unit}")
     return v
 
 

@@ -114,13 +114,9 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
 
 # ---- option parsing (every check before any computation) ------------------------------------
 def _float(option, text, part, what):
-    try:
-        v = float(part)
-    except ValueError:
-        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} is not a number") from None
-    if not math.isfinite(v):
-        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} must be finite")
-    return v
+    from .common import _number
+
+    return _number(text, part, what, option=option, unit="")
 
 
 def parse_span(option: str, text, *, speed: bool = False):
