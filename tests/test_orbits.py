@@ -144,22 +144,24 @@ def test_fold_gradient_matches_central_differences_of_the_fold_speed(fig2_ripple
 
 def test_coexistence_map_over_ripple_has_a_cusp(fig2_ripple):
     system, model, problem, branch = fig2_ripple
-    values = np.linspace(0.3, 0.05, 6)
+    values = np.round(np.linspace(0.3, 0.2, 11), 4)
     curve = jg.fold_curve(problem, branch.folds(), "ripple", values)
-    assert curve.folds.shape == (6, 2)
+    assert curve.folds.shape == (11, 2)
     both = np.isfinite(curve.folds).all(1)
     assert both[curve.values == 0.3].all()
     width = np.abs(curve.folds[:, 0] - curve.folds[:, 1])
     ok = np.where(both)[0]
     assert np.all(np.diff(width[ok]) > 0)            # the coexistence band widens with ripple
-    assert 0.0 < curve.cusp < 0.3
-    # independent: below the cusp a continuation has no fold, above it two
-    below = jg.shooting(set_param(system, "ripple", 0.5 * curve.cusp), model)
-    b = jg.continue_orbits(below, 5000.0, 8500.0, orbit=jg.periodic_orbit(below, 5000.0, march=60))
-    assert not b.folds()
-    above = jg.shooting(set_param(system, "ripple", min(0.3, 1.5 * curve.cusp)), model)
-    a = jg.continue_orbits(above, 5000.0, 8500.0, orbit=jg.periodic_orbit(above, 5000.0, march=60))
-    assert len(a.folds()) == 2
+    assert 0.2 < curve.cusp < 0.3
+    # the fold curve's slope is the fold gradient in ripple
+    g = [jg.fold_gradient(problem, f, ["ripple"])["ripple"] for f in branch.folds()]
+    k = list(curve.values).index(0.3)
+    np.testing.assert_allclose(curve.gradients[k], g, rtol=1e-6)
+    # independent: 0.01 below the cusp a continuation has no fold, 0.01 above it two
+    for offset, count in ((-0.01, 0), (0.01, 2)):
+        p = jg.shooting(set_param(system, "ripple", curve.cusp + offset), model)
+        b = jg.continue_orbits(p, 5000.0, 8500.0, orbit=jg.periodic_orbit(p, 5000.0, march=60))
+        assert len(b.folds()) == count, (curve.cusp, offset)
 
 
 def test_single_mesh_fold_under_te_excitation():
