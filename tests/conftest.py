@@ -1,8 +1,24 @@
 """Shared fixtures: the paper's systems, built once per session."""
 
+import gc
+
+import jax
 import pytest
 
 import jaxgear as jg
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_programs():
+    """Release every compiled program after each test module.
+
+    Each loaded XLA program holds memory mappings of its code; the whole suite in one
+    process passes the kernel's vm.max_map_count (65530 here) and the process dies with
+    a segmentation fault. Measured: three orbit tests leave 3145 mappings, 667 after this.
+    """
+    yield
+    jax.clear_caches()
+    gc.collect()
 
 
 @pytest.fixture(scope="session")

@@ -74,17 +74,28 @@ def _from_state(problem, y0, lam):
 
 
 @eqx.filter_jit
-def _march(problem, y0, lam, periods):
-    from .shooting import period_map
+def _one_period(problem, y0, lam):
+    """(shooting unknowns from y0, the state one period later): one pass of the RK4 map."""
+    from .shooting import shooting_like
 
-    return jax.lax.fori_loop(0, periods, lambda _, y: period_map(problem, y, lam), y0)
+    return shooting_like(problem).one_period(y0, lam)
+
+
+def _march_states(problem, y, lam, periods):
+    """(y after ``periods`` periods, the shooting unknowns of the last one) with one compiled pass."""
+    u = None
+    for _ in range(periods):
+        u, y = _one_period(problem, y, lam)
+    return y, u
 
 
 def march(problem: AbstractPeriodicProblem, y0, value, periods: int = 1):
     """The state (SI) after ``periods`` fundamental periods from the state y0 at t = 0, with the
-    RK4 map of :func:`jaxgear.analysis.shooting.shooting_like` (one compiled loop)."""
+    RK4 map of :func:`jaxgear.analysis.shooting.shooting_like` (one compiled pass per period)."""
     lam = check_value(problem.parameter, value)
-    return np.asarray(_march(problem, jnp.asarray(y0, float), jnp.asarray(lam), int(periods)))
+    if int(periods) < 0:
+        raise ParameterError(f"periods = {periods}: must be >= 0")
+    return np.asarray(_march_states(problem, jnp.asarray(y0, float), jnp.asarray(lam, float), int(periods))[0])
 
 
 # ---- results ---------------------------------------------------------------------------
@@ -238,9 +249,15 @@ def periodic_orbit(problem: AbstractPeriodicProblem, value, *, y0=None, u0=None,
         y = jnp.asarray(static_equilibrium(problem.model, problem.system) if y0 is None else y0, float)
         if y.shape != (2 * problem.n,) or not np.all(np.isfinite(np.asarray(y))):
             raise ParameterError(f"y0: need finite values of shape ({2 * problem.n},), got {tuple(y.shape)}")
-        if march:
-            y = _march(problem, y, jnp.asarray(lam), int(march))
-        u0 = _from_state(problem, y, jnp.asarray(lam))
+        from .shooting import Shooting
+
+        lam_ = jnp.asarray(lam, float)
+        if isinstance(problem, Shooting):
+            # the last marched period's own unknowns are the guess (one compiled pass in all)
+            y_prev, u0 = _march_states(problem, y, lam_, max(int(march), 1))
+        else:
+            y, _ = _march_states(problem, y, lam_, int(march))
+            u0 = _from_state(problem, y, lam_)
     u = np.asarray(u0, float)
     if u.shape != (problem.size,):
         raise ParameterError(f"u0: need shape ({problem.size},), got {u.shape}")

@@ -108,10 +108,13 @@ class Shooting(AbstractPeriodicProblem):
             return self._segment(system, w1, period, i, y)[0][-1]
 
         def seg_jac(i, y):
-            end = seg(i, y, lam)
-            jy = jax.jacfwd(seg, 1)(i, y, lam)
-            jl = jax.jvp(lambda ll: seg(i, y, ll), (lam,), (jnp.ones_like(lam),))[1]
-            return end, jy, jl
+            # one forward pass with the 2 n + 1 tangents (state and parameter) and the primal
+            def f(yl):
+                end = seg(i, yl[:d], yl[d])
+                return end, end
+
+            jac, end = jax.jacfwd(f, has_aux=True)(jnp.concatenate([y, jnp.reshape(lam, (1,)).astype(y.dtype)]))
+            return end, jac[:, :d], jac[:, d]
 
         ends, jy, jl = jax.vmap(seg_jac)(idx, ys)
         r = ((ends - jnp.roll(ys, -1, axis=0)) / scale).ravel()
@@ -135,14 +138,18 @@ class Shooting(AbstractPeriodicProblem):
 
     def from_state(self, y0, lam):
         """Unknowns of the trajectory from y0 at t = 0: the states reached at the segment starts."""
+        return self.one_period(y0, lam)[0]
+
+    def one_period(self, y0, lam):
+        """(unknowns of the trajectory from y0 at t = 0, the state one period later): one pass."""
         system, w1, period = self.at(lam)
 
         def step(y, i):
             y_next = self._segment(system, w1, period, i, y)[0][-1]
             return y_next, y
 
-        _, ys = jax.lax.scan(step, jnp.asarray(y0, float), jnp.arange(self.segments, dtype=float))
-        return (ys / self._scale()).ravel()
+        end, ys = jax.lax.scan(step, jnp.asarray(y0, float), jnp.arange(self.segments, dtype=float))
+        return (ys / self._scale()).ravel(), end
 
     def trajectory(self, u, lam):
         """Step-end coordinates (mesh deflections m, shaft twists rad) over one period, shape (steps, C)."""
@@ -240,8 +247,7 @@ def shooting_like(problem) -> Shooting:
 
 def period_map(problem, y, lam):
     """The state one fundamental period after y at t = 0 (the RK4 map of :func:`shooting_like`)."""
-    sh = shooting_like(problem)
-    return sh._maps(sh.from_state(y, lam), lam)[1][-1]
+    return shooting_like(problem).one_period(y, lam)[1]
 
 
 def monodromy_at(problem, y0, lam):
