@@ -139,12 +139,20 @@ class FoldCurve:
     cusp_at: float = math.nan
 
 
-def _follow(problem, name, fold, v_from, v_to, min_step, max_shift):
-    """The fold at ``name = v_to`` followed from the fold at ``v_from``, in sub-steps that move it
-    by at most about ``max_shift`` (its own unit); None where it is lost (a cusp)."""
+def _follow(problem, name, fold, v_from, v_to, min_step, max_shift, g=None):
+    """The fold at ``name = v_to`` followed from the fold at ``v_from`` (``g``: its gradient there,
+    if known), in sub-steps that move it by at most about ``max_shift`` (its own unit).
+
+    Returns (fold, its gradient d fold / d name at v_to), or None where it is lost (a cusp). One
+    gradient per located fold: it is the next sub-step's predictor and the reported slope."""
+
+    def gradient(f, v):
+        return fold_gradient(problem.with_system(set_param(problem.system, name, v)), f, [name])[name]
+
     v = v_from
+    if g is None:
+        g = gradient(fold, v)
     while v != v_to:
-        g = fold_gradient(problem.with_system(set_param(problem.system, name, v)), fold, [name])[name]
         h = v_to - v
         if g != 0 and abs(g * h) > max_shift:
             h = np.sign(h) * max_shift / abs(g)
@@ -161,7 +169,8 @@ def _follow(problem, name, fold, v_from, v_to, min_step, max_shift):
                 h *= 0.5
                 if abs(h) < min_step:
                     return None
-    return fold
+        g = gradient(fold, v)
+    return fold, g
 
 
 def fold_curve(problem: AbstractPeriodicProblem, folds, name: str, values, *, min_step: float = 1e-3,
@@ -190,15 +199,15 @@ def fold_curve(problem: AbstractPeriodicProblem, folds, name: str, values, *, mi
     span = float(vals[-1] - vals[0])
     for k, fold in enumerate(folds):
         for order in (order_up, order_dn):
-            cur, v_cur = fold, v0
+            cur, v_cur, g = fold, v0, None
             for i in order:
-                cur = _follow(problem, name, cur, v_cur, float(vals[i]), min_step * span, max_shift)
-                if cur is None:
+                got = _follow(problem, name, cur, v_cur, float(vals[i]), min_step * span, max_shift, g)
+                if got is None:
                     break
+                cur, g = got
                 v_cur = float(vals[i])
                 out[i, k] = cur.value
-                grads[i, k] = fold_gradient(problem.with_system(set_param(problem.system, name, v_cur)),
-                                            cur, [name])[name]
+                grads[i, k] = g
     cusp, cusp_at = _cusp(vals, out)
     return FoldCurve(name=name, values=vals, folds=out, gradients=grads, cusp=cusp, cusp_at=cusp_at)
 
