@@ -13,10 +13,19 @@ shooting, harmonic balance): the zeros of ``F(u, lam)`` traced as a curve in ``(
   corrector solve (docs/model.md 10):
 
   - fold (a multiplier through +1): the parameter component of the tangent, t_lam;
-  - period doubling (through -1): ``prod (1 + mu_i)``;
-  - Neimark-Sacker (a complex pair through |mu| = 1): ``prod_{i<j} (1 - mu_i mu_j)``,
-    kept only if the refined point has a complex pair on the unit circle (the product
-    also vanishes at neutral saddles, mu_i mu_j = 1 with real multipliers).
+  - period doubling (through -1): ``prod (1 + mu_i) / (1 + |mu_i|)``;
+  - Neimark-Sacker (a complex pair through |mu| = 1):
+    ``prod_{i<j} (1 - mu_i mu_j) / (1 + |mu_i mu_j|)``, kept only if the refined point has
+    a complex pair on the unit circle (the product also vanishes at neutral saddles,
+    mu_i mu_j = 1 with real multipliers).
+
+  Each factor is bounded by 1, so the products do not overflow; the zeros are those of the
+  plain products. Where the largest multiplier exceeds :data:`MU_RESOLVED` (1e12) the
+  multipliers near the unit circle are below the eigenvalues' rounding and these two tests
+  are skipped (an orbit that unstable cannot be reached by a sweep anyway).
+* A branch may end at a *limit* instead of leaving the range (``on_stall="end"``): the
+  parameter converges to a value while the orbit keeps changing, the canard-like families
+  that the paper's TE tables make at the ends of the Fig. 2 branches (docs/model.md 10).
 
 The arclength uses scaled unknowns ``z = (u, lam / lam_scale)`` and the norm
 ``|z|^2 = |u|^2 / size + (lam / lam_scale)^2``.
@@ -39,6 +48,14 @@ from ..model.graph import as_train
 from .periodic import SPEED, AbstractPeriodicProblem, check_value
 
 BIFURCATION_KINDS = ("fold", "period-doubling", "neimark-sacker")
+#: Largest multiplier modulus at which period doublings and Neimark-Sacker points are still
+#: tested. The monodromy is a product of segment Jacobians; its eigenvalues carry absolute
+#: errors of about 1e-16 |mu|max, so beyond 1e12 a multiplier near the unit circle is not
+#: resolved (the unstable Fig. 2 middle branch with the TE tables has |mu| up to 1e38 over
+#: 20.5 rev) and its test function would change sign at random.
+MU_RESOLVED = 1e12
+#: The kind of the :class:`Bifurcation` that marks a branch's end at a limit (``on_stall="end"``).
+LIMIT = "limit"
 
 
 # ---- compiled pieces (one program per problem structure) -------------------------------
@@ -131,7 +148,9 @@ class Bifurcation:
     """A bifurcation refined on a branch (NumPy, SI).
 
     Attributes:
-        kind: "fold", "period-doubling" or "neimark-sacker".
+        kind: "fold", "period-doubling", "neimark-sacker", or "limit" (the branch's end
+            at a limit of the parameter, ``on_stall="end"``; ``test`` is then the spread of
+            the parameter over the stalled points).
         value: parameter value at the crossing (rpm: rev/min).
         rms: rms of the coordinates there, shape (C,).
         multipliers: Floquet multipliers there (one is +1, -1, or a pair on |mu| = 1).
@@ -165,6 +184,8 @@ class OrbitBranch:
         names: coordinate names of ``rms``; method: "shooting" or "hbm".
         lam_scale: the parameter's scale in the arclength norm.
         corners: parameter values where the branch turned a corner (exact backlash).
+        end: "range" (the branch left the range) or "limit" (it ended at a limit, the last
+            of ``bifurcations``: ``on_stall="end"`` of :func:`continue_orbits`).
         timing_s: {"total", "compile"} (s).
     """
 
@@ -183,6 +204,7 @@ class OrbitBranch:
     method: str = ""
     lam_scale: float = 1.0
     corners: np.ndarray = None
+    end: str = "range"
     timing_s: dict = field(default_factory=dict)
 
     def folds(self):
@@ -325,10 +347,14 @@ class _Curve:
 
 
 def _tests(t, mu):
-    """(fold, period-doubling, Neimark-Sacker) test functions at a point."""
-    pd = float(np.real(np.prod(1.0 + mu)))
+    """(fold, period-doubling, Neimark-Sacker) test functions at a point; the last two NaN (not
+    tested) where the largest multiplier exceeds :data:`MU_RESOLVED`."""
+    if np.max(np.abs(mu)) > MU_RESOLVED:
+        return np.array([t[-1], np.nan, np.nan])
+    pd = float(np.real(np.prod((1.0 + mu) / (1.0 + np.abs(mu)))))
     i, j = np.triu_indices(mu.size, 1)
-    ns = float(np.real(np.prod(1.0 - mu[i] * mu[j])))
+    pair = mu[i] * mu[j]
+    ns = float(np.real(np.prod((1.0 - pair) / (1.0 + np.abs(pair)))))
     return np.array([t[-1], pd, ns])
 
 
@@ -349,7 +375,7 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
                     max_points: int = 400, tol: float = 1e-9, max_iter: int = 8,
                     lam_scale: float | None = None, detect: bool = True, progress=None, min_cos: float = 0.99,
                     max_halvings: int = 5, corner_cos: float = 0.7,
-                    stall_points: int = 100,
+                    stall_points: int = 100, on_stall: str = "raise",
                     method: str = "", tangent=None, bounds=None) -> OrbitBranch:
     """Pseudo-arclength continuation of periodic orbits from ``start`` until the parameter leaves
     [min(start, stop), max(start, stop)] (through folds: the branch may turn back and forth).
@@ -362,7 +388,11 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
         ds, ds_min, ds_max: first, smallest and largest arclength step (scaled norm).
         max_points: stop after this many points (SolverError if the range was not left:
             raise it to trace a longer branch).
-        stall_points: SolverError when this many points stay within 1e-4 lam_scale of one value.
+        stall_points: a stall is this many points within 1e-4 lam_scale of one value.
+        on_stall: "raise" (SolverError at a stall) or "end": the branch ends there at a
+            limit (a :class:`Bifurcation` of kind ``"limit"``, ``OrbitBranch.end == "limit"``),
+            as it does when the corrector fails after the last 10 points stayed within
+            1e-4 lam_scale: a canard-like family (docs/model.md 10).
         min_cos, max_halvings, corner_cos: step control (docs/model.md 10).
         tol, max_iter: corrector tolerance (scaled residual) and iterations.
         lam_scale: the parameter's scale in the arclength (:func:`default_scale`).
@@ -376,6 +406,8 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
         :class:`OrbitBranch` in the order traced, with its bifurcations.
     """
     t0, c0 = time.perf_counter(), compile_seconds()
+    if on_stall not in ("raise", "end"):
+        raise ParameterError(f"on_stall {on_stall!r}: 'raise' or 'end'")
     a, b = check_value(problem.parameter, start), check_value(problem.parameter, stop)
     if a == b:
         raise ParameterError(f"{problem.parameter} range {a:g}:{b:g} is empty")
@@ -397,6 +429,17 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
     bifs = []
     step = float(ds)
     fails, angled, corners = 0, [], []
+    end = "range"
+
+    def stalled(count):
+        recent = [q["lam"] for q in pts[-count:]]
+        return len(recent) == count and max(recent) - min(recent) < 1e-4 * scale
+
+    def limit():
+        p = pts[-1]
+        recent = [q["lam"] for q in pts[-stall_points:]]
+        return Bifurcation(kind=LIMIT, value=float(p["lam"]), rms=None, multipliers=p["mu"], u=p["z"][:-1],
+                           tangent=p["t"], index=len(pts) - 1, test=float(max(recent) - min(recent)))
 
     def attempt(z_prev, t_prev, h):
         """(z, iterations, residuals, monodromy, tangent, cos) or None if the corrector failed."""
@@ -426,6 +469,10 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
                     and abs(angled[-1][1][-1] - angled[-2][1][-1]) < 0.02:
                 step, got = angled[-1]
                 corners.append(float(got[0][-1] * scale))
+            elif on_stall == "end" and stalled(min(10, stall_points)):
+                bifs.append(limit())
+                end = "limit"
+                break
             else:
                 raise SolverError(f"continuation stalled at {problem.parameter} = {pts[-1]['lam']:g}:"
                                   f" the corrector failed down to the step {step:.3g}")
@@ -440,14 +487,17 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
             progress(len(pts), p["lam"])
         if not (lo <= p["lam"] <= hi):
             break
-        recent = [q["lam"] for q in pts[-stall_points:]]
-        if len(recent) == stall_points and max(recent) - min(recent) < 1e-4 * scale:
+        if stalled(stall_points):
+            if on_stall == "end":
+                bifs.append(limit())
+                end = "limit"
+                break
             raise SolverError(
                 f"continuation: the last {stall_points} points all lie within {1e-4 * scale:g} of"
                 f" {problem.parameter} = {p['lam']:.6g} while the orbit keeps changing (largest |mu| ="
-                f" {abs(p['mu'][0]):.3g}): a canard-like family near a fold, as the paper's TE tables"
-                " make near the Fig. 2 jumps (docs/model.md 10); trace the S-curve on the ripple-only"
-                " excitation (excitation_only(system, 'ripple'), --excitation ripple)")
+                f" {abs(p['mu'][0]):.3g}): a canard-like family, as the paper's TE tables make at the"
+                " ends of the Fig. 2 branches (docs/model.md 10); end the branch there (on_stall='end',"
+                " or frequency_response for every branch of the band)")
         step = float(np.clip(step * (1.5 if it <= 3 else 1.0 if it <= 5 else 0.5), ds_min, ds_max))
     lam = np.array([q["lam"] for q in pts])
     u = np.array([q["z"][:-1] for q in pts])
@@ -461,7 +511,7 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
                        iterations=np.array([q["it"] for q in pts]),
                        residuals=np.array([q["res"] for q in pts]), arclength=np.array(arc),
                        bifurcations=bifs, names=_names(problem), method=method, lam_scale=scale,
-                       corners=np.asarray(corners),
+                       corners=np.asarray(corners), end=end,
                        timing_s={"total": time.perf_counter() - t0, "compile": compile_seconds() - c0})
 
 
@@ -562,4 +612,4 @@ def switch_branch(problem, bifurcation: Bifurcation, lo, hi, *, amplitude: float
 
 
 __all__ = ["Orbit", "OrbitBranch", "Bifurcation", "periodic_orbit", "continue_orbits", "switch_branch", "march",
-           "default_scale", "BIFURCATION_KINDS"]
+           "default_scale", "BIFURCATION_KINDS", "LIMIT"]

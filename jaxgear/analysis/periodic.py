@@ -73,8 +73,9 @@ def excitation_only(system, which: str = "all"):
 
     With the paper's TE tables the Fig. 2 jump region is a ripple resonance modulated by a
     weak mesh combination tone one fundamental harmonic away (orders 20 - 330/41 = 11.95 and
-    Ze = 12): near the folds the 20.5-revolution orbits form canard-like families in
-    parameter windows of 1e-6 rpm (docs/model.md 10), so its S-curve is traced on "ripple".
+    Ze = 12): the 20.5-revolution branches end at limits, canard-like families at one speed,
+    instead of folding (docs/model.md 10, :func:`jaxgear.analysis.response.frequency_response`);
+    the S-curve with its folds is the one of "ripple".
     """
     if which not in EXCITATIONS:
         raise ParameterError(f"excitation = {which!r}: choose one of {', '.join(EXCITATIONS)}")
