@@ -17,8 +17,11 @@ import numpy as np  # noqa: E402
 from .plotting import legend_outside  # noqa: E402
 
 #: Short labels and marker styles of the bifurcation kinds.
-KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS"}
-KIND_MARKERS = {"fold": ("o", "k"), "period-doubling": ("s", "C3"), "neimark-sacker": ("D", "C2")}
+KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "limit": "L"}
+KIND_MARKERS = {"fold": ("o", "k"), "period-doubling": ("s", "C3"), "neimark-sacker": ("D", "C2"),
+                "limit": ("X", "C1")}
+#: Legend text of the bifurcation kinds.
+KIND_LEGEND = {"limit": "branch end at a limit (canard-like family)"}
 
 
 def parameter_axis(parameter: str):
@@ -40,54 +43,68 @@ def stability_runs(stable):
     return runs
 
 
-def branch_figure(branch, sweep=None, title: str = "", coordinates=(0, 1), units=None):
-    """rms of the coordinates against the parameter: the branch of periodic orbits (stable solid,
-    unstable dashed), its bifurcations marked and labelled, and, optionally, the up and down
-    sweep of the same band and model as markers (``sweep`` a SweepResult, speeds in rpm).
+def _as_list(branches):
+    return list(branches) if isinstance(branches, (list, tuple)) else [branches]
+
+
+def branch_figure(branches, sweep=None, title: str = "", coordinates=(0, 1), units=None, labels=None):
+    """rms of the coordinates against the parameter: the branches of periodic orbits (stable solid,
+    unstable dashed, one colour per branch), their bifurcations marked and labelled, a branch's
+    end at a limit as a cross, and, optionally, the up and down sweep of the same band and model
+    as markers (``sweep`` a SweepResult, speeds in rpm).
 
     Args:
-        branch: an OrbitBranch (``values`` in the parameter's unit, ``rms`` in m or rad).
+        branches: an OrbitBranch or a list of them (``values`` in the parameter's unit, ``rms``
+            in m or rad).
         sweep: a SweepResult or None (drawn only when the parameter is the speed).
         coordinates: rms columns to draw, one panel each (0: q1, 1: q2).
         units: the unit of each drawn column after the 1e6 scaling (default "um").
+        labels: a label per branch for the legend (with several branches).
     """
-    values = np.asarray(branch.values, float)
-    rms = np.asarray(branch.rms, float) * 1e6
-    coordinates = [j for j in coordinates if j < rms.shape[1]]
-    scale, xlabel = parameter_axis(branch.parameter)
-    names = tuple(branch.names)
+    branches = _as_list(branches)
+    first = branches[0]
+    ncol = np.asarray(first.rms).shape[1]
+    coordinates = [j for j in coordinates if j < ncol]
+    scale, xlabel = parameter_axis(first.parameter)
+    names = tuple(first.names)
     fig, axes = plt.subplots(len(coordinates), 1, figsize=(9, 3.0 * len(coordinates) + 0.8),
                              sharex=True, constrained_layout=True, squeeze=False)
-    runs = stability_runs(branch.stable)
     letters = "abcdefgh"
+    span = max(float(np.ptp(np.concatenate([np.asarray(b.values, float) for b in branches]))), 1e-30)
     for k, (a, j) in enumerate(zip(axes[:, 0], coordinates)):
         seen = set()
-        for i0, i1, st in runs:
-            lab = ("periodic orbits, stable" if st else "periodic orbits, unstable")
-            a.plot(values[i0:i1 + 1] * scale, rms[i0:i1 + 1, j], color="C0", lw=1.4,
-                   ls="-" if st else "--", label=lab if lab not in seen else "_nolegend_")
-            seen.add(lab)
-        if sweep is not None and branch.parameter == "rpm":
+        count, placed = {}, []
+        for nb, branch in enumerate(branches):
+            values = np.asarray(branch.values, float)
+            rms = np.asarray(branch.rms, float) * 1e6
+            color = f"C{(0, 4, 5, 6, 8, 9)[nb % 6]}"
+            name = ("" if len(branches) == 1 else
+                    f", {labels[nb] if labels is not None else f'branch {nb + 1}'}")
+            for i0, i1, st in stability_runs(branch.stable):
+                lab = ("periodic orbits, stable" if st else "periodic orbits, unstable") + name
+                a.plot(values[i0:i1 + 1] * scale, rms[i0:i1 + 1, j], color=color, lw=1.4,
+                       ls="-" if st else "--", label=lab if lab not in seen else "_nolegend_")
+                seen.add(lab)
+            for b in branch.bifurcations:
+                marker, mcolor = KIND_MARKERS.get(b.kind, ("x", "k"))
+                count[b.kind] = count.get(b.kind, 0) + 1
+                text = f"{KIND_LABELS.get(b.kind, b.kind)}{count[b.kind]}"
+                y = float(np.asarray(b.rms)[j]) * 1e6 if b.rms is not None else np.nan
+                a.plot([b.value * scale], [y], ls="", marker=marker, ms=7 if marker == "X" else 6, mfc=mcolor,
+                       mec="k", zorder=5, label=(KIND_LEGEND.get(b.kind, b.kind) if b.kind not in seen
+                                                 else "_nolegend_"))
+                seen.add(b.kind)
+                near = sum(abs(b.value - v) < 0.03 * span for v in placed)   # stack close labels
+                placed.append(b.value)
+                a.annotate(f"{text}: {b.value:.6g}", xy=(b.value * scale, y), xytext=(5, 5 + 9 * near),
+                           textcoords="offset points", fontsize=7, color="0.2")
+        if sweep is not None and first.parameter == "rpm":
             for lab, marker, color in (("up", "^", "C1"), ("down", "v", "C2")):
                 if lab in sweep.branches:
                     br = sweep.branches[lab]
                     a.plot(np.asarray(br.rpm) * scale, np.asarray(br.rms)[:, j] * 1e6, ls="",
                            marker=marker, ms=4, mfc="none", mec=color, mew=0.9,
                            label=f"sweep {lab}")
-        count, placed = {}, []
-        span = max(float(np.ptp(values)), 1e-30)
-        for b in branch.bifurcations:
-            marker, color = KIND_MARKERS.get(b.kind, ("x", "k"))
-            count[b.kind] = count.get(b.kind, 0) + 1
-            text = f"{KIND_LABELS.get(b.kind, b.kind)}{count[b.kind]}"
-            y = float(np.asarray(b.rms)[j]) * 1e6 if b.rms is not None else np.nan
-            a.plot([b.value * scale], [y], ls="", marker=marker, ms=6, mfc=color, mec="k", zorder=5,
-                   label=(f"{b.kind}" if b.kind not in seen else "_nolegend_"))
-            seen.add(b.kind)
-            near = sum(abs(b.value - v) < 0.03 * span for v in placed)   # stack close labels
-            placed.append(b.value)
-            a.annotate(f"{text}: {b.value:.6g}", xy=(b.value * scale, y), xytext=(5, 5 + 9 * near),
-                       textcoords="offset points", fontsize=7, color="0.2")
         unit = "um" if units is None else units[j]
         name = names[j] if j < len(names) else f"q{j + 1}"
         a.set_ylabel(f"q{j + 1} rms ({unit})" if unit == "um" else f"{name} rms ({unit})")
@@ -100,18 +117,21 @@ def branch_figure(branch, sweep=None, title: str = "", coordinates=(0, 1), units
     return fig
 
 
-def multipliers_figure(branch, title: str = ""):
-    """The Floquet multipliers of every point of the branch in the complex plane, with the unit
-    circle, coloured by the parameter value; bifurcation points' multipliers as black crosses."""
-    mu = np.asarray(branch.multipliers)
-    values = np.asarray(branch.values, float)
+def multipliers_figure(branches, title: str = ""):
+    """The Floquet multipliers of every point of the branches (an OrbitBranch or a list) in the
+    complex plane, with the unit circle, coloured by the parameter value; bifurcation points'
+    multipliers as black crosses."""
+    branches = _as_list(branches)
+    branch = branches[0]
+    mu = np.concatenate([np.asarray(b.multipliers) for b in branches])
+    values = np.concatenate([np.asarray(b.values, float) for b in branches])
     fig, ax = plt.subplots(figsize=(6.4, 5.6), constrained_layout=True)
     th = np.linspace(0.0, 2 * np.pi, 361)
     ax.plot(np.cos(th), np.sin(th), color="0.4", lw=0.9, label="|mu| = 1")
     cval = np.repeat(values, mu.shape[1]) if mu.size else values
     sc = ax.scatter(mu.real.ravel(), mu.imag.ravel(), c=cval, s=10, cmap="viridis", zorder=3)
     first = True
-    for b in branch.bifurcations:
+    for b in [b for br in branches for b in br.bifurcations]:
         m = np.asarray(b.multipliers)
         ax.plot(m.real, m.imag, "x", color="k", ms=6, zorder=4,
                 label="at the bifurcations" if first else "_nolegend_")

@@ -41,9 +41,11 @@ def base():
 
 
 def test_json_structure(base):
-    assert set(base) == {"branch", "bifurcations", "timing_s"}
+    assert set(base) == {"branch", "branches", "bifurcations", "notes", "timing_s"}
+    assert base["branches"] == [base["branch"]] and base["branch"]["end"] == "range"   # one branch crosses
+    assert base["notes"] == [] and all(b["branch"] == "from start" for b in base["bifurcations"])
     br = base["branch"]
-    assert set(br) == {"rpm", "rms_um", "stable", "multipliers"}
+    assert set(br) == {"label", "end", "rpm", "rms_um", "stable", "multipliers"}
     p = len(br["rpm"])
     assert p >= 5
     assert br["rpm"][0] == pytest.approx(6900.0)
@@ -54,8 +56,8 @@ def test_json_structure(base):
     assert set(base["timing_s"]) == {"total", "compile"}
     assert base["timing_s"]["total"] >= base["timing_s"]["compile"] >= 0
     for b in base["bifurcations"]:
-        assert set(b) == {"type", "rpm", "rms_um"}
-        assert b["type"] in ("fold", "period-doubling", "neimark-sacker")
+        assert set(b) == {"type", "rpm", "rms_um", "branch"}
+        assert b["type"] in ("fold", "period-doubling", "neimark-sacker", "limit")
         assert len(b["rms_um"]) == 2
     # rms in um: the lower branch at 6900 rpm is a few um (sweep: 5.03 um)
     assert 3.0 < br["rms_um"][0][0] < 8.0
@@ -107,7 +109,8 @@ def test_out_writes_the_files(capsys, tmp_path, base):
     assert json.loads((out_dir / "orbits.json").read_text()) == printed
     assert printed["branch"]["rpm"] == pytest.approx(base["branch"]["rpm"])
     rows = list(csv.DictReader(io.StringIO((out_dir / "branch.csv").read_text())))
-    assert list(rows[0]) == ["rpm", "rms_m1_um", "rms_m2_um", "stable", "mu_max"]
+    assert list(rows[0]) == ["branch", "rpm", "rms_m1_um", "rms_m2_um", "stable", "mu_max"]
+    assert {r["branch"] for r in rows} == {"1"}
     assert len(rows) == len(printed["branch"]["rpm"])
     assert [r["stable"] == "1" for r in rows] == printed["branch"]["stable"]
     mu = np.asarray(printed["branch"]["multipliers"])
@@ -122,7 +125,7 @@ def test_continue_in_ripple_uses_its_name(capsys):
                          "0.2:0.3", "--json")
     assert code == 0, err
     d = json.loads(out)
-    assert set(d["branch"]) == {"ripple", "rms_um", "stable", "multipliers"}
+    assert set(d["branch"]) == {"label", "end", "ripple", "rms_um", "stable", "multipliers"}
     r = np.asarray(d["branch"]["ripple"])
     assert r[0] == pytest.approx(0.2) and r.max() >= 0.3
     q1 = np.asarray(d["branch"]["rms_um"])[:, 0]
@@ -204,7 +207,7 @@ def test_fold_gradient_and_curve_plumbing(capsys, tmp_path, fake_folds):
                          "--out", str(out_dir))
     assert code == 0, err
     d = json.loads(out)
-    assert list(d) == ["branch", "bifurcations", "fold_gradient", "fold_curve", "timing_s"]
+    assert list(d) == ["branch", "branches", "bifurcations", "notes", "fold_gradient", "fold_curve", "timing_s"]
     folds = [b for b in d["bifurcations"] if b["type"] == "fold"]
     assert len(d["fold_gradient"]) == len(folds) == 1
     g = d["fold_gradient"][0]
@@ -268,7 +271,7 @@ def hbm():
 
 def test_harmonic_balance_finds_the_same_fold(hbm, base):
     d = hbm
-    assert set(d["branch"]) == {"rpm", "rms_um", "stable", "multipliers"}
+    assert set(d["branch"]) == {"label", "end", "rpm", "rms_um", "stable", "multipliers"}
     folds = [b["rpm"] for b in d["bifurcations"] if b["type"] == "fold"]
     ref = [b["rpm"] for b in base["bifurcations"] if b["type"] == "fold"]
     assert len(folds) == len(ref) == 1

@@ -251,20 +251,24 @@ def test_bad_input_names_the_field():
 @pytest.fixture(scope="module")
 def fig2_full_6500(fig2_ripple):
     """The three orbits at 6500 rpm with the full TE tables (period 20.5 rev), by homotopy in the
-    mesh excitation from the ripple-only orbits (whose states repeat at every segment start)."""
+    mesh excitation from the ripple-only orbits: the two stable ones here, from the ripple-only
+    states repeated at every segment start (0.5 rev = 6 ripple periods), the unstable one by
+    jg.middle_orbit (interpolated samples, the library's homotopy)."""
     system_r, model, problem_r, branch = fig2_ripple
     full = jg.paper_train("A", 200.0, ripple=0.3, ze=12.0)
     problem = jg.shooting(full, model)
     orbits = []
     for i in range(len(branch.values) - 1):
         v = branch.values
-        if (v[i] - 6500.0) * (v[i + 1] - 6500.0) <= 0:
+        if (v[i] - 6500.0) * (v[i + 1] - 6500.0) <= 0 and branch.stable[i] and branch.stable[i + 1]:
             start = jg.periodic_orbit(problem_r, 6500.0, u0=branch.u[i])
             u = np.tile(start.state / np.asarray(problem._scale()), problem.segments)
             for s in (0.0, 0.5, 1.0):
                 orbit = jg.periodic_orbit(problem.with_system(jg.scale_excitation(full, mesh=s)), 6500.0, u0=u)
                 u = orbit.u
             orbits.append(orbit)
+    assert len(orbits) == 2
+    orbits.append(jg.middle_orbit(problem, 6500.0, 5000.0, 8500.0))
     return full, model, problem, sorted(orbits, key=lambda o: o.rms[0])
 
 
@@ -291,3 +295,154 @@ def test_harmonic_balance_agrees_with_shooting_on_all_three_orbits(fig2_full_650
         assert rms[1] == pytest.approx(orbit.rms[1], rel=0.01)
         mu = np.abs(np.linalg.eigvals(np.asarray(hb.monodromy(u, jnp.asarray(6500.0)))))
         assert (mu.max() < 1) == orbit.stable
+
+
+def test_test_functions_keep_their_sign_without_overflow():
+    """The bounded period-doubling and Neimark-Sacker test functions vanish and change sign
+    where the plain products do, stay finite for large multipliers, and are skipped beyond
+    the multipliers' resolution (|mu|max > 1e12)."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        real = rng.normal(0, 2, 4)
+        pair = rng.normal(0, 0.8) * np.exp(1j * rng.uniform(0, np.pi))
+        mu = np.r_[real, pair, np.conj(pair)].astype(complex)
+        i, j = np.triu_indices(mu.size, 1)
+        plain = np.array([np.real(np.prod(1 + mu)), np.real(np.prod(1 - mu[i] * mu[j]))])
+        got = C._tests(np.r_[0.0, 1.0], mu)[1:]
+        assert np.all(np.sign(got) == np.sign(plain))
+    big = np.array([-1e11, 1e-20, 0.5 + 0.5j, 0.5 - 0.5j])
+    assert np.all(np.isfinite(C._tests(np.r_[0.0, 1.0], big)))
+    assert C._tests(np.r_[0.0, 1.0], big)[1] < 0                    # one real multiplier below -1
+    # beyond the multipliers' resolution the doubling and torus tests are skipped, not guessed
+    huge = np.array([1e38, -1.0 + 1e-3, 1e-20, 0.0])
+    assert np.all(np.isnan(C._tests(np.r_[0.0, 1.0], huge)[1:])) and C._tests(np.r_[0.0, 1.0], huge)[0] == 1.0
+    with pytest.raises(ParameterError, match="on_stall"):
+        jg.continue_orbits(None, 6000.0, 6100.0, on_stall="stop")
+
+
+@pytest.fixture(scope="module")
+def fig2_full_ends(fig2_full_6500):
+    """The lower and upper branches with the full TE tables, continued from their orbits at
+    6500 rpm away from each other until they end (on_stall='end'), and a 20 rpm up/down sweep."""
+    full, model, problem, (lower, middle, upper) = fig2_full_6500
+    up = jg.continue_orbits(problem, 6500.0, 7300.0, orbit=lower, on_stall="end", stall_points=30)
+    down = jg.continue_orbits(problem, 6500.0, 5000.0, orbit=upper, on_stall="end", stall_points=30)
+    band = (down.bifurcations[-1].value, up.bifurcations[-1].value)
+    mid = jg.continue_orbits(problem, 6500.0, 7300.0, orbit=middle, on_stall="end", stall_points=30, bounds=band)
+    sweep = jg.sweep_continuation(full, model, np.arange(5000.0, 8501.0, 20.0))
+    return up, down, mid, sweep
+
+
+def test_full_te_branches_end_at_limits_that_bracket_the_sweep_jumps(fig2_full_ends):
+    """With the TE tables the 20.5-rev lower and upper branches do not fold: each stays stable
+    to a speed where it turns vertical (a canard-like family, docs/model.md 10). Those limits
+    sit at the sweep's jumps: each jump comes at most two 20 rpm grid steps after the branch it
+    leaves has ended, never before."""
+    up, down, mid, sweep = fig2_full_ends
+    grid = 20.0
+    for branch in (up, down):
+        assert branch.end == "limit" and branch.bifurcations[-1].kind == "limit"
+        assert np.all(branch.stable)                       # stable to the end: no fold, no doubling
+        assert not [b for b in branch.bifurcations if b.kind != "limit"]
+        # vertical: over the last 30 points the speed moves < 0.1 rpm while the orbit moves
+        # more than 100 times faster per rpm than over the first 10 points
+        v, u = branch.values, branch.u
+        rate_end = np.sqrt(np.mean((u[-1] - u[-30]) ** 2)) / max(np.ptp(v[-30:]), 1e-12)
+        rate_start = np.sqrt(np.mean((u[10] - u[0]) ** 2)) / abs(v[10] - v[0])
+        assert np.ptp(v[-30:]) < 0.1 and rate_end > 100 * rate_start
+        assert branch.residuals.max() < 1e-9 and branch.iterations.max() <= 4
+    limit_up, limit_down = up.bifurcations[-1].value, down.bifurcations[-1].value
+    s_up, s_down = sweep["up"], sweep["down"]
+    jump_up = s_up.rpm[1:][np.diff(s_up.rms[:, 0]) > 2e-6][0]
+    jump_down = s_down.rpm[:-1][np.diff(s_down.rms[:, 0]) > 2e-6][-1]
+    # a sweep leaves a branch only after the branch ends (it may lag: each speed settles for a
+    # few revolutions, and past the end the old motion decays over the slow 20.5-rev beat)
+    assert jump_up - grid <= limit_up <= jump_up, (limit_up, jump_up)
+    assert jump_down <= limit_down <= jump_down + 2 * grid, (limit_down, jump_down)
+    # the limits are not the ripple-only folds (7114 and 5966 rpm): the TE tables move them
+    assert 7040 < limit_up < 7080 and 5980 < limit_down < 6010
+
+
+def test_full_te_middle_branch_is_unstable_between_the_limits(fig2_full_6500, fig2_full_ends):
+    """The middle orbit at 6500 rpm continued up stays unstable, without a fold, until it leaves
+    the band between the limits; its q1 rms lies between the two stable branches' there."""
+    _, _, problem, (lower, middle, upper) = fig2_full_6500
+    up, down, mid, sweep = fig2_full_ends
+    assert mid.end == "range" and mid.values[-1] > up.bifurcations[-1].value
+    assert not np.any(mid.stable) and np.all(np.abs(mid.multipliers).max(1) > 1e3)
+    assert not mid.folds()
+    # PD and NS tests are skipped at |mu| > 1e12: nothing is claimed on this branch
+    assert all(b.kind == "limit" for b in mid.bifurcations)
+    for rpm in (6800.0, 7000.0):
+        i = mid.at(rpm)[0]
+        j, k = up.at(rpm)[0], sweep["down"].at(rpm)
+        assert up.rms[j, 0] < mid.rms[i, 0] < sweep["down"].rms[k, 0]
+
+
+def test_past_the_upper_branch_end_the_sweep_state_is_a_transient(fig2_full_6500, fig2_full_ends):
+    """Below the upper branch's limit the down sweep still shows the upper branch (on a 20 rpm
+    grid it drops 15-35 rpm lower), but marching its state there falls onto the lower orbit
+    within two periods (41 rev); above the limit the marched state stays on the upper orbit
+    the sweep shows."""
+    full, model, problem, _ = fig2_full_6500
+    up, down, mid, sweep = fig2_full_ends
+    limit = down.bifurcations[-1].value
+    br = sweep["down"]
+    for rpm, stays in ((np.max(br.rpm[br.rpm < limit - 5.0]), False), (np.min(br.rpm[br.rpm > limit]), True)):
+        i = int(np.argmin(np.abs(br.rpm - rpm)))
+        assert br.rms[i, 0] > 15e-6                                 # the sweep is on the upper branch
+        y = jg.march(problem, br.state[i], float(rpm), 2)
+        orbit = jg.periodic_orbit(problem, float(rpm), y0=y, march=1)
+        assert orbit.stable
+        if stays:
+            assert orbit.rms[0] == pytest.approx(br.rms[i, 0], rel=0.01), (rpm, orbit.rms, br.rms[i])
+        else:
+            assert orbit.rms[0] < 0.3 * br.rms[i, 0], (rpm, orbit.rms, br.rms[i])
+
+
+def test_neimark_sacker_is_detected_and_refined_on_a_map_with_a_known_one():
+    """A period map with a fixed point at 0 whose Jacobian has the pair lam e^(+-i theta) (and two
+    contracting multipliers): a Neimark-Sacker point at exactly lam = 1, no fold, no doubling."""
+    import jax
+    from jaxgear.analysis.periodic import AbstractPeriodicProblem
+
+    class RotatingMap(AbstractPeriodicProblem):
+        theta: float = 0.7
+
+        @property
+        def size(self):
+            return 4
+
+        def _map(self, u, lam):
+            c, s = jnp.cos(self.theta), jnp.sin(self.theta)
+            a = jnp.array([[c, -s], [s, c]]) * lam
+            head = a @ u[:2] + 0.3 * u[:2] * jnp.sum(u[:2] ** 2)     # a cubic term; 0 stays a fixed point
+            return jnp.concatenate([head, jnp.array([0.5, 0.2]) * u[2:]])
+
+        def residual(self, u, lam):
+            return self._map(u, lam) - u
+
+        def monodromy(self, u, lam):
+            return jax.jacfwd(self._map)(u, lam)
+
+        def state(self, u, lam):
+            return u
+
+        def from_state(self, y0, lam):
+            return y0
+
+        def rms(self, u, lam):
+            return jnp.abs(u[:2])
+
+    train = jg.paper_train("A", 200.0)
+    problem = RotatingMap(model=jg.make_model("nti"), system=train, parameter="rpm", rpm=None, revs=1.0, ze0=12.0)
+    orbit = jg.periodic_orbit(problem, 0.6, u0=np.zeros(4))
+    branch = jg.continue_orbits(problem, 0.6, 1.4, orbit=orbit, lam_scale=1.0, ds=0.07)
+    kinds = [b.kind for b in branch.bifurcations]
+    assert kinds == ["neimark-sacker"], kinds
+    ns = branch.bifurcations[0]
+    assert ns.value == pytest.approx(1.0, abs=1e-9)
+    pair = ns.multipliers[np.abs(ns.multipliers.imag) > 1e-8]
+    np.testing.assert_allclose(np.sort(np.angle(pair)), [-0.7, 0.7], atol=1e-9)
+    np.testing.assert_allclose(np.abs(pair), 1.0, atol=1e-9)
+    assert branch.stable[branch.values < 1].all() and not branch.stable[branch.values > 1].any()

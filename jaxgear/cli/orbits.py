@@ -5,8 +5,8 @@
 * :func:`add_orbits_command` adds ``jaxgear orbits`` to the subparsers;
 * :func:`cmd_orbits` runs it: the first periodic orbit at the start of the range (multiple
   shooting or harmonic balance), pseudo-arclength continuation across the range through
-  the folds (:func:`jaxgear.analysis.continuation.continue_orbits`), the branch's
-  stability and bifurcations; ``--fold-gradient`` and ``--fold-curve``
+  the folds, and where that branch ends at a limit the other branches of the band
+  (:func:`jaxgear.analysis.response.frequency_response`), their stability and bifurcations; ``--fold-gradient`` and ``--fold-curve``
   (:mod:`jaxgear.analysis.folds`); ``--json``; ``--out DIR`` (orbits.json, branch.csv,
   branch.png, multipliers.png and, with ``--fold-curve``, fold_curve.png).
 
@@ -53,16 +53,25 @@ are detected and refined on the branch.
 --continue-in NAME (a design parameter: ripple, torque, ze, I1, ... or a dotted name of
 `jaxgear config --names`) the range is --range A:B in the parameter's SI unit and --rpm is
 one speed. --excitation ripple sets the mesh TE harmonics to zero (a period of one ripple
-cycle, fast; the paper's Fig. 2 S-curve is traced so, see docs/model.md 10).
+cycle, fast; the paper's Fig. 2 S-curve with its folds is traced so, see docs/model.md 10).
 
---json prints {"branch": {"rpm": [...], "rms_um": [[...] per point], "stable": [...],
-"multipliers": [[[re, im], ...] per point]}, "bifurcations": [{"type", "rpm", "rms_um"}],
+Where the branch from A ends at a limit instead of crossing the range (with the paper's TE
+tables the 20.5-revolution branches turn vertical at one speed, a canard-like family), the
+branch from B is traced back too, and the unstable middle branch between the two limits
+(started by a homotopy from the ripple-only orbit; --no-middle skips it). That takes
+minutes: each point is a 20.5-revolution orbit.
+
+--json prints {"branch": {"label", "end", "rpm": [...], "rms_um": [[...] per point],
+"stable": [...], "multipliers": [[[re, im], ...] per point]}, "branches": [every branch,
+the same fields], "bifurcations": [{"type", "rpm", "rms_um", "branch"}], "notes": [...],
 "fold_gradient": [{"rpm", "gradient": {NAME: d rpm / d NAME}}] (with --fold-gradient),
 "fold_curve": {"parameter", "values", "folds_rpm", "cusp"} (with --fold-curve),
-"timing_s": {"total", "compile"}}: the branch in the order traced, rms of every coordinate
-(mesh deflections um, shaft twists urad), numbers in SI except rpm and um. Continuing in
-another parameter, its name replaces the key "rpm" in "branch", "bifurcations" and
-"fold_gradient". A fold speed that no longer exists on the fold curve is null."""
+"timing_s": {"total", "compile"}}: "branch" is the first branch (from A), each in the order
+traced; "end" is "range" (it left the range) or "limit" (a bifurcation of type "limit" marks
+where); rms of every coordinate (mesh deflections um, shaft twists urad), numbers in SI
+except rpm and um. Continuing in another parameter, its name replaces the key "rpm" in the
+branches, "bifurcations" and "fold_gradient". A fold speed that no longer exists on the fold
+curve is null."""
 
 
 def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
@@ -102,6 +111,9 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
                         " hbm); default 16, as the sweeps")
     c.add_argument("--max-points", type=int, default=400,
                    help="most points on the branch before the continuation gives up (default 400)")
+    c.add_argument("--no-middle", dest="middle", action="store_false",
+                   help="where the branches from both ends end at limits (the TE tables' canard-like"
+                        " families), do not trace the middle branch between them")
     c.add_argument("--sweep-points", type=int, default=31,
                    help="speeds of the up and down sweep drawn over branch.png with --out (default"
                         " 31; 0: no sweep)")
@@ -239,9 +251,11 @@ class OrbitProgress:
     def __init__(self, label, stream):
         self.label, self.stream, self.t0, self.shown = label, stream, time.perf_counter(), False
 
-    def __call__(self, points, value):
+    def __call__(self, points, value, branch=None):
         el = time.perf_counter() - self.t0
-        self.stream.write(f"\r{self.label}: {points} points, at {value:.6g}  {el:6.1f} s ")
+        where = f" ({branch})" if branch else ""
+        count = f"{points} points" if float(points) == int(points) else f"scale {points:.3g}"
+        self.stream.write(f"\r{self.label}{where}: {count}, at {value:.6g}  {el:6.1f} s \033[K")
         self.stream.flush()
         self.shown = True
 
@@ -271,8 +285,8 @@ def _num(x):
 def cmd_orbits(args) -> int:
     """``jaxgear orbits``: continue the periodic orbits, report the branch, ``--json``, ``--out``."""
     from .._runtime import compile_seconds
-    from ..analysis.continuation import continue_orbits
     from ..analysis.periodic import SPEED, excitation_only, excited_orders
+    from ..analysis.response import frequency_response
     from ..model.equations import make_model
     from . import common as cli
 
@@ -354,15 +368,17 @@ def cmd_orbits(args) -> int:
     # -- the numerics
     t0, c0 = time.perf_counter(), compile_seconds(all_threads=True)
     progress = orbit_progress(f"orbits {args.method} in {name}")
+    report = None if progress is None else (lambda label, n, v: progress(n, v, label))
     try:
-        branch = continue_orbits(problem, start, stop, progress=progress, max_points=args.max_points,
-                                 method=args.method)
+        response = frequency_response(problem, start, stop, progress=report, max_points=args.max_points,
+                                      method=args.method, middle=args.middle)
     except SolverError as err:
         raise SolverError(str(err).replace("raise max_points", "raise --max-points")) from None
     finally:
         if progress is not None:
             progress.finish()
-    folds = branch.folds()
+    branch = response.branches[0]
+    folds = [f for br in response.branches for f in br.folds()]
     gradients = None
     if gradient_params is not None:
         from ..analysis.folds import fold_gradient
@@ -376,15 +392,15 @@ def cmd_orbits(args) -> int:
         curve = _fold_curve(problem, folds, fold_curve_spec[0], fold_curve_param, fold_curve_spec[1])
     timing = {"total": time.perf_counter() - t0, "compile": compile_seconds(all_threads=True) - c0}
 
-    payload = orbits_payload(branch, name, gradients, curve, timing)
-    lines = summary_lines(args, system, model, branch, name, start, stop, gradients, curve, timing,
+    payload = orbits_payload(response, name, gradients, curve, timing)
+    lines = summary_lines(args, system, model, response, name, start, stop, gradients, curve, timing,
                           problem)
     if args.out:
         sweep, sweep_s = None, None
         if name == SPEED and args.sweep_points:
             sweep, sweep_s = _overlay_sweep(train, model, start, stop, args.sweep_points)
             lines.append(f"  overlay sweep (up and down, {args.sweep_points} speeds): {sweep_s:.2f} s")
-        files = output_files(args, system, model, branch, name, curve, payload, sweep)
+        files = output_files(args, system, model, response, name, curve, payload, sweep)
         from ..output import write_all
 
         lines.append("wrote " + ", ".join(write_all(args.out, files)))
@@ -437,15 +453,21 @@ def _overlay_sweep(train, model, start, stop, points):
     return res, time.perf_counter() - t0
 
 
-def orbits_payload(branch, key, gradients, curve, timing) -> dict:
-    """The ``--json`` structure (see the command's description)."""
+def _branch_payload(branch, key, label) -> dict:
     mu = np.asarray(branch.multipliers)
-    d = {"branch": {key: [float(v) for v in branch.values],
-                    "rms_um": (np.asarray(branch.rms) * 1e6).tolist(),
-                    "stable": [bool(s) for s in branch.stable],
-                    "multipliers": np.stack([mu.real, mu.imag], axis=-1).tolist()},
-         "bifurcations": [{"type": b.kind, key: float(b.value),
-                           "rms_um": (np.asarray(b.rms) * 1e6).tolist()} for b in branch.bifurcations]}
+    return {"label": label, "end": branch.end, key: [float(v) for v in branch.values],
+            "rms_um": (np.asarray(branch.rms) * 1e6).tolist(),
+            "stable": [bool(s) for s in branch.stable],
+            "multipliers": np.stack([mu.real, mu.imag], axis=-1).tolist()}
+
+
+def orbits_payload(response, key, gradients, curve, timing) -> dict:
+    """The ``--json`` structure (see the command's description)."""
+    branches = [_branch_payload(br, key, lab) for br, lab in zip(response.branches, response.labels)]
+    d = {"branch": branches[0], "branches": branches,
+         "bifurcations": [{"type": b.kind, key: float(b.value), "branch": lab,
+                           "rms_um": (np.asarray(b.rms) * 1e6).tolist()} for lab, b in response.bifurcations()],
+         "notes": list(response.notes)}
     if gradients is not None:
         d["fold_gradient"] = [{key: float(f.value), "gradient": {k: _num(v) for k, v in g.items()}}
                               for f, g in gradients]
@@ -472,24 +494,33 @@ def _what(args, system, model, problem):
             f" excitation: {EXCITATION_TEXT[args.excitation]}, That = {ripple:g}, Ze = {ze:g}")
 
 
-def summary_lines(args, system, model, branch, key, start, stop, gradients, curve, timing, problem):
-    """The short human summary: folds with their speeds, stable/unstable counts, timing."""
-    values = np.asarray(branch.values)
-    stable = np.asarray(branch.stable, bool)
+def summary_lines(args, system, model, response, key, start, stop, gradients, curve, timing, problem):
+    """The short human summary: each branch, its folds and limits with their values, timing."""
     unit = " rpm" if key == "rpm" else ""
-    lines = [f"orbits: {_what(args, system, model, problem)}:",
-             f"  branch in {key} from {start:g} towards {stop:g}: {values.size} points, {int(stable.sum())}"
-             f" stable, {int((~stable).sum())} unstable, spanning {values.min():.6g}-{values.max():.6g}{unit}"]
-    names = list(branch.names)
-    first = names[0] if names else "q1"
-    folds = branch.folds()
-    for i, f in enumerate(folds):
-        lines.append(f"  fold {i + 1} at {f.value:.6g}{unit} ({first} rms {float(np.asarray(f.rms)[0]) * 1e6:.4g} um)")
-    if not folds:
-        lines.append("  no fold on the branch")
-    others = [b for b in branch.bifurcations if b.kind != "fold"]
-    for b in others:
-        lines.append(f"  {b.kind} at {b.value:.6g}{unit} ({first} rms {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")
+    lines = [f"orbits: {_what(args, system, model, problem)}:"]
+    first_name = "q1"
+    count = 0
+    for br, lab in zip(response.branches, response.labels):
+        values = np.asarray(br.values)
+        stable = np.asarray(br.stable, bool)
+        names = list(br.names)
+        first_name = names[0] if names else "q1"
+        ends = (f"ends at a limit (a canard-like family, docs/model.md 10) at {br.bifurcations[-1].value:.7g}{unit}"
+                if br.end == "limit" else "leaves the range")
+        lines.append(f"  branch {lab}: {values.size} points, {int(stable.sum())} stable, {int((~stable).sum())}"
+                     f" unstable, spanning {values.min():.6g}-{values.max():.6g}{unit}; {ends}")
+        for b in br.bifurcations:
+            if b.kind == "fold":
+                count += 1
+                lines.append(f"    fold {count} at {b.value:.6g}{unit} ({first_name} rms"
+                             f" {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")
+            elif b.kind != "limit":
+                lines.append(f"    {b.kind} at {b.value:.6g}{unit} ({first_name} rms"
+                             f" {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")
+    if not count:
+        lines.append("  no fold on the branches")
+    for note in response.notes:
+        lines.append(f"  note: {note}")
     if gradients is not None:
         per = "rpm" if key == "rpm" else key
         lines.append(f"  fold gradients (d fold {per} / d parameter, {per} per SI unit):")
@@ -510,19 +541,22 @@ def summary_lines(args, system, model, branch, key, start, stop, gradients, curv
     return lines
 
 
-def branch_columns(branch, key, n_mesh) -> dict:
-    """branch.csv: parameter value, rms of every coordinate (um; shaft twists urad), stable, |mu|max."""
-    cols = {key: np.asarray(branch.values, float)}
-    rms = np.asarray(branch.rms, float) * 1e6
-    names = list(branch.names) or [f"q{j + 1}" for j in range(rms.shape[1])]
+def branch_columns(response, key, n_mesh) -> dict:
+    """branch.csv: branch number (from 1, in the order traced), parameter value, rms of every
+    coordinate (um; shaft twists urad), stable, |mu|max."""
+    branches = response.branches
+    cols = {"branch": np.concatenate([np.full(len(br.values), k + 1) for k, br in enumerate(branches)]),
+            key: np.concatenate([np.asarray(br.values, float) for br in branches])}
+    rms = np.concatenate([np.asarray(br.rms, float) for br in branches]) * 1e6
+    names = list(branches[0].names) or [f"q{j + 1}" for j in range(rms.shape[1])]
     for j in range(rms.shape[1]):
         cols[f"rms_{names[j]}_{'um' if j < n_mesh else 'urad'}"] = rms[:, j]
-    cols["stable"] = np.asarray(branch.stable, bool).astype(int)
-    cols["mu_max"] = np.max(np.abs(np.asarray(branch.multipliers)), axis=1)
+    cols["stable"] = np.concatenate([np.asarray(br.stable, bool) for br in branches]).astype(int)
+    cols["mu_max"] = np.concatenate([np.max(np.abs(np.asarray(br.multipliers)), axis=1) for br in branches])
     return cols
 
 
-def output_files(args, system, model, branch, key, curve, payload, sweep) -> dict:
+def output_files(args, system, model, response, key, curve, payload, sweep) -> dict:
     """{name: bytes} of ``--out``."""
     from .._plot_orbits import branch_figure, fold_curve_figure, multipliers_figure
     from ..model.graph import as_train
@@ -535,10 +569,12 @@ def output_files(args, system, model, branch, key, curve, payload, sweep) -> dic
     title = (f"{args.method}: {model.name}, {backlash_label(model)}, {train_label(args, system)},"
              f" {args.excitation} excitation: That = {ripple:g}, Ze = {ze:g}")
     files = {"orbits.json": json.dumps(payload, indent=1).encode(),
-             "branch.csv": csv_bytes(branch_columns(branch, key, n_mesh)),
-             "branch.png": figure_bytes(branch_figure(branch, sweep, title,
-                                                      coordinates=tuple(range(min(2, n_mesh))))),
-             "multipliers.png": figure_bytes(multipliers_figure(branch, "Floquet multipliers\n" + title))}
+             "branch.csv": csv_bytes(branch_columns(response, key, n_mesh)),
+             "branch.png": figure_bytes(branch_figure(response.branches, sweep, title,
+                                                      coordinates=tuple(range(min(2, n_mesh))),
+                                                      labels=response.labels)),
+             "multipliers.png": figure_bytes(multipliers_figure(response.branches,
+                                                                "Floquet multipliers\n" + title))}
     if curve is not None:
         files["fold_curve.png"] = figure_bytes(fold_curve_figure(curve, "fold curve\n" + title))
     return files
