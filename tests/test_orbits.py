@@ -170,9 +170,11 @@ def test_single_mesh_fold_under_te_excitation():
     model = jg.make_model("nti", "exact")
     problem = jg.shooting(system, model)
     assert problem.revs == pytest.approx(1 / 20)
-    branch = jg.continue_orbits(problem, 1500.0, 8000.0, orbit=jg.periodic_orbit(problem, 1500.0, march=200))
+    response = jg.frequency_response(problem, 1500.0, 8000.0, march=200)
+    assert len(response.branches) == 1 and response.branches[0].end == "range"   # one branch crosses
+    branch = response.branches[0]
     folds = sorted(f.value for f in branch.folds())
-    assert len(folds) == 2
+    assert len(folds) == 2 and not response.limits()
     sweep = jg.sweep_continuation(system, model, np.arange(2500.0, 4601.0, 25.0))
     up = sweep["up"]
     jump = up.rpm[1:][np.diff(up.rms[:, 0]) > 3e-6][0]
