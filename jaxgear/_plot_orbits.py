@@ -117,34 +117,55 @@ def branch_figure(branches, sweep=None, title: str = "", coordinates=(0, 1), uni
     return fig
 
 
+def compress_radius(mu):
+    """Multipliers mapped for drawing: inside the unit circle as they are, outside at radius
+    1 + log10 |mu| with their angle kept (so that 1e38 and the unit circle share one plot)."""
+    mu = np.asarray(mu, complex)
+    r = np.abs(mu)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(r > 1.0, (1.0 + np.log10(np.where(r > 1.0, r, 1.0))) / np.where(r > 0, r, 1.0), 1.0)
+    return mu * scale
+
+
 def multipliers_figure(branches, title: str = ""):
     """The Floquet multipliers of every point of the branches (an OrbitBranch or a list) in the
     complex plane, with the unit circle, coloured by the parameter value; bifurcation points'
-    multipliers as black crosses."""
+    multipliers as black crosses. Where some |mu| exceeds 10 the radius outside the unit circle
+    is drawn as 1 + log10 |mu| (:func:`compress_radius`), with circles at the powers of ten."""
     branches = _as_list(branches)
     branch = branches[0]
     mu = np.concatenate([np.asarray(b.multipliers) for b in branches])
     values = np.concatenate([np.asarray(b.values, float) for b in branches])
+    big = bool(mu.size) and float(np.nanmax(np.abs(mu))) > 10.0
+    draw = compress_radius if big else (lambda m: np.asarray(m, complex))
     fig, ax = plt.subplots(figsize=(6.4, 5.6), constrained_layout=True)
     th = np.linspace(0.0, 2 * np.pi, 361)
     ax.plot(np.cos(th), np.sin(th), color="0.4", lw=0.9, label="|mu| = 1")
+    if big:
+        top = int(np.ceil(np.log10(float(np.nanmax(np.abs(mu))))))
+        step = max(1, int(np.ceil(top / 6)))
+        for k in range(step, top + 1, step):
+            ax.plot((1 + k) * np.cos(th), (1 + k) * np.sin(th), color="0.75", lw=0.6, ls=":")
+            ax.annotate(f"1e{k}", xy=((1 + k) * np.cos(0.8), (1 + k) * np.sin(0.8)), fontsize=7, color="0.45")
+    d = draw(mu)
     cval = np.repeat(values, mu.shape[1]) if mu.size else values
-    sc = ax.scatter(mu.real.ravel(), mu.imag.ravel(), c=cval, s=10, cmap="viridis", zorder=3)
+    sc = ax.scatter(d.real.ravel(), d.imag.ravel(), c=cval, s=10, cmap="viridis", zorder=3)
     first = True
     for b in [b for br in branches for b in br.bifurcations]:
-        m = np.asarray(b.multipliers)
+        m = draw(np.asarray(b.multipliers))
         ax.plot(m.real, m.imag, "x", color="k", ms=6, zorder=4,
-                label="at the bifurcations" if first else "_nolegend_")
+                label="at the bifurcations and limits" if first else "_nolegend_")
         first = False
     cb = fig.colorbar(sc, ax=ax)
     cb.set_label("input speed (rpm)" if branch.parameter == "rpm" else branch.parameter)
-    lim = max(1.1, float(np.nanmax(np.abs(mu))) * 1.05) if mu.size else 1.1
+    lim = max(1.1, float(np.nanmax(np.abs(d))) * 1.05) if mu.size else 1.1
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.axhline(0, color="0.8", lw=0.6, zorder=0)
     ax.axvline(0, color="0.8", lw=0.6, zorder=0)
-    ax.set_xlabel("Re mu")
+    note = " (outside |mu| = 1: radius 1 + log10 |mu|)" if big else ""
+    ax.set_xlabel("Re mu" + note)
     ax.set_ylabel("Im mu")
     ax.grid(alpha=0.25)
     legend_outside(ax, loc="above")
@@ -208,5 +229,5 @@ def fold_curve_figure(curve, title: str = ""):
     return fig
 
 
-__all__ = ["branch_figure", "multipliers_figure", "fold_curve_figure", "stability_runs",
+__all__ = ["branch_figure", "multipliers_figure", "compress_radius", "fold_curve_figure", "stability_runs",
            "coexistence_band", "parameter_axis", "KIND_LABELS"]

@@ -227,3 +227,32 @@ def test_backlash_text_names_the_law(train_a200):
     assert P.backlash_text(jg.make_model("nti")) == "exact backlash"
     assert P.backlash_text(jg.make_model("nti", "smooth", width=0.5e-6)) == "smooth backlash (0.5 um)"
     assert P.sweep_title("Fig. 11: trains A-C", "A-C", "exact") == "Fig. 11: trains A-C; exact backlash"
+
+
+def test_orbit_figures_draw_every_branch_and_compress_huge_multipliers():
+    """branch.png draws one line set per branch and marks limits; multipliers beyond 10 are drawn
+    at radius 1 + log10 |mu| with their angle kept, the unit circle unchanged."""
+    from jaxgear import _plot_orbits as O
+
+    mu = np.array([0.5j, -1e3, 10.0 * np.exp(0.3j), 1e38])
+    d = O.compress_radius(mu)
+    np.testing.assert_allclose(np.abs(d), [0.5, 4.0, 2.0, 39.0])
+    np.testing.assert_allclose(np.angle(d[:3]), np.angle(mu[:3]))
+    lim = types.SimpleNamespace(kind="limit", value=7062.6, rms=np.array([7.5e-6, 5.8e-6]),
+                                multipliers=np.array([1e-6, 0, 0, 0], complex))
+
+    def branch(v, stable, bifs=()):
+        return types.SimpleNamespace(values=np.asarray(v, float), rms=np.c_[np.asarray(v) * 1e-9, np.asarray(v) * 5e-10],
+                                     stable=np.asarray(stable), parameter="rpm", names=("m1", "m2"),
+                                     bifurcations=list(bifs),
+                                     multipliers=np.tile(np.array([1e30 if not stable[0] else 0.5, 0, 0, 0], complex),
+                                                         (len(v), 1)))
+
+    brs = [branch([5000, 6000, 7062.6], [True] * 3, [lim]), branch([6500, 7000], [False] * 2)]
+    fig = O.branch_figure(brs, labels=["from start", "middle"])
+    labels = fig.axes[0].get_legend_handles_labels()[1]
+    assert "periodic orbits, stable, from start" in labels and "periodic orbits, unstable, middle" in labels
+    assert any("limit" in t for t in labels)
+    fig2 = O.multipliers_figure(brs)
+    assert fig2.axes[0].get_xlim()[1] < 40 and "log10" in fig2.axes[0].get_xlabel()
+    plt.close("all")

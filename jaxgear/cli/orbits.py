@@ -506,7 +506,8 @@ def summary_lines(args, system, model, response, key, start, stop, gradients, cu
         names = list(br.names)
         first_name = names[0] if names else "q1"
         ends = (f"ends at a limit (a canard-like family, docs/model.md 10) at {br.bifurcations[-1].value:.7g}{unit}"
-                if br.end == "limit" else "leaves the range")
+                if br.end == "limit" else "leaves the band between the limits" if lab.startswith("middle")
+                else "leaves the range")
         lines.append(f"  branch {lab}: {values.size} points, {int(stable.sum())} stable, {int((~stable).sum())}"
                      f" unstable, spanning {values.min():.6g}-{values.max():.6g}{unit}; {ends}")
         for b in br.bifurcations:
