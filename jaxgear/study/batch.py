@@ -1,0 +1,145 @@
+"""Batched sweeps: many designs of one gear train, up and down over one speed grid, in one call.
+
+The numerics of a design study (:mod:`jaxgear.study`), free of I/O. A batch of B
+designs is one compiled call: ``vmap`` over the designs and over the two directions of
+the sweep's continuation (:func:`jaxgear.analysis.sweep.sweep_continuation`), a
+``lax.scan`` over the speeds in each. It is the same integrator, the same windows and
+the same metrics as the sweep, so a design of a batch gives the numbers that
+``sweep_continuation`` gives for that design alone (``tests/test_study.py``).
+
+Each design is the base train with the study's parameters set
+(:func:`jaxgear.model.paths.set_value`, traceable), so the varied values are the only
+inputs that change between designs: one compilation serves every batch of a study.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._errors import SolverError
+from ..analysis.metrics import GRAZING_DEPTH
+from ..analysis.sweep import Windows, _advance, _measure
+from ..model.excitation import rpm_to_rad_s
+from ..model.equations import GearTrainModel, static_equilibrium
+from ..model.paths import set_value
+
+#: Directions of a study's sweeps, in the order of the ``branch`` dimension.
+DIRECTIONS = ("up", "down")
+
+
+def design_train(base, names, values, factors=None):
+    """``base`` (a :class:`GearTrain`) with ``names[i]`` set to ``values[i]`` (SI units).
+
+    ``factors``: optional ``{i: (targets, base_values)}``: parameter ``i`` is then a
+    dimensionless factor that multiplies the base value of every target name.
+    Traceable: ``values`` may be a tracer (no checks then).
+    """
+    train = base
+    for i, name in enumerate(names):
+        if factors and i in factors:
+            targets, base_values = factors[i]
+            for t, b in zip(targets, base_values):
+                train = set_value(train, t, values[i] * b)
+        else:
+            train = set_value(train, name, values[i])
+    return train
+
+
+def _one_design(model, base, names, factors, values, w1, directions, windows):
+    train = design_train(base, names, values, factors)
+    y0 = static_equilibrium(model, train)
+
+    def lane(grid):
+        theta, y = _advance(model, train, grid[0], jnp.zeros(()), y0, windows.start_blocks,
+                            windows.steps_per_rev)
+
+        def step(carry, w):
+            theta, y = carry
+            theta, y = _advance(model, train, w, theta, y, windows.settle_blocks, windows.steps_per_rev)
+            theta, y, stats = _measure(model, train, w, theta, y, windows.measure_blocks,
+                                       windows.steps_per_rev)
+            return (theta, y), (stats, jnp.all(jnp.isfinite(y)))
+
+        _, (stats, finite) = jax.lax.scan(step, (theta, y), grid)
+        b = train.half_backlash
+        rmin = stats.pop("min_relative")
+        stats["motion"] = jnp.where(rmin < -b - GRAZING_DEPTH, 2, jnp.where(rmin < b - GRAZING_DEPTH, 1, 0))
+        return stats, finite
+
+    grids = jnp.stack([w1 if d == "up" else w1[::-1] for d in directions])
+    stats, finite = jax.vmap(lane)(grids)
+    # the down lane ran from the top speed: store its rows ascending, as the sweep does
+    flip = jnp.asarray([d == "down" for d in directions])
+
+    def ascending(a):
+        return jnp.where(flip.reshape((-1,) + (1,) * (a.ndim - 1)), jnp.flip(a, axis=1), a)
+
+    return jax.tree_util.tree_map(ascending, stats), ascending(finite)
+
+
+@eqx.filter_jit
+def _batch(model, base, names, factors, values, w1, directions, windows):
+    return jax.vmap(lambda v: _one_design(model, base, names, factors, v, w1, directions, windows))(values)
+
+
+def sweep_batch(base, model: GearTrainModel, names, values, rpm, windows: Windows, *,
+                factors=None, directions=DIRECTIONS) -> dict:
+    """Up/down continuation sweeps of a batch of designs in one vmapped call.
+
+    Args:
+        base: the base :class:`GearTrain`.
+        names: the varied parameters (dotted or short names, or factor names).
+        values: shape (B, P), SI units, one row per design.
+        rpm: ascending speed grid (rev/min), shape (S,).
+        windows: the study's integration windows (the same for every design).
+        factors: see :func:`design_train`.
+        directions: the sweep directions, a subset of :data:`DIRECTIONS` in that order.
+
+    Returns:
+        {metric: NumPy array of shape (B, branches, S, ...)}: ``rms``, ``p2p``, ``mean``
+        (coordinates), ``max_force_ratio``, ``separated_fraction``, ``motion`` (meshes),
+        ``force_rms`` (meshes), as :class:`jaxgear.analysis.sweep.Branch` defines them.
+
+    Raises:
+        SolverError: a design's state became non-finite (naming the design rows).
+    """
+    values = jnp.asarray(values, float)
+    w1 = rpm_to_rad_s(jnp.asarray(np.asarray(rpm, float)))
+    stats, finite = _batch(model, base, tuple(names), factors, values, w1, tuple(directions), windows)
+    out = {k: np.asarray(v) for k, v in stats.items()}
+    ok = np.asarray(finite) & np.all(np.isfinite(out["rms"]), axis=-1)
+    if not np.all(ok):
+        rows = np.flatnonzero(~np.all(ok, axis=(1, 2)))
+        raise SolverError(f"sweep batch: the state became non-finite for design rows {rows[:8].tolist()};"
+                          " use more steps_per_cycle")
+    return out
+
+
+@eqx.filter_jit
+def _objective_batch(objective, base, names, factors, values):
+    def one(v):
+        return jax.value_and_grad(lambda p: objective(design_train(base, names, p, factors)))(v)
+
+    return jax.vmap(one)(values)
+
+
+def objective_batch(objective, base, names, values, *, factors=None):
+    """Value and gradient of ``objective`` (:func:`jaxgear.analysis.sensitivity.make_objective`)
+    at every design of a batch: one vmapped reverse-mode pass.
+
+    Returns (value (B,), gradient (B, P)): the objective's unit, and that unit per SI
+    unit of each parameter (per unit of a factor).
+
+    Raises:
+        SolverError: a non-finite value or gradient (naming the design rows).
+    """
+    value, grad = _objective_batch(objective, base, tuple(names), factors, jnp.asarray(values, float))
+    value, grad = np.asarray(value), np.asarray(grad)
+    bad = ~np.isfinite(value) | ~np.all(np.isfinite(grad), axis=1)
+    if np.any(bad):
+        raise SolverError(f"objective batch: non-finite value or gradient for design rows"
+                          f" {np.flatnonzero(bad)[:8].tolist()}")
+    return value, grad

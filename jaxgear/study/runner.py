@@ -1,0 +1,323 @@
+"""Running a study: batches of designs on this machine or on a Dask cluster, into the store.
+
+:func:`run_study` samples the designs (:mod:`jaxgear.study.sampling`), creates the
+store (:mod:`jaxgear.study.store`) or, with ``resume``, reopens it and keeps every
+complete batch, then computes the missing batches, each one vmapped call
+(:func:`jaxgear.study.batch.sweep_batch`), and writes each as it finishes.
+
+Executors:
+
+* local (the default): the batches run in this process, one after another, each on
+  every local core that XLA uses; nothing to install or start.
+* Dask (``dask="local:N"`` or a scheduler address such as ``tcp://host:8786``): each
+  batch is a task on the cluster's workers (``pip install "jaxgear[dask]"``); the
+  workers need jaxgear installed. ``local:N`` starts N single-threaded worker
+  processes here, for trying it. The results come back to this process, which alone
+  writes the store.
+
+The batch size and the integration windows come from the spec alone (the windows from
+the base train and the corners of the sampled box, :func:`study_windows`), so a study
+gives the same numbers whichever executor runs it and however often it is resumed.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._errors import ParameterError
+from .batch import objective_batch, sweep_batch
+from .sampling import sample_designs
+from .spec import StudySpec
+
+#: Set to stop a running study after its running batch (the command line's Ctrl-C).
+STOP = threading.Event()
+
+
+@dataclass
+class StudyRun:
+    """What a run of a study did.
+
+    Attributes:
+        store: the store's path.
+        designs: designs in the study.
+        done_before: designs already complete in the store (``resume``).
+        computed: designs computed by this run.
+        batches: batches computed by this run.
+        seconds: wall time of the computing (s).
+        stopped: True when it stopped early (:data:`STOP`), the store complete up to
+            the last finished batch.
+        executor: "local" or the Dask scheduler's address.
+        windows: the windows' note.
+    """
+
+    store: str
+    designs: int
+    done_before: int
+    computed: int
+    batches: int
+    seconds: float
+    stopped: bool
+    executor: str
+    windows: str = ""
+    timing: dict = field(default_factory=dict)
+
+    @property
+    def rate(self) -> float:
+        """Designs per second of this run."""
+        return self.computed / self.seconds if self.seconds > 0 else float("nan")
+
+    @property
+    def complete(self) -> bool:
+        return self.done_before + self.computed >= self.designs
+
+
+def _factors(spec: StudySpec):
+    f = {i: (v.targets, v.target_base) for i, v in enumerate(spec.variables) if v.targets}
+    return f or None
+
+
+def _corners(values):
+    return np.vstack([values.min(axis=0), values.max(axis=0)])
+
+
+def study_windows(spec: StudySpec, values):
+    """The windows of every design: :func:`jaxgear.choose_windows` of the base train
+    and of the two corners of the sampled box (each parameter at its smallest, at its
+    largest value), the longest settle and start windows of the three."""
+    from ..analysis.sweep import Windows, choose_windows
+    from .batch import design_train
+
+    cands = [spec.base] + [design_train(spec.base, spec.names, row, _factors(spec)) for row in _corners(values)]
+    ws = [choose_windows(t, spec.rpm, steps_per_cycle=spec.steps_per_cycle, measure_revs=spec.measure_revs)
+          for t in cands]
+    w0 = ws[0]
+    start, settle = max(w.start_revs for w in ws), max(w.settle_revs for w in ws)
+    note = w0.note + (f"; settle {settle} rev, start {start} rev over the sampled corners"
+                      if (start, settle) != (w0.start_revs, w0.settle_revs) else "")
+    return Windows(steps_per_rev=max(w.steps_per_rev for w in ws), start_revs=start, settle_revs=settle,
+                   measure_revs=w0.measure_revs, note=note)
+
+
+def check_designs(spec: StudySpec, values) -> None:
+    """Every design must be a valid train: the two corners of the sampled box pass
+    :func:`jaxgear.model.params.validate` (the validity ranges are per field, so the
+    corners bound every design); a ParameterError names the parameter and the value."""
+    from .batch import design_train
+
+    if not np.all(np.isfinite(values)):
+        raise ParameterError("the sampled designs hold a non-finite value")
+    for row in _corners(values):
+        try:
+            design_train(spec.base, spec.names, row, _factors(spec))
+        except ParameterError as err:
+            said = ", ".join(f"{n} = {v:.6g}" for n, v in zip(spec.names, row))
+            raise ParameterError(f"{spec.source}: a sampled design is not a valid train ({said}): {err}") from None
+
+
+def _attrs(spec: StudySpec, windows) -> dict:
+    from .. import __version__
+
+    return {
+        "title": spec.title,
+        "spec": json.dumps(spec.raw, sort_keys=True, default=str),
+        "spec_fingerprint": spec.fingerprint(),
+        "base_train": spec.base_text,
+        "jaxgear_version": __version__,
+        "model": f"{spec.model}, {spec.backlash} backlash" + (f" (width {spec.width} m)" if spec.width else ""),
+        "windows": windows.note,
+        "sampling": json.dumps({"method": spec.method, "samples": spec.samples, "seed": spec.seed,
+                                "calc_second_order": spec.second_order, "designs": spec.designs}),
+        "parameters": json.dumps([v.describe() for v in spec.variables]),
+        "band": json.dumps(list(spec.band)),
+        "batch": spec.batch,
+        "objective": json.dumps(spec.objective),
+        "conventions": "SI units (rpm in rev/min); rows of 'complete' False are not computed (NaN, motion -1)",
+    }
+
+
+class _Evaluator:
+    """A batch's numbers from its design values (the same in this process and on workers)."""
+
+    def __init__(self, spec: StudySpec, windows):
+        self.spec, self.windows = spec, windows
+        self.model = spec.make_model()
+        self.factors = _factors(spec)
+        self._objective = None
+
+    def objective(self):
+        if self._objective is None and self.spec.objective is not None:
+            from ..analysis.sensitivity import make_objective
+
+            o = self.spec.objective
+            self._objective = make_objective(o["kind"], self.spec.base, rpm=self.spec.rpm,
+                                             coordinate=o["coordinate"], branch=o["branch"])
+        return self._objective
+
+    def __call__(self, values):
+        out = sweep_batch(self.spec.base, self.model, self.spec.names, values, self.spec.rpm, self.windows,
+                          factors=self.factors, directions=self.spec.directions)
+        obj = self.objective()
+        if obj is None:
+            return out, None, None
+        value, grad = objective_batch(obj, self.spec.base, self.spec.names, values, factors=self.factors)
+        return out, value, grad
+
+
+_WORKER_CACHE: dict = {}
+
+
+def _dask_batch(raw, root, where, values):
+    """A Dask task: the numbers of one batch (the worker parses the spec once)."""
+    from .spec import parse_spec
+
+    key = json.dumps(raw, sort_keys=True, default=str) + "|" + str(root)
+    if key not in _WORKER_CACHE:
+        spec = parse_spec(raw, where=where, root=root)
+        all_values = sample_designs(spec)
+        _WORKER_CACHE.clear()
+        _WORKER_CACHE[key] = _Evaluator(spec, study_windows(spec, all_values))
+    return _WORKER_CACHE[key](values)
+
+
+def _client(address):
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ParameterError(f'--dask {address}: needs dask.distributed: pip install "jaxgear[dask]"') from None
+    if address.startswith("local:"):
+        try:
+            n = int(address.split(":", 1)[1])
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ParameterError(f"--dask {address!r}: write local:N with N >= 1 worker processes")
+        import os
+
+        # one XLA thread per worker process: the workers, not XLA, share the cores
+        os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=40)
+        return Client(cluster), cluster
+    try:
+        return Client(address, timeout=30), None
+    except Exception as err:
+        raise ParameterError(f"--dask {address!r}: cannot reach the scheduler ({type(err).__name__}: {err})") from None
+
+
+def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None = None,
+              progress=None, stop: threading.Event | None = None, root=".") -> StudyRun:
+    """Run (or, with ``resume``, continue) the study ``spec`` into the Zarr ``store``.
+
+    Args:
+        spec: a checked :class:`StudySpec`.
+        store: path of the store (a new one unless ``resume``).
+        resume: continue the store: its complete batches are kept, the rest computed
+            (a store made by another spec is refused; a missing store is created).
+        dask: None (local), ``"local:N"`` or a Dask scheduler address.
+        progress: callable(done, total, seconds) after each batch: designs complete in
+            the store, designs in the study, seconds since this run started.
+        stop: an event; when set, the run ends after the running batch (default
+            :data:`STOP`).
+        root: folder a relative ``[base] config`` path is relative to (for workers).
+
+    Returns:
+        :class:`StudyRun`.
+    """
+    from . import store as st
+    from ..model.graph import as_train
+
+    stop = STOP if stop is None else stop
+    values = sample_designs(spec)
+    check_designs(spec, values)
+    windows = study_windows(spec, values)
+    attrs = _attrs(spec, windows)
+    n, b = values.shape[0], spec.batch
+    n_batches = -(-n // b)
+    from pathlib import Path
+
+    path = Path(store)
+    if resume and path.exists():
+        st.check_same_study(path, attrs)
+        done = st.completed_batches(path, n, b)
+    else:
+        if path.exists():
+            raise ParameterError(f"--out {path}: exists; continue it with --resume, or give a new path")
+        train = as_train(spec.base)
+        cnames = train.coordinate_names(spec.model == "3dof")
+        st.create(path, st.template(spec, values, cnames, [m.name for m in train.meshes], attrs), b)
+        done = np.zeros(n_batches, bool)
+    todo = [k for k in range(n_batches) if not done[k]]
+    done_before = int(sum(min(b, n - k * b) for k in range(n_batches) if done[k]))
+    complete = done_before
+    t0 = time.perf_counter()
+    timing = {"batches": []}
+    if progress is not None:
+        progress(complete, n, 0.0)
+
+    def finish(k, result):
+        nonlocal complete
+        from ..output import WRITING
+
+        out, value, grad = result
+        with WRITING:                                   # an interrupt waits for the batch's write
+            st.write_batch(path, k * b, out, value, grad)
+        complete += min(b, n - k * b)
+        timing["batches"].append(time.perf_counter() - t0)
+        if progress is not None:
+            progress(complete, n, time.perf_counter() - t0)
+
+    computed_batches = 0
+    stopped = False
+    if dask is None:
+        evaluate = _Evaluator(spec, windows)
+        executor = "local"
+        for k in todo:
+            if stop.is_set():
+                stopped = True
+                break
+            finish(k, evaluate(values[k * b:(k + 1) * b]))
+            computed_batches += 1
+    else:
+        client, cluster = _client(dask)
+        executor = "dask " + (dask if cluster is None else f"{dask} ({client.scheduler.address})")
+        try:
+            from dask.distributed import as_completed
+
+            workers = max(1, len(client.scheduler_info().get("workers", {})))
+            queue = list(todo)
+            running = {}
+            ac = as_completed()
+
+            def submit():
+                k = queue.pop(0)
+                f = client.submit(_dask_batch, spec.raw, str(root), spec.source, values[k * b:(k + 1) * b],
+                                  pure=False, key=f"jaxgear-study-{spec.fingerprint()}-{k}")
+                running[f.key] = k
+                ac.add(f)
+
+            for _ in range(min(len(queue), 2 * workers)):
+                submit()
+            for fut in ac:
+                k = running.pop(fut.key)
+                finish(k, fut.result())
+                computed_batches += 1
+                if stop.is_set():
+                    stopped = bool(queue or running)
+                    for f in list(ac.futures):
+                        f.cancel()
+                    break
+                if queue:
+                    submit()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    seconds = time.perf_counter() - t0
+    return StudyRun(store=str(path), designs=n, done_before=done_before, computed=complete - done_before,
+                    batches=computed_batches, seconds=seconds, stopped=stopped, executor=executor,
+                    windows=windows.note, timing=timing)
