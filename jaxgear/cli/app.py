@@ -252,6 +252,7 @@ def _parser() -> argparse.ArgumentParser:
     from .campbell import add_campbell_command
     from .ltca import add_excitation_options, add_ltca_command
     from .orbits import add_orbits_command
+    from .study import add_study_command
     from .sensitivity import add_sensitivity_command
     from .transient import add_transient_command
 
@@ -320,6 +321,7 @@ def _parser() -> argparse.ArgumentParser:
     add_excitation_options(add_sensitivity_command(sub, _common))
     add_excitation_options(add_campbell_command(sub, _common))
     add_orbits_command(sub, _common)
+    add_study_command(sub)
     return p
 
 
@@ -371,17 +373,32 @@ def _run(args) -> int:
 def _in_worker(fn, args) -> int:
     """``fn(args)`` in a daemon thread; the main thread waits where Ctrl-C reaches it at once."""
     box = {}
+    finished = threading.Event()
 
     def work():
         try:
             box["code"] = fn(args)
         except BaseException as err:   # re-raised in the main thread
             box["error"] = err
+        finally:
+            finished.set()
 
     t = threading.Thread(target=work, name=f"jaxgear-{args.command}", daemon=True)
     t.start()
-    while t.is_alive():
-        t.join(0.05)
+    # Event.wait, not Thread.join: a join cut short by Ctrl-C can leave the thread
+    # looking finished while it still runs (CPython gh-90882)
+    while not finished.is_set():
+        try:
+            finished.wait(0.05)
+        except KeyboardInterrupt:
+            from ..study import STOP
+
+            if args.command != "study" or STOP.is_set():
+                raise
+            # a study stops after its running batch, which is then written: nothing is lost
+            STOP.set()
+            print("jaxgear study: interrupted: stopping after the running batch"
+                  " (Ctrl-C again to stop at once)", file=sys.stderr, flush=True)
     if "error" in box:
         raise box["error"]
     return box["code"]

@@ -7,3 +7,8 @@ execution, resume), :mod:`~jaxgear.study.report` (statistics, Sobol indices, plo
 ``jaxgear study SPEC.toml`` runs one; ``docs/study.md`` documents the spec and the store.
 Needs the ``study`` extra (xarray, zarr, scipy, SALib); Dask clusters the ``dask`` extra.
 """
+
+import threading as _threading
+
+#: Set to stop a running study after its running batch (the command line's first Ctrl-C).
+STOP = _threading.Event()

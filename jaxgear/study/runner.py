@@ -34,8 +34,7 @@ from .batch import objective_batch, sweep_batch
 from .sampling import sample_designs
 from .spec import StudySpec
 
-#: Set to stop a running study after its running batch (the command line's Ctrl-C).
-STOP = threading.Event()
+from . import STOP  # noqa: E402  (set by the command line's first Ctrl-C)
 
 
 @dataclass

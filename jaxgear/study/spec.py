@@ -393,6 +393,8 @@ def _variable(name, tbl, train, where) -> Variable:
             # law is taken where the sampler cannot reach below zero (NORMAL_REACH std)
             bad = args["mean"] - NORMAL_REACH * args["std"] < 0
             lo = args["mean"] - NORMAL_REACH * args["std"]
+        if dist == "lognormal":
+            bad = False                     # (0, inf)
         if bad:
             fix = ("use truncnormal with low " + floor + " or lognormal" if dist == "normal"
                    else f"raise low to {floor}")

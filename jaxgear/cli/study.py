@@ -1,0 +1,151 @@
+"""``jaxgear study``: a design study from a TOML spec into a Zarr store, and its report.
+
+::
+
+    jaxgear study SPEC.toml [--out STORE.zarr] [--dask ADDRESS|local:N] [--resume] [--json]
+    jaxgear study report STORE.zarr --out DIR [--threshold UM] [--json]
+
+The spec is checked whole before any work (exit status 2 naming the section, key and
+value; nothing written). A progress line shows designs per second and the time left;
+the first Ctrl-C stops after the running batch, which is written, and ``--resume``
+continues. ``docs/study.md`` documents the spec, the store and the report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .._errors import ParameterError
+
+EXIT_STOPPED = 130
+
+DESCRIPTION = """\
+Run a design study: the designs of SPEC.toml (Monte Carlo, Latin hypercube,
+Sobol/Saltelli or a grid over --set names), each an up/down continuation sweep,
+batched and vmapped on this machine or sent as tasks to a Dask cluster, into a
+resumable Zarr store (an xarray Dataset).
+
+  jaxgear study SPEC.toml --out STORE.zarr          run it here
+  jaxgear study SPEC.toml --out STORE.zarr --resume continue a killed or stopped run
+  jaxgear study SPEC.toml --dask local:2            two local Dask worker processes
+  jaxgear study SPEC.toml --dask tcp://host:8786    an existing Dask scheduler
+  jaxgear study report STORE.zarr --out DIR         percentile bands, histogram,
+                                                    probabilities, Sobol indices
+
+The spec's keys are in docs/study.md."""
+
+
+def add_study_command(subparsers) -> argparse.ArgumentParser:
+    c = subparsers.add_parser("study", help="design studies: tolerance Monte Carlo, DOE, Sobol sensitivity"
+                                            " into a Zarr store; `study report STORE` for the report",
+                              description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    c.add_argument("spec", metavar="SPEC.toml | report", help="the study spec, or `report`")
+    c.add_argument("store", nargs="?", metavar="STORE", help="(report) the study's Zarr store")
+    c.add_argument("--out", metavar="PATH",
+                   help="the Zarr store to write (default SPEC.zarr beside the spec); with report,"
+                        " the folder for the report's files")
+    c.add_argument("--dask", metavar="ADDRESS|local:N", default=None,
+                   help="run the batches on a Dask cluster: a scheduler address, or local:N to start"
+                        " N worker processes here (needs jaxgear[dask])")
+    c.add_argument("--resume", action="store_true",
+                   help="continue the store: keep its complete batches, compute the rest")
+    c.add_argument("--threshold", type=float, default=None, metavar="UM",
+                   help="(report) rms threshold in um for the probability of exceeding it")
+    c.add_argument("--json", action="store_true", help="print the result as JSON")
+    c.set_defaults(func=cmd_study)
+    return c
+
+
+def study_progress(stream=None):
+    """A progress callback(done, total, seconds): a redrawn bar on a terminal, else a
+    line at most every 10 s (logs of a cluster job)."""
+    stream = stream or sys.stderr
+    tty = stream.isatty()
+    state = {"first": None, "last": -1e9}
+
+    def show(done, total, seconds):
+        if state["first"] is None:
+            state["first"] = done
+        new = done - state["first"]
+        rate = new / seconds if seconds > 0 and new > 0 else float("nan")
+        left = (total - done) / rate if rate == rate and rate > 0 else float("nan")
+        eta = "--" if left != left else f"{left:.0f} s"
+        width = 30
+        full = int(width * done / max(total, 1))
+        text = (f"study [{'#' * full}{'.' * (width - full)}] {done}/{total} designs"
+                f"  {rate:.2f} designs/s  {eta} left")
+        if tty:
+            stream.write("\r" + text + ("\n" if done >= total else ""))
+            stream.flush()
+        elif done >= total or seconds - state["last"] >= 10 or done == state["first"]:
+            state["last"] = seconds
+            stream.write(text + "\n")
+            stream.flush()
+
+    return show
+
+
+def cmd_study(args) -> int:
+    if args.spec == "report":
+        return _cmd_report(args)
+    if args.store is not None:
+        raise ParameterError(f"study {args.spec} {args.store}: one spec; the store goes in --out"
+                             " (or did you mean `jaxgear study report STORE`?)")
+    if args.threshold is not None:
+        raise ParameterError("--threshold goes with `jaxgear study report`")
+    from ..study import STOP
+    from ..study.runner import run_study
+    from ..study.spec import read_spec
+
+    spec = read_spec(args.spec)
+    out = Path(args.out) if args.out else Path(args.spec).with_suffix(".zarr")
+    if out.exists() and not args.resume:
+        raise ParameterError(f"--out {out}: exists; continue it with --resume, or give a new path")
+    STOP.clear()
+    run = run_study(spec, out, resume=args.resume, dask=args.dask, progress=study_progress(),
+                    root=Path(args.spec).parent)
+    payload = {"store": run.store, "designs": run.designs, "done_before": run.done_before,
+               "computed": run.computed, "batches": run.batches, "seconds": run.seconds,
+               "designs_per_second": run.rate, "stopped": run.stopped, "complete": run.complete,
+               "executor": run.executor, "batch": spec.batch, "windows": run.windows,
+               "spec_fingerprint": spec.fingerprint()}
+    if args.json:
+        print(json.dumps(payload))
+    else:
+        state = ("complete" if run.complete else
+                 f"stopped: {run.done_before + run.computed} of {run.designs} designs kept;"
+                 f" continue with --resume")
+        print(f"study {spec.source}: {spec.title}, {run.designs} designs ({spec.method}, seed {spec.seed}),"
+              f" {spec.rpm.size} speeds {spec.rpm[0]:g}-{spec.rpm[-1]:g} rpm, {'/'.join(spec.directions)}\n"
+              f"  {run.computed} designs computed in {run.seconds:.1f} s ({run.rate:.2f} designs/s,"
+              f" batches of {spec.batch}, {run.executor})"
+              + (f"; {run.done_before} were already in the store" if run.done_before else "")
+              + f"\n  store {run.store}: {state}")
+    return EXIT_STOPPED if run.stopped else 0
+
+
+def _cmd_report(args) -> int:
+    if args.store is None:
+        raise ParameterError("study report: give the store: jaxgear study report STORE --out DIR")
+    if args.dask or args.resume:
+        raise ParameterError("--dask and --resume go with running a study, not its report")
+    if args.threshold is not None and not args.threshold > 0:
+        raise ParameterError(f"--threshold {args.threshold}: must be > 0 (um)")
+    from ..study import report as rp
+    from ..study.store import open_store
+
+    ds = open_store(args.store)
+    threshold = None if args.threshold is None else args.threshold * 1e-6
+    summary = rp.report(ds, threshold=threshold)
+    paths = rp.write_report(ds, args.out, threshold=threshold) if args.out else []
+    if args.json:
+        print(json.dumps({"report": summary, "files": paths}, default=float))
+    else:
+        print(json.dumps(summary, indent=2, default=float))
+        if paths:
+            print("wrote " + ", ".join(paths))
+    return 0

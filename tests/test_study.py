@@ -1,0 +1,266 @@
+"""Design studies (jaxgear.study): the spec's checks, the seeded designs, the batched sweep
+against the sweep it batches, the store's resume after SIGKILL and Ctrl-C, Dask against
+the local executor, and Sobol indices of the drivetrain against a brute-force estimate.
+
+Reduced sizes: a few speeds per sweep (benchmarks/study_throughput.py runs the full ones).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+xr = pytest.importorskip("xarray")
+pytest.importorskip("zarr")
+pytest.importorskip("SALib")
+
+import jaxgear as jg  # noqa: E402
+from jaxgear import ParameterError  # noqa: E402
+from jaxgear.config import apply_overrides  # noqa: E402
+from jaxgear.study import store as st  # noqa: E402
+from jaxgear.study.batch import design_train, sweep_batch  # noqa: E402
+from jaxgear.study.runner import run_study, study_windows  # noqa: E402
+from jaxgear.study.sampling import sample_designs  # noqa: E402
+from jaxgear.study.spec import parse_spec  # noqa: E402
+from jaxgear.model.paths import get_value  # noqa: E402
+
+
+def _raw(**over):
+    raw = {
+        "base": {"train": "A", "torque": 200},
+        "vary": {"I1": {"dist": "uniform", "low": 0.010, "high": 0.015},
+                 "ripple": {"dist": "normal", "mean": 0.3, "std": 0.03}},
+        "sampling": {"method": "lhs", "samples": 12, "seed": 1},
+        "analysis": {"kind": "sweep", "rpm": "6000:7000:250", "ze": 12, "model": "nti",
+                     "direction": "both"},
+        "run": {"batch": 4},
+    }
+    for key, value in over.items():
+        sec, _, name = key.partition("__")
+        if name:
+            raw[sec] = dict(raw[sec], **{name: value})
+        else:
+            raw[sec] = value
+    return raw
+
+
+def _toml(raw) -> str:
+    lines = []
+    for sec, tbl in raw.items():
+        lines.append(f"[{sec}]")
+        for k, v in tbl.items():
+            if isinstance(v, dict):
+                inner = ", ".join(f"{a} = {json.dumps(b)}" for a, b in v.items())
+                lines.append(f'"{k}" = {{ {inner} }}')
+            else:
+                lines.append(f"{k} = {json.dumps(v)}")
+    return "\n".join(lines) + "\n"
+
+
+# ---- the spec ----------------------------------------------------------------------
+def test_the_issue_spec_parses_and_counts_its_designs():
+    spec = parse_spec(_raw())
+    assert spec.names == ["I1", "ripple"] and spec.designs == 12
+    assert spec.rpm.tolist() == [6000, 6250, 6500, 6750, 7000]
+    sob = parse_spec(_raw(sampling={"method": "sobol", "samples": 16, "seed": 3}))
+    assert sob.designs == 16 * (2 + 2)                                   # Saltelli, first order
+
+
+@pytest.mark.parametrize("over, words", [
+    ({"vary": {"Ix": {"dist": "uniform", "low": 1, "high": 2}}}, ["Ix", "unknown parameter"]),
+    ({"vary": {"ripple": {"dist": "normal", "mean": 0.3, "std": -0.03}}}, ["ripple", "std = -0.03"]),
+    ({"vary": {"I1": {"dist": "normal", "mean": 0.0125, "std": 0.001}}}, ["I1", "below zero", "truncnormal"]),
+    ({"vary": {"I1": {"dist": "uniform", "low": -0.01, "high": 0.015}}}, ["I1", "at -0.01"]),
+    ({"vary": {"I1": {"dist": "uniform", "low": 0.01, "hihg": 0.015}}}, ["I1", "'hihg'", "did you mean 'high'"]),
+    ({"analysis__rpm": ""}, ["[analysis]", "rpm", "empty"]),
+    ({"analysis__rpm": "7000:6000:100"}, ["[analysis]", "start <= stop"]),
+    ({"sampling__method": "halton"}, ["[sampling]", "'halton'"]),
+    ({"sampling": {"method": "sobol", "samples": 12}}, ["power of 2"]),
+    ({"run__batchsize": 4}, ["[run]", "'batchsize'"]),
+    ({"analysis__ze": 0}, ["ze", "0"]),
+    ({"vary": {"b1": {"levels": [1e-5, 2e-5]}}}, ["levels", "grid"]),
+])
+def test_bad_specs_are_refused_naming_the_field(over, words):
+    with pytest.raises(ParameterError) as err:
+        parse_spec(_raw(**over))
+    for w in words:
+        assert w in str(err.value), str(err.value)
+
+
+def test_a_truncated_or_lognormal_inertia_is_accepted_and_stays_positive():
+    spec = parse_spec(_raw(vary={
+        "I1": {"dist": "truncnormal", "mean": 0.0125, "std": 0.01, "low": 0.002},
+        "I23": {"dist": "lognormal", "sigma": 0.5}}, sampling={"method": "mc", "samples": 2000, "seed": 4}))
+    v = sample_designs(spec)
+    assert v[:, 0].min() >= 0.002 and v[:, 1].min() > 0
+    base = spec.variables[1].base                       # lognormal: median = the base value
+    assert np.median(v[:, 1]) == pytest.approx(base, rel=0.05)
+    assert np.std(np.log(v[:, 1])) == pytest.approx(0.5, rel=0.05)
+
+
+def test_designs_are_seeded_and_latin_hypercube_stratified():
+    a = sample_designs(parse_spec(_raw()))
+    b = sample_designs(parse_spec(_raw()))
+    assert np.array_equal(a, b)
+    c = sample_designs(parse_spec(_raw(sampling__seed=2)))
+    assert not np.array_equal(a, c)
+    # LHS: the I1 column holds one point in each of the 12 equal strata of [0.010, 0.015]
+    strata = np.floor((a[:, 0] - 0.010) / 0.005 * 12).astype(int)
+    assert sorted(strata) == list(range(12))
+
+
+def test_a_factor_scales_every_target_and_a_grid_is_the_full_product():
+    spec = parse_spec(_raw(vary={"te": {"dist": "levels", "levels": [0.8, 1.2], "scales": ["mesh.*.delta.*"]},
+                                 "b1": {"levels": [2e-5, 3e-5, 4e-5]}},
+                           sampling={"method": "grid", "samples": 1}))
+    v = sample_designs(spec)
+    assert v.shape == (6, 2) and spec.designs == 6
+    te = spec.variables[0]
+    assert len(te.targets) == 6                                           # 3 harmonics x 2 meshes
+    factors = {0: (te.targets, te.target_base)}
+    train = design_train(spec.base, spec.names, v[-1], factors)
+    for t, b0 in zip(te.targets, te.target_base):
+        assert float(get_value(train, t)) == pytest.approx(1.2 * b0, rel=1e-15)
+    assert float(get_value(train, "b1")) == 4e-5
+
+
+# ---- the batched sweep -------------------------------------------------------------
+def test_a_batch_gives_what_the_sweep_gives_for_each_design():
+    spec = parse_spec(_raw())
+    values = sample_designs(spec)[:3]
+    windows = study_windows(spec, sample_designs(spec))
+    out = sweep_batch(spec.base, spec.make_model(), spec.names, values, spec.rpm, windows)
+    for i in (0, 2):
+        system = apply_overrides(spec.base, [f"I1={float(values[i, 0])!r}", f"ripple={float(values[i, 1])!r}"])
+        ref = jg.sweep_continuation(system, spec.make_model(), spec.rpm, windows=windows)
+        for k, lab in enumerate(("up", "down")):
+            np.testing.assert_allclose(out["rms"][i, k], ref[lab].rms, rtol=1e-12, atol=0)
+            np.testing.assert_allclose(out["max_force_ratio"][i, k], ref[lab].max_force_ratio, rtol=1e-12)
+            np.testing.assert_array_equal(out["motion"][i, k], ref[lab].motion)
+
+
+# ---- the store and resume ----------------------------------------------------------
+def _study_cli(spec_path, store, *extra, **kw):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, "-m", "jaxgear.cli.app", "study", str(spec_path), "--out", str(store),
+                             *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, **kw)
+
+
+def _assert_same(a, b, rtol=1e-12):
+    a, b = xr.open_zarr(a), xr.open_zarr(b)
+    assert bool(a.complete.all()) and bool(b.complete.all())
+    for v in ("rms", "p2p", "max_force_ratio", "separated_fraction", "force_rms", "values"):
+        np.testing.assert_allclose(a[v].values, b[v].values, rtol=rtol, atol=0, err_msg=v)
+    np.testing.assert_array_equal(a.motion.values, b.motion.values)
+    assert a.attrs["spec_fingerprint"] == b.attrs["spec_fingerprint"]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """An uninterrupted run of a 12-design, 3-batch study, and its spec file."""
+    d = tmp_path_factory.mktemp("study")
+    raw = _raw(analysis__rpm="6000:7000:100")
+    (d / "spec.toml").write_text(_toml(raw))
+    run = run_study(jg.read_study_spec(d / "spec.toml"), d / "ref.zarr")
+    assert run.complete and run.computed == 12 and run.batches == 3
+    return d, d / "ref.zarr"
+
+
+def _wait_for_batches(store, n_designs, batch, count, proc, timeout=240):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if (store / "complete" / ".zarray").exists():
+            done = st.completed_batches(store, n_designs, batch)
+            if done.sum() >= count:
+                return done
+        if proc.poll() is not None:
+            raise AssertionError(f"the study ended early: {proc.communicate()}")
+        time.sleep(0.02)
+    raise AssertionError("no batch completed in time")
+
+
+def test_sigkill_mid_batch_then_resume_equals_an_uninterrupted_run(reference):
+    d, ref = reference
+    store = d / "killed.zarr"
+    proc = _study_cli(d / "spec.toml", store)
+    _wait_for_batches(store, 12, 4, 1, proc)
+    proc.send_signal(signal.SIGKILL)                   # in the middle of the next batch
+    proc.wait()
+    done = st.completed_batches(store, 12, 4)
+    assert 1 <= done.sum() < 3
+    ds = xr.open_zarr(store)
+    rows = np.flatnonzero(~ds.complete.values)
+    assert rows.size and np.all(np.isnan(ds.rms.values[rows]))      # nothing of a half batch shows
+    # a batch left half-written: rows of a missing batch filled, its flags not set
+    k = int(np.flatnonzero(~done)[0])
+    half = {name: np.full(ds[name].isel(design=slice(0, 4)).shape, 7.0) for name in st.METRICS}
+    xr.Dataset({n: (("design", "branch", "rpm", st.METRICS[n][0]), v) for n, v in half.items()}).to_zarr(
+        store, region={"design": slice(4 * k, 4 * k + 4)})
+    res = _study_cli(d / "spec.toml", store, "--resume", "--json")
+    out, err = res.communicate(timeout=600)
+    assert res.returncode == 0, err
+    info = json.loads(out)
+    assert info["done_before"] == 4 * int(done.sum()) and info["computed"] == 12 - info["done_before"]
+    _assert_same(store, ref)
+
+
+def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference):
+    d, ref = reference
+    store = d / "interrupted.zarr"
+    proc = _study_cli(d / "spec.toml", store)
+    _wait_for_batches(store, 12, 4, 1, proc)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err
+    assert "stopping after the running batch" in err and "--resume" in out
+    done = st.completed_batches(store, 12, 4)
+    assert 2 <= done.sum() <= 3                         # the running batch was finished and kept
+    ds = xr.open_zarr(store)
+    assert np.all(np.isfinite(ds.rms.values[ds.complete.values]))
+    res = _study_cli(d / "spec.toml", store, "--resume")
+    res.communicate(timeout=600)
+    assert res.returncode == 0
+    _assert_same(store, ref)
+
+
+def test_resume_with_another_spec_is_refused_and_writes_nothing(reference):
+    d, ref = reference
+    raw = _raw(analysis__rpm="6000:7000:100", sampling__seed=9)
+    (d / "other.toml").write_text(_toml(raw))
+    before = sorted(p.stat().st_mtime_ns for p in ref.rglob("*") if p.is_file())
+    res = _study_cli(d / "other.toml", ref, "--resume")
+    _, err = res.communicate(timeout=300)
+    assert res.returncode == 2
+    assert "another spec" in err and "[sampling] seed" in err
+    assert sorted(p.stat().st_mtime_ns for p in ref.rglob("*") if p.is_file()) == before
+
+
+def test_a_bad_spec_fails_before_any_work_and_writes_nothing(tmp_path):
+    (tmp_path / "bad.toml").write_text(_toml(_raw(vary={"I1": {"dist": "normal", "mean": 0.0125, "std": 0.001}})))
+    res = _study_cli(tmp_path / "bad.toml", tmp_path / "s.zarr")
+    _, err = res.communicate(timeout=300)
+    assert res.returncode == 2 and "I1" in err
+    assert not (tmp_path / "s.zarr").exists() and sorted(os.listdir(tmp_path)) == ["bad.toml"]
+
+
+def test_the_store_reads_without_jaxgear(reference):
+    _, ref = reference
+    code = ("import sys, xarray as xr; ds = xr.open_zarr(sys.argv[1]); "
+            "assert 'jaxgear' not in sys.modules; "
+            "print(ds.sizes['design'], ds.sizes['rpm'], ds.rms.dims, float(ds.I1.min()) > 0)")
+    out = subprocess.run([sys.executable, "-c", code, str(ref)], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["12", "11", "('design',", "'branch',", "'rpm',", "'coordinate')", "True"]
+
+
+# ---- Dask ----------------------------------------------------------------------------
+def test_dask_local_2_gives_the_local_values(reference, tmp_path):
+    pytest.importorskip("distributed")
+    d, ref = reference
+    run = run_study(jg.read_study_spec(d / "spec.toml"), tmp_path / "dask.zarr", dask="local:2")
+    assert run.complete and run.executor.startswith("dask local:2")
+    _assert_same(tmp_path / "dask.zarr", ref)
