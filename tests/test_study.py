@@ -162,12 +162,12 @@ def _assert_same(a, b, rtol=1e-12):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """An uninterrupted run of a 12-design, 3-batch study, and its spec file."""
+    """An uninterrupted run of a 24-design, 6-batch study, and its spec file."""
     d = tmp_path_factory.mktemp("study")
-    raw = _raw(analysis__rpm="6000:7000:100")
+    raw = _raw(analysis__rpm="6000:7000:100", sampling__samples=24)
     (d / "spec.toml").write_text(_toml(raw))
     run = run_study(jg.read_study_spec(d / "spec.toml"), d / "ref.zarr")
-    assert run.complete and run.computed == 12 and run.batches == 3
+    assert run.complete and run.computed == 24 and run.batches == 6
     return d, d / "ref.zarr"
 
 
@@ -188,24 +188,24 @@ def test_sigkill_mid_batch_then_resume_equals_an_uninterrupted_run(reference):
     d, ref = reference
     store = d / "killed.zarr"
     proc = _study_cli(d / "spec.toml", store)
-    _wait_for_batches(store, 12, 4, 1, proc)
-    proc.send_signal(signal.SIGKILL)                   # in the middle of the next batch
+    _wait_for_batches(store, 24, 4, 1, proc)
+    proc.send_signal(signal.SIGKILL)                   # in the middle of the next batches
     proc.wait()
-    done = st.completed_batches(store, 12, 4)
-    assert 1 <= done.sum() < 3
+    done = st.completed_batches(store, 24, 4)
+    assert 1 <= done.sum() < 6
     ds = xr.open_zarr(store)
     rows = np.flatnonzero(~ds.complete.values)
     assert rows.size and np.all(np.isnan(ds.rms.values[rows]))      # nothing of a half batch shows
     # a batch left half-written: rows of a missing batch filled, its flags not set
     k = int(np.flatnonzero(~done)[0])
-    half = {name: np.full(ds[name].isel(design=slice(0, 4)).shape, 7.0) for name in st.METRICS}
+    half = {name: np.full(ds[name].isel(design=slice(0, 4)).shape, 7, st.METRICS[name][4]) for name in st.METRICS}
     xr.Dataset({n: (("design", "branch", "rpm", st.METRICS[n][0]), v) for n, v in half.items()}).to_zarr(
         store, region={"design": slice(4 * k, 4 * k + 4)})
     res = _study_cli(d / "spec.toml", store, "--resume", "--json")
     out, err = res.communicate(timeout=600)
     assert res.returncode == 0, err
     info = json.loads(out)
-    assert info["done_before"] == 4 * int(done.sum()) and info["computed"] == 12 - info["done_before"]
+    assert info["done_before"] == 4 * int(done.sum()) and info["computed"] == 24 - info["done_before"]
     _assert_same(store, ref)
 
 
@@ -213,13 +213,14 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference):
     d, ref = reference
     store = d / "interrupted.zarr"
     proc = _study_cli(d / "spec.toml", store)
-    _wait_for_batches(store, 12, 4, 1, proc)
+    first = _wait_for_batches(store, 24, 4, 1, proc).sum()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
     assert "stopping after the running batch" in err and "--resume" in out
-    done = st.completed_batches(store, 12, 4)
-    assert 2 <= done.sum() <= 3                         # the running batch was finished and kept
+    done = st.completed_batches(store, 24, 4)
+    # the batches running at the Ctrl-C (one per thread) were finished and kept, no new one began
+    assert first + 1 <= done.sum() <= first + 2 < 6
     ds = xr.open_zarr(store)
     assert np.all(np.isfinite(ds.rms.values[ds.complete.values]))
     res = _study_cli(d / "spec.toml", store, "--resume")
@@ -254,13 +255,91 @@ def test_the_store_reads_without_jaxgear(reference):
             "assert 'jaxgear' not in sys.modules; "
             "print(ds.sizes['design'], ds.sizes['rpm'], ds.rms.dims, float(ds.I1.min()) > 0)")
     out = subprocess.run([sys.executable, "-c", code, str(ref)], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["12", "11", "('design',", "'branch',", "'rpm',", "'coordinate')", "True"]
+    assert out.stdout.split() == ["24", "11", "('design',", "'branch',", "'rpm',", "'coordinate')", "True"]
 
 
 # ---- Dask ----------------------------------------------------------------------------
-def test_dask_local_2_gives_the_local_values(reference, tmp_path):
+def test_a_64_design_study_on_dask_local_2_gives_the_local_values(tmp_path):
     pytest.importorskip("distributed")
+    raw = _raw(sampling={"method": "mc", "samples": 64, "seed": 7}, run={"batch": 16},
+               analysis={"kind": "sweep", "rpm": "6000,6500,7000", "ze": 12, "direction": "both"})
+    (tmp_path / "spec.toml").write_text(_toml(raw))
+    local = run_study(jg.read_study_spec(tmp_path / "spec.toml"), tmp_path / "local.zarr")
+    dask = run_study(jg.read_study_spec(tmp_path / "spec.toml"), tmp_path / "dask.zarr", dask="local:2")
+    assert local.complete and dask.complete and dask.executor.startswith("dask local:2")
+    _assert_same(tmp_path / "dask.zarr", tmp_path / "local.zarr")
+
+
+def test_the_report_command_writes_its_files_from_the_store(reference, tmp_path):
     d, ref = reference
-    run = run_study(jg.read_study_spec(d / "spec.toml"), tmp_path / "dask.zarr", dask="local:2")
-    assert run.complete and run.executor.startswith("dask local:2")
-    _assert_same(tmp_path / "dask.zarr", ref)
+    res = subprocess.run([sys.executable, "-m", "jaxgear.cli.app", "study", "report", str(ref), "--out",
+                          str(tmp_path / "rep"), "--threshold", "10", "--json"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    info = json.loads(res.stdout)
+    names = sorted(os.path.basename(p) for p in info["files"])
+    assert names == sorted(["report.json", "summary.csv", "bands.png", "histogram.png", "scatter.png",
+                            "sensitivity.png"])
+    rep = json.loads((tmp_path / "rep" / "report.json").read_text())
+    ds = xr.open_zarr(ref).load()
+    peak = ds.rms.isel(coordinate=0).max(dim=("branch", "rpm")).values
+    assert rep["designs"]["complete"] == 24
+    assert rep["exceedance"]["p"] == pytest.approx(np.mean(peak > 10e-6))
+    bad = subprocess.run([sys.executable, "-m", "jaxgear.cli.app", "study", "report", str(tmp_path / "none.zarr"),
+                          "--out", str(tmp_path / "rep2")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "none.zarr" in bad.stderr and not (tmp_path / "rep2").exists()
+
+
+# ---- objectives, gradients and global sensitivity on the drivetrain ------------------------
+def test_the_objective_and_its_gradient_per_design_match_the_single_design_gradient(tmp_path):
+    from jaxgear.analysis.sensitivity import make_objective, value_and_gradient
+    from jaxgear.study import report
+
+    raw = _raw(vary={"I1": {"dist": "uniform", "tol": 0.1}, "ripple": {"dist": "uniform", "tol": 0.1}},
+               sampling={"method": "lhs", "samples": 4, "seed": 1},
+               analysis={"kind": "sweep", "rpm": "6000:7000:500", "ze": 12, "ripple": 0.3, "direction": "up",
+                         "objective": {"kind": "band-rms"}})
+    spec = parse_spec(raw)
+    run_study(spec, tmp_path / "g.zarr")
+    ds = jg.open_study(tmp_path / "g.zarr").load()
+    obj = make_objective("band-rms", spec.base, rpm=spec.rpm)
+    i = 2
+    system = apply_overrides(spec.base, [f"{n}={float(x)!r}" for n, x in zip(spec.names, ds["values"].values[i])])
+    value, grad = value_and_gradient(obj, system, spec.names)
+    assert float(ds.objective[i]) == pytest.approx(value, rel=1e-10)
+    np.testing.assert_allclose(ds.gradient.values[i], [grad[n] for n in spec.names], rtol=1e-8)
+    measures = report.dgsm(ds)
+    assert set(measures) == {"I1", "ripple"}
+    assert all(m["nu"] > 0 and m["bound"] > 0 for m in measures.values())
+
+
+def test_sobol_indices_of_the_drivetrain_match_a_brute_force_estimate(tmp_path):
+    """The band maximum of the mesh-1 rms over ripple (+-30%) and I1 (+-10%): the Saltelli
+    estimate of the largest first-order index against Var(E[Y | x]) / Var(Y) on a full grid
+    of the two uniform parameters (midpoints of 8 equal strata each, 64 designs)."""
+    from jaxgear.study import report
+
+    analysis = {"kind": "sweep", "rpm": "6000,6500,7000", "ze": 12, "ripple": 0.3, "direction": "up"}
+    vary = {"ripple": {"dist": "uniform", "tol": 0.3}, "I1": {"dist": "uniform", "tol": 0.1}}
+    sob = parse_spec(_raw(vary=vary, analysis=analysis, sampling={"method": "sobol", "samples": 256, "seed": 5},
+                          run={"batch": 32}))
+    run_study(sob, tmp_path / "sobol.zarr")
+    ds = jg.open_study(tmp_path / "sobol.zarr").load()
+    y = report.summaries(ds).band_max.values
+    idx = report.sobol_indices(ds, y)
+
+    levels = {}
+    for name in ("ripple", "I1"):
+        v = sob.variables[sob.names.index(name)].args
+        levels[name] = v["low"] + (v["high"] - v["low"]) * (np.arange(8) + 0.5) / 8
+    grid = parse_spec(_raw(vary={n: {"levels": levels[n].tolist()} for n in ("ripple", "I1")}, analysis=analysis,
+                           sampling={"method": "grid", "samples": 1}, run={"batch": 32}))
+    run_study(grid, tmp_path / "grid.zarr")
+    g = jg.open_study(tmp_path / "grid.zarr").load()
+    yg = report.summaries(g).band_max.values.reshape(8, 8)            # (ripple, I1)
+    brute = {"ripple": np.var(yg.mean(axis=1)) / np.var(yg), "I1": np.var(yg.mean(axis=0)) / np.var(yg)}
+    largest = max(brute, key=brute.get)
+    assert largest == max(idx, key=lambda n: idx[n]["S1"]) == "ripple"
+    assert idx[largest]["S1_conf"] < 0.2
+    assert idx[largest]["S1"] == pytest.approx(brute[largest], abs=max(0.05, idx[largest]["S1_conf"]))
+    assert idx[largest]["ST"] >= brute[largest] - max(0.05, idx[largest]["ST_conf"])
+    assert idx["I1"]["S1"] == pytest.approx(brute["I1"], abs=max(0.05, idx["I1"]["S1_conf"]))

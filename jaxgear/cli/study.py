@@ -51,6 +51,8 @@ def add_study_command(subparsers) -> argparse.ArgumentParser:
     c.add_argument("--dask", metavar="ADDRESS|local:N", default=None,
                    help="run the batches on a Dask cluster: a scheduler address, or local:N to start"
                         " N worker processes here (needs jaxgear[dask])")
+    c.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="local batches run at once, one per thread (default: the number of cores)")
     c.add_argument("--resume", action="store_true",
                    help="continue the store: keep its complete batches, compute the rest")
     c.add_argument("--threshold", type=float, default=None, metavar="UM",
@@ -105,8 +107,11 @@ def cmd_study(args) -> int:
     out = Path(args.out) if args.out else Path(args.spec).with_suffix(".zarr")
     if out.exists() and not args.resume:
         raise ParameterError(f"--out {out}: exists; continue it with --resume, or give a new path")
+    if args.jobs is not None and (args.jobs < 1 or args.dask):
+        raise ParameterError(f"--jobs {args.jobs}: " + ("goes with the local executor, not --dask" if args.dask
+                                                        else "must be >= 1"))
     STOP.clear()
-    run = run_study(spec, out, resume=args.resume, dask=args.dask, progress=study_progress(),
+    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress(),
                     root=Path(args.spec).parent)
     payload = {"store": run.store, "designs": run.designs, "done_before": run.done_before,
                "computed": run.computed, "batches": run.batches, "seconds": run.seconds,

@@ -7,8 +7,9 @@ complete batch, then computes the missing batches, each one vmapped call
 
 Executors:
 
-* local (the default): the batches run in this process, one after another, each on
-  every local core that XLA uses; nothing to install or start.
+* local (the default): the batches run in this process, one per core at a time, each
+  in a thread (XLA releases the GIL; a batch keeps about one core busy); nothing to
+  install or start.
 * Dask (``dask="local:N"`` or a scheduler address such as ``tcp://host:8786``): each
   batch is a task on the cluster's workers (``pip install "jaxgear[dask]"``); the
   workers need jaxgear installed. ``local:N`` starts N single-threaded worker
@@ -23,6 +24,7 @@ gives the same numbers whichever executor runs it and however often it is resume
 from __future__ import annotations
 
 import json
+import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -209,7 +211,8 @@ def _client(address):
 
 
 def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None = None,
-              progress=None, stop: threading.Event | None = None, root=".") -> StudyRun:
+              jobs: int | None = None, progress=None, stop: threading.Event | None = None,
+              root=".") -> StudyRun:
     """Run (or, with ``resume``, continue) the study ``spec`` into the Zarr ``store``.
 
     Args:
@@ -218,10 +221,12 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         resume: continue the store: its complete batches are kept, the rest computed
             (a store made by another spec is refused; a missing store is created).
         dask: None (local), ``"local:N"`` or a Dask scheduler address.
+        jobs: local batches run at once, each in a thread (XLA releases the GIL; one
+            batch keeps about one core busy); default the number of cores.
         progress: callable(done, total, seconds) after each batch: designs complete in
             the store, designs in the study, seconds since this run started.
-        stop: an event; when set, the run ends after the running batch (default
-            :data:`STOP`).
+        stop: an event; when set, the run ends after the running batches, which are
+            written (default :data:`STOP`).
         root: folder a relative ``[base] config`` path is relative to (for workers).
 
     Returns:
@@ -273,14 +278,37 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
     computed_batches = 0
     stopped = False
     if dask is None:
+        from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+        jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
         evaluate = _Evaluator(spec, windows)
-        executor = "local"
-        for k in todo:
-            if stop.is_set():
-                stopped = True
-                break
-            finish(k, evaluate(values[k * b:(k + 1) * b]))
-            computed_batches += 1
+        evaluate.objective()                     # built once, before the threads share it
+        executor = f"local, {jobs} thread{'s' if jobs > 1 else ''}"
+        queue = list(todo)
+        with ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="jaxgear-study") as pool:
+            pending = {}
+
+            def submit():
+                k = queue.pop(0)
+                pending[pool.submit(evaluate, values[k * b:(k + 1) * b])] = k
+
+            for _ in range(jobs):
+                submit()
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    k = pending.pop(f)
+                    try:
+                        result = f.result()
+                    except BaseException:
+                        for g in pending:
+                            g.cancel()
+                        raise
+                    finish(k, result)
+                    computed_batches += 1
+                    if queue and not stop.is_set():
+                        submit()
+        stopped = bool(queue)
     else:
         client, cluster = _client(dask)
         executor = "dask " + (dask if cluster is None else f"{dask} ({client.scheduler.address})")
@@ -301,17 +329,13 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
 
             for _ in range(min(len(queue), 2 * workers)):
                 submit()
-            for fut in ac:
+            for fut in ac:                       # to the end: the running batches are kept
                 k = running.pop(fut.key)
                 finish(k, fut.result())
                 computed_batches += 1
-                if stop.is_set():
-                    stopped = bool(queue or running)
-                    for f in list(ac.futures):
-                        f.cancel()
-                    break
-                if queue:
+                if queue and not stop.is_set():
                     submit()
+            stopped = bool(queue)
         finally:
             client.close()
             if cluster is not None:
