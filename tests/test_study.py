@@ -343,3 +343,26 @@ def test_sobol_indices_of_the_drivetrain_match_a_brute_force_estimate(tmp_path):
     assert idx[largest]["S1"] == pytest.approx(brute[largest], abs=max(0.05, idx[largest]["S1_conf"]))
     assert idx[largest]["ST"] >= brute[largest] - max(0.05, idx[largest]["ST_conf"])
     assert idx["I1"]["S1"] == pytest.approx(brute["I1"], abs=max(0.05, idx["I1"]["S1_conf"]))
+
+
+def test_a_study_of_a_graph_example_with_a_compliant_shaft_matches_its_sweeps(tmp_path):
+    """Any gear train of the graph model: the compliant-countershaft example, its shaft
+    stiffness lognormal and g1's inertia uniform; the store's coordinates name the shaft."""
+    from jaxgear.config import parse_config
+    from jaxgear.examples import example_toml
+
+    raw = _raw(base={"example": "compliant-countershaft", "set": ["ripple=0.2"]},
+               vary={"shaft.countershaft.stiffness": {"dist": "lognormal", "sigma": 0.2},
+                     "body.g1.inertia": {"dist": "uniform", "tol": 0.1}},
+               sampling={"method": "mc", "samples": 3, "seed": 2}, run={"batch": 3},
+               analysis={"kind": "sweep", "rpm": "6000,6500,7000", "ze": 12, "direction": "up"})
+    spec = parse_spec(raw)
+    run_study(spec, tmp_path / "g.zarr")
+    ds = jg.open_study(tmp_path / "g.zarr").load()
+    assert list(ds.coordinate.values) == ["m1", "m2", "countershaft"] and list(ds.branch.values) == ["up"]
+    base = apply_overrides(parse_config(example_toml("compliant-countershaft")), ["ripple=0.2", "ze=12.0"])
+    windows = study_windows(spec, ds["values"].values)
+    for i in range(3):
+        system = apply_overrides(base, [f"{n}={float(x)!r}" for n, x in zip(spec.names, ds["values"].values[i])])
+        ref = jg.sweep_continuation(system, spec.make_model(), spec.rpm, direction="up", windows=windows)
+        np.testing.assert_allclose(ds.rms.values[i, 0], ref["up"].rms, rtol=1e-12, atol=0)

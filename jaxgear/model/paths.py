@@ -279,6 +279,10 @@ def set_value(train, name: str, value) -> GearTrain:
         elif p.check == "finite":
             check_finite(dotted, value, unit)
     if p.index is None:
+        if arr is not None:
+            # a 0-d array, not a Python float: under jit a float leaf is static, so every
+            # new value would compile the model again (a loop over designs compiled per design)
+            value = jnp.asarray(value, dtype=float)
         new = eqx.tree_at(p.where, train, value, is_leaf=lambda x: x is None)
     else:
         old = jnp.asarray(p.where(train), dtype=float)
