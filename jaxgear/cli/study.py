@@ -111,8 +111,7 @@ def cmd_study(args) -> int:
         raise ParameterError(f"--jobs {args.jobs}: " + ("goes with the local executor, not --dask" if args.dask
                                                         else "must be >= 1"))
     STOP.clear()
-    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress(),
-                    root=Path(args.spec).parent)
+    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress())
     payload = {"store": run.store, "designs": run.designs, "done_before": run.done_before,
                "computed": run.computed, "batches": run.batches, "seconds": run.seconds,
                "designs_per_second": run.rate, "stopped": run.stopped, "complete": run.complete,

@@ -12,7 +12,8 @@ Executors:
   install or start.
 * Dask (``dask="local:N"`` or a scheduler address such as ``tcp://host:8786``): each
   batch is a task on the cluster's workers (``pip install "jaxgear[dask]"``); the
-  workers need jaxgear installed. ``local:N`` starts N single-threaded worker
+  workers need jaxgear installed, and nothing else: the spec travels with each task,
+  the base train included, so no worker reads a file. ``local:N`` starts N single-threaded worker
   processes here, for trying it. The results come back to this process, which alone
   writes the store.
 
@@ -160,28 +161,30 @@ class _Evaluator:
         return self._objective
 
     def __call__(self, values):
-        out = sweep_batch(self.spec.base, self.model, self.spec.names, values, self.spec.rpm, self.windows,
+        # a short last batch is padded with copies of its last design to the batch size:
+        # one shape, so one compilation serves the whole study
+        n = values.shape[0]
+        padded = np.concatenate([values, np.repeat(values[-1:], self.spec.batch - n, axis=0)])
+        out = sweep_batch(self.spec.base, self.model, self.spec.names, padded, self.spec.rpm, self.windows,
                           factors=self.factors, directions=self.spec.directions)
+        out = {k: v[:n] for k, v in out.items()}
         obj = self.objective()
         if obj is None:
             return out, None, None
-        value, grad = objective_batch(obj, self.spec.base, self.spec.names, values, factors=self.factors)
-        return out, value, grad
+        value, grad = objective_batch(obj, self.spec.base, self.spec.names, padded, factors=self.factors)
+        return out, value[:n], grad[:n]
 
 
 _WORKER_CACHE: dict = {}
 
 
-def _dask_batch(raw, root, where, values):
-    """A Dask task: the numbers of one batch (the worker parses the spec once)."""
-    from .spec import parse_spec
-
-    key = json.dumps(raw, sort_keys=True, default=str) + "|" + str(root)
+def _dask_batch(spec, windows, values):
+    """A Dask task: the numbers of one batch. The spec travels whole (the base train
+    included), so a worker reads no file; each worker builds its evaluator once."""
+    key = spec.fingerprint()
     if key not in _WORKER_CACHE:
-        spec = parse_spec(raw, where=where, root=root)
-        all_values = sample_designs(spec)
         _WORKER_CACHE.clear()
-        _WORKER_CACHE[key] = _Evaluator(spec, study_windows(spec, all_values))
+        _WORKER_CACHE[key] = _Evaluator(spec, windows)
     return _WORKER_CACHE[key](values)
 
 
@@ -211,8 +214,7 @@ def _client(address):
 
 
 def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None = None,
-              jobs: int | None = None, progress=None, stop: threading.Event | None = None,
-              root=".") -> StudyRun:
+              jobs: int | None = None, progress=None, stop: threading.Event | None = None) -> StudyRun:
     """Run (or, with ``resume``, continue) the study ``spec`` into the Zarr ``store``.
 
     Args:
@@ -227,7 +229,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
             the store, designs in the study, seconds since this run started.
         stop: an event; when set, the run ends after the running batches, which are
             written (default :data:`STOP`).
-        root: folder a relative ``[base] config`` path is relative to (for workers).
 
     Returns:
         :class:`StudyRun`.
@@ -322,7 +323,7 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
 
             def submit():
                 k = queue.pop(0)
-                f = client.submit(_dask_batch, spec.raw, str(root), spec.source, values[k * b:(k + 1) * b],
+                f = client.submit(_dask_batch, spec, windows, values[k * b:(k + 1) * b],
                                   pure=False, key=f"jaxgear-study-{spec.fingerprint()}-{k}")
                 running[f.key] = k
                 ac.add(f)
