@@ -84,6 +84,7 @@ def test_the_issue_spec_parses_and_counts_its_designs():
     ({"run__batchsize": 4}, ["[run]", "'batchsize'"]),
     ({"analysis__ze": 0}, ["ze", "0"]),
     ({"vary": {"b1": {"levels": [1e-5, 2e-5]}}}, ["levels", "grid"]),
+    ({"analysis__folds": 40}, ["folds = 40"]),
 ])
 def test_bad_specs_are_refused_naming_the_field(over, words):
     with pytest.raises(ParameterError) as err:
@@ -366,3 +367,30 @@ def test_a_study_of_a_graph_example_with_a_compliant_shaft_matches_its_sweeps(tm
         system = apply_overrides(base, [f"{n}={float(x)!r}" for n, x in zip(spec.names, ds["values"].values[i])])
         ref = jg.sweep_continuation(system, spec.make_model(), spec.rpm, direction="up", windows=windows)
         np.testing.assert_allclose(ds.rms.values[i, 0], ref["up"].rms, rtol=1e-12, atol=0)
+
+
+def test_the_folds_of_each_design_are_those_of_its_own_continuation(tmp_path):
+    """``[analysis] folds``: the base design (I1 at its paper value) has the folds of the
+    Fig. 2 ripple-only S-curve that the orbit solver found (5965.6 and 7114.0 rpm,
+    tests/test_orbits.py); a design with I1 + 10 % has those of its own branch, traced
+    here directly; the report counts the fold pairs in the band."""
+    from jaxgear.study import report
+
+    raw = _raw(vary={"I1": {"levels": [0.012, 0.0132]}}, sampling={"method": "grid", "samples": 1},
+               run={"batch": 2},
+               analysis={"kind": "sweep", "rpm": "5000:8500:500", "ze": 12, "ripple": 0.3, "direction": "up",
+                         "folds": True})
+    spec = parse_spec(raw)
+    assert spec.variables[0].base == 0.012
+    run_study(spec, tmp_path / "f.zarr")
+    ds = jg.open_study(tmp_path / "f.zarr").load()
+    assert ds.fold_count.values.tolist() == [2, 2]
+    np.testing.assert_allclose(ds.fold_rpm.values[0, :2], [5965.6, 7114.0], atol=0.5)
+    system = jg.excitation_only(apply_overrides(spec.base, ["I1=0.0132"]), "ripple")
+    problem = jg.shooting(system, spec.make_model())
+    branch = jg.continue_orbits(problem, 5000.0, 8500.0, orbit=jg.periodic_orbit(problem, 5000.0, march=60),
+                                on_stall="end", stall_points=30)
+    np.testing.assert_allclose(ds.fold_rpm.values[1, :2], sorted(f.value for f in branch.folds()), rtol=1e-9)
+    assert ds.fold_rpm.values[1, 0] > ds.fold_rpm.values[0, 0]            # more inertia: the lower fold moves up
+    folds = report.report(ds)["folds"]
+    assert folds["fold_pair_in_band"]["count"] == 2 and folds["failed"] == 0

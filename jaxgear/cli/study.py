@@ -149,7 +149,42 @@ def _cmd_report(args) -> int:
     if args.json:
         print(json.dumps({"report": summary, "files": paths}, default=float))
     else:
-        print(json.dumps(summary, indent=2, default=float))
+        print(_report_text(summary, args.store))
         if paths:
             print("wrote " + ", ".join(paths))
     return 0
+
+
+def _pct(d, unit="", fmt=".3g"):
+    return " / ".join("n/a" if d[k] is None else format(d[k], fmt) for k in ("5", "50", "95")) + unit + " (5 / 50 / 95 %)"
+
+
+def _report_text(r: dict, store) -> str:
+    """The report's numbers as a few lines (``--json`` prints them all)."""
+    lo, hi = r["band_rpm"]
+    lines = [f"study report {store}: {r['title']}, {r['designs']['complete']} of {r['designs']['total']}"
+             f" designs complete ({r['sampling']['method']}), band {lo:g}-{hi:g} rpm",
+             f"  band maximum of {r['coordinate']} rms: {_pct(r['band_max_um'], ' um')}",
+             f"  largest force ratio |F|/Fbar: {_pct(r['force_max'])}"]
+    ex = r.get("exceedance")
+    if ex:
+        lines.append(f"  P(band maximum > {ex['threshold_m'] * 1e6:g} um) = {ex['p']:.3f} +- {ex['standard_error']:.3f}")
+    j = r["jump"]
+    lines.append(f"  P(jump in the band) = {j['p']:.3f} +- {j['standard_error']:.3f} ({j['count']} designs)")
+    sob = (r.get("sobol") or {}).get("indices")
+    if sob:
+        lines.append("  Sobol indices of the band maximum (S1, ST): " + ", ".join(
+            f"{n} {v['S1']:.2f}, {v['ST']:.2f}" for n, v in sorted(sob.items(), key=lambda kv: -kv[1]["ST"])))
+    rho = r.get("rank_correlation") or {}
+    if rho:
+        lines.append("  rank correlation with the band maximum: " + ", ".join(
+            f"{n} " + ("n/a" if v is None else f"{v:+.2f}") for n, v in sorted(rho.items(), key=lambda kv: -abs(kv[1] or 0))))
+    fo = r.get("folds")
+    if fo:
+        lines.append(f"  folds of the ripple-only periodic orbits ({fo['designs_traced']} designs traced,"
+                     f" {fo['failed']} failed): P(fold pair in the band) = {fo['fold_pair_in_band']['p']:.3f};"
+                     f" lowest fold {_pct(fo['lowest_fold_rpm'], ' rpm', '.0f')}, highest {_pct(fo['highest_fold_rpm'], ' rpm', '.0f')}")
+    if r.get("dgsm"):
+        lines.append("  DGSM bounds on the total indices of the objective: " + ", ".join(
+            f"{n} {v['bound']:.2g}" for n, v in r["dgsm"]["measures"].items()))
+    return "\n".join(lines)

@@ -143,3 +143,34 @@ def objective_batch(objective, base, names, values, *, factors=None):
         raise SolverError(f"objective batch: non-finite value or gradient for design rows"
                           f" {np.flatnonzero(bad)[:8].tolist()}")
     return value, grad
+
+
+def design_folds(train, model: GearTrainModel, band, *, max_folds: int = 4, march: int = 60):
+    """The fold speeds (rev/min) of a design's ripple-only periodic orbits over ``band``.
+
+    The branch of periodic orbits of ``train`` with its mesh excitations off
+    (:func:`jaxgear.analysis.periodic.excitation_only`, "ripple": the S-curve whose folds
+    are the jumps of the ripple resonance, docs/model.md 10), from the orbit reached by
+    marching ``march`` periods at the band's lower end, continued by pseudo-arclength to
+    the upper end (:func:`jaxgear.analysis.continuation.continue_orbits`, a branch may end
+    at a limit). Not vmapped: one design at a time (about a second each, warm).
+
+    Returns (folds, status): the fold speeds ascending, NaN-padded to ``max_folds``, and
+    the number found (-1 when the continuation failed: a :class:`SolverError`; the sweep
+    of that design is kept).
+    """
+    from ..analysis.continuation import continue_orbits, periodic_orbit
+    from ..analysis.periodic import excitation_only
+    from ..analysis.shooting import shooting
+
+    out = np.full(max_folds, np.nan)
+    lo, hi = float(band[0]), float(band[1])
+    try:
+        problem = shooting(excitation_only(train, "ripple"), model)
+        orbit = periodic_orbit(problem, lo, march=march)
+        branch = continue_orbits(problem, lo, hi, orbit=orbit, on_stall="end", stall_points=30)
+    except SolverError:
+        return out, -1
+    folds = sorted(float(f.value) for f in branch.folds())
+    out[:min(len(folds), max_folds)] = folds[:max_folds]
+    return out, len(folds)

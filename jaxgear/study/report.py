@@ -522,7 +522,9 @@ def report(ds, *, threshold=None, band=None, coordinate=0, jump_rtol: float = 0.
     ``exceedance`` {threshold_m, p, standard_error, count} or None, ``jump`` and
     ``hysteresis`` {p, standard_error, count}, ``motion`` (share of designs whose worst
     motion in the band is NI/SSI/DSI, per mesh), ``rank_correlation`` {name: rho},
-    ``sobol`` {output, indices} or {skipped: why}, ``dgsm`` or None, ``influential``.
+    ``sobol`` {output, indices} or {skipped: why}, ``dgsm`` or None, ``influential``,
+    ``folds`` (with ``[analysis] folds``: designs traced and failed, P(a fold pair in the
+    band) and the percentiles of the lowest and highest fold speed, rev/min) or None.
     """
     return _report(_Analysis(ds, threshold=threshold, band=band, coordinate=coordinate, jump_rtol=jump_rtol))
 
@@ -561,7 +563,27 @@ def _report(a: _Analysis) -> dict:
                     else {"skipped": a.sobol_skipped})
     out["dgsm"] = None if a.dgsm is None else {"output": "objective", "measures": a.dgsm}
     out["influential"] = a.top
+    out["folds"] = _fold_report(a) if "fold_rpm" in a.dc else None
     return _jsonable(out)
+
+
+def _fold_report(a) -> dict:
+    """The folds of the ripple-only periodic orbits (``[analysis] folds``): how many designs
+    have a fold pair in the band, and the percentiles of the lowest and highest fold."""
+    f = a.dc["fold_rpm"].values
+    count = a.dc["fold_count"].values
+    ok = count >= 0
+    lo_band, hi_band = (float(v) for v in a.summ.attrs["band"])
+    inside = np.where(np.isfinite(f), (f >= lo_band) & (f <= hi_band), False)
+    pair = ok & (inside.sum(axis=1) >= 2)
+    p, se = jump_probability(pair[ok]) if np.any(ok) else (float("nan"), float("nan"))
+    low = np.where(ok, np.nanmin(np.where(np.isfinite(f), f, np.inf), axis=1), np.nan)
+    high = np.where(ok, np.nanmax(np.where(np.isfinite(f), f, -np.inf), axis=1), np.nan)
+    low[~np.isfinite(low)] = np.nan
+    high[~np.isfinite(high)] = np.nan
+    return {"designs_traced": int(ok.sum()), "failed": int((count == -1).sum()),
+            "fold_pair_in_band": {"p": p, "standard_error": se, "count": int(pair.sum())},
+            "lowest_fold_rpm": _percentiles(low), "highest_fold_rpm": _percentiles(high)}
 
 
 def _percentiles(v):

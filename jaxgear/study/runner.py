@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._errors import ParameterError
-from .batch import objective_batch, sweep_batch
+from .batch import design_folds, design_train, objective_batch, sweep_batch
 from .sampling import sample_designs
 from .spec import StudySpec
 
@@ -92,7 +92,6 @@ def study_windows(spec: StudySpec, values):
     and of the two corners of the sampled box (each parameter at its smallest, at its
     largest value), the longest settle and start windows of the three."""
     from ..analysis.sweep import Windows, choose_windows
-    from .batch import design_train
 
     cands = [spec.base] + [design_train(spec.base, spec.names, row, _factors(spec)) for row in _corners(values)]
     ws = [choose_windows(t, spec.rpm, steps_per_cycle=spec.steps_per_cycle, measure_revs=spec.measure_revs)
@@ -109,7 +108,6 @@ def check_designs(spec: StudySpec, values) -> None:
     """Every design must be a valid train: the two corners of the sampled box pass
     :func:`jaxgear.model.params.validate` (the validity ranges are per field, so the
     corners bound every design); a ParameterError names the parameter and the value."""
-    from .batch import design_train
 
     if not np.all(np.isfinite(values)):
         raise ParameterError("the sampled designs hold a non-finite value")
@@ -138,6 +136,7 @@ def _attrs(spec: StudySpec, windows) -> dict:
         "band": json.dumps(list(spec.band)),
         "batch": spec.batch,
         "objective": json.dumps(spec.objective),
+        "folds": spec.folds,
         "conventions": "SI units (rpm in rev/min); rows of 'complete' False are not computed (NaN, motion -1)",
     }
 
@@ -168,6 +167,10 @@ class _Evaluator:
         out = sweep_batch(self.spec.base, self.model, self.spec.names, padded, self.spec.rpm, self.windows,
                           factors=self.factors, directions=self.spec.directions)
         out = {k: v[:n] for k, v in out.items()}
+        if self.spec.folds:
+            found = [design_folds(design_train(self.spec.base, self.spec.names, row, self.factors), self.model,
+                                  self.spec.band, max_folds=self.spec.folds) for row in values]
+            out["folds"] = (np.stack([f for f, _ in found]), np.asarray([c for _, c in found]))
         obj = self.objective()
         if obj is None:
             return out, None, None
@@ -269,8 +272,9 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         from ..output import WRITING
 
         out, value, grad = result
+        folds = out.pop("folds", None)
         with WRITING:                                   # an interrupt waits for the batch's write
-            st.write_batch(path, k * b, out, value, grad)
+            st.write_batch(path, k * b, out, value, grad, folds)
         complete += min(b, n - k * b)
         timing["batches"].append(time.perf_counter() - t0)
         if progress is not None:

@@ -78,7 +78,7 @@ _SECTIONS = {
     "vary": None,                       # parameter names
     "sampling": {"method", "samples", "seed", "second_order"},
     "analysis": {"kind", "rpm", "ze", "ripple", "model", "backlash", "width", "direction",
-                 "band", "steps_per_cycle", "measure_revs", "objective"},
+                 "band", "steps_per_cycle", "measure_revs", "objective", "folds"},
     "run": {"batch"},
 }
 _REQUIRED = {"base": (), "vary": (), "sampling": ("method", "samples"), "analysis": ("kind", "rpm")}
@@ -137,6 +137,8 @@ class StudySpec:
         directions: ("up", "down"), ("up",) or ("down",).
         model, backlash, width, steps_per_cycle, measure_revs: the analysis.
         objective: None or {"kind", "coordinate", "branch"} for an objective and gradient.
+        folds: 0, or the most fold speeds kept per design of the ripple-only periodic
+            orbits over the band (:func:`jaxgear.study.batch.design_folds`).
         batch: designs per batch.
     """
 
@@ -156,6 +158,7 @@ class StudySpec:
     steps_per_cycle: int = 16
     measure_revs: float | None = None
     objective: dict | None = None
+    folds: int = 0
     second_order: bool = False
     batch: int = 16
     source: str = ""
@@ -481,6 +484,14 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
             _fail(wo, f"branch = {branch!r}: choose up, down or equilibrium")
         objective = {"kind": kind, "coordinate": coordinate, "branch": branch}
 
+    folds = an.get("folds", False)
+    if isinstance(folds, bool):
+        folds = 4 if folds else 0
+    elif not isinstance(folds, int) or not 1 <= folds <= 16:
+        _fail(w, f"folds = {folds!r}: true, false, or the most folds kept per design (1..16)")
+    if folds and model == "3dof":
+        _fail(w, "folds: the periodic orbits of the study are those of the drive-mode models (nti, ntv)")
+
     # base
     system, title, sets = _base(raw.get("base", {}), f"{where} [base]", root)
     extra = []
@@ -533,7 +544,7 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
     spec = StudySpec(raw=raw, base=train, title=title, variables=variables, method=method,
                      samples=samples, seed=seed, rpm=rpm, band=band, directions=directions,
                      model=model, backlash=backlash, width=width, steps_per_cycle=spc,
-                     measure_revs=measure, objective=objective, second_order=second, batch=batch,
+                     measure_revs=measure, objective=objective, folds=folds, second_order=second, batch=batch,
                      source=where)
     if spec.designs > MAX_DESIGNS:
         _fail(w, f"{spec.designs} designs; at most {MAX_DESIGNS}")

@@ -68,6 +68,12 @@ def template(spec, values, coordinate_names, mesh_names, attrs: dict):
         data["objective"] = (("design",), np.full(n, np.nan), {"long_name": spec.objective["kind"]})
         data["gradient"] = (("design", "param"), np.full((n, len(spec.names)), np.nan),
                             {"long_name": "d objective / d parameter (SI units)"})
+    if spec.folds:
+        data["fold_rpm"] = (("design", "fold"), np.full((n, spec.folds), np.nan),
+                            {"units": "rev/min", "long_name": "fold speeds of the ripple-only periodic"
+                                                              " orbits over the band, ascending"})
+        data["fold_count"] = (("design",), np.full(n, -2, "i2"),
+                              {"long_name": "folds found (-1: the continuation failed, -2: not computed)"})
     coords = {"design": np.arange(n), "branch": list(spec.directions),
               "rpm": ("rpm", np.asarray(spec.rpm, float), {"units": "rev/min"}),
               "coordinate": list(coordinate_names), "mesh": list(mesh_names),
@@ -150,7 +156,7 @@ def check_same_study(path, attrs: dict) -> None:
                              " same study: give a new --out for this one")
 
 
-def write_batch(path, start: int, out: dict, objective=None, gradient=None) -> None:
+def write_batch(path, start: int, out: dict, objective=None, gradient=None, folds=None) -> None:
     """Write one batch's rows from ``start``, then its ``complete`` flags."""
     xr = _xr()
     b = next(iter(out.values())).shape[0]
@@ -161,6 +167,9 @@ def write_batch(path, start: int, out: dict, objective=None, gradient=None) -> N
     if objective is not None:
         data["objective"] = (("design",), np.asarray(objective, float))
         data["gradient"] = (("design", "param"), np.asarray(gradient, float))
+    if folds is not None:
+        data["fold_rpm"] = (("design", "fold"), np.asarray(folds[0], float))
+        data["fold_count"] = (("design",), np.asarray(folds[1], "i2"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         xr.Dataset(data).to_zarr(path, region=region, zarr_format=ZARR_FORMAT)
