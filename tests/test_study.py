@@ -394,3 +394,34 @@ def test_the_folds_of_each_design_are_those_of_its_own_continuation(tmp_path):
     assert ds.fold_rpm.values[1, 0] > ds.fold_rpm.values[0, 0]            # more inertia: the lower fold moves up
     folds = report.report(ds)["folds"]
     assert folds["fold_pair_in_band"]["count"] == 2 and folds["failed"] == 0
+
+
+def test_ishigami_indices_through_the_study_path(tmp_path):
+    """The Ishigami function (a = 7, b = 0.1) of three parameters uniform on [-pi, pi]
+    (three phases of train A, so a real spec), through the study's own path: the spec,
+    its Saltelli designs, the store (created, written batch by batch, reopened) and the
+    report's Sobol indices; against the closed form (S1 = 0.314, 0.442, 0; ST = 0.558,
+    0.442, 0.244)."""
+    from jaxgear.study import report
+
+    names = ["ripple_phase", "mesh.m1.phi.1", "mesh.m1.psi.1"]
+    spec = parse_spec(_raw(vary={n: {"dist": "uniform", "low": -np.pi, "high": np.pi} for n in names},
+                           sampling={"method": "sobol", "samples": 1024, "seed": 11}, run={"batch": 1024},
+                           analysis={"kind": "sweep", "rpm": "6000", "direction": "up",
+                                     "objective": {"kind": "band-rms"}}))
+    values = sample_designs(spec)
+    assert values.shape == (1024 * 5, 3)
+    x1, x2, x3 = values.T
+    y = np.sin(x1) + 7.0 * np.sin(x2) ** 2 + 0.1 * x3 ** 4 * np.sin(x1)
+    path = tmp_path / "ishigami.zarr"
+    st.create(path, st.template(spec, values, ["m1", "m2"], ["m1", "m2"], {"sampling": json.dumps(
+        {"method": "sobol", "samples": 1024, "seed": 11, "calc_second_order": False})}), spec.batch)
+    for k in range(5):
+        rows = slice(1024 * k, 1024 * (k + 1))
+        metrics = {n: np.zeros((1024, 1, 1, 2), st.METRICS[n][4]) for n in st.METRICS}
+        st.write_batch(path, 1024 * k, metrics, y[rows], np.zeros((1024, 3)))
+    ds = jg.open_study(path).load()
+    idx = report.sobol_indices(ds, ds.objective.values)
+    s1, stot = (0.3139, 0.4424, 0.0), (0.5576, 0.4424, 0.2437)
+    for n, a, b in zip(names, s1, stot):
+        assert idx[n]["S1"] == pytest.approx(a, abs=0.05) and idx[n]["ST"] == pytest.approx(b, abs=0.05)
