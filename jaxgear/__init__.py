@@ -155,6 +155,13 @@ _EXPORTS = {
     "continue_orbits": ".analysis.continuation:continue_orbits",
     "switch_branch": ".analysis.continuation:switch_branch",
     "frequency_response": ".analysis.response:frequency_response",
+    "FrequencyResponse": ".analysis.response:FrequencyResponse",
+    "middle_orbit": ".analysis.response:middle_orbit",
+    "march": ".analysis.continuation:march",
+    "fold_gradient": ".analysis.folds:fold_gradient",
+    "locate_fold": ".analysis.folds:locate_fold",
+    "FoldCurve": ".analysis.folds:FoldCurve",
+    "fold_curve": ".analysis.folds:fold_curve",
     # design studies (the "study" extra: xarray, zarr, scipy, SALib)
     "StudySpec": ".study.spec:StudySpec",
     "read_study_spec": ".study.spec:read_spec",
@@ -168,20 +175,13 @@ _EXPORTS = {
     "study_report": ".study.report:report",
     "study_figures": ".study.report:figures",
     "write_study_report": ".study.report:write_report",
-    "FrequencyResponse": ".analysis.response:FrequencyResponse",
-    "middle_orbit": ".analysis.response:middle_orbit",
-    "march": ".analysis.continuation:march",
-    "fold_gradient": ".analysis.folds:fold_gradient",
-    "locate_fold": ".analysis.folds:locate_fold",
-    "FoldCurve": ".analysis.folds:FoldCurve",
-    "fold_curve": ".analysis.folds:fold_curve",
     # modules
     "config": ".config",
 }
 
 # Subpackages reachable as attributes (``jaxgear.analysis`` ...) without an explicit import.
 _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "output", "plotting",
-                         "figures"})
+                         "figures", "study"})
 
 __all__ = sorted(_EXPORTS)
 

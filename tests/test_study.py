@@ -195,8 +195,10 @@ def test_sigkill_mid_batch_then_resume_equals_an_uninterrupted_run(reference):
     done = st.completed_batches(store, 24, 4)
     assert 1 <= done.sum() < 6
     ds = xr.open_zarr(store)
-    rows = np.flatnonzero(~ds.complete.values)
-    assert rows.size and np.all(np.isnan(ds.rms.values[rows]))      # nothing of a half batch shows
+    # every design of an unfinished batch is marked so (its rows NaN, or the values of a
+    # batch killed between its rows and its flags: either way not complete)
+    assert int((~ds.complete.values).sum()) == 24 - 4 * int(done.sum())
+    assert np.all(np.isfinite(ds.rms.values[ds.complete.values]))
     # a batch left half-written: rows of a missing batch filled, its flags not set
     k = int(np.flatnonzero(~done)[0])
     half = {name: np.full(ds[name].isel(design=slice(0, 4)).shape, 7, st.METRICS[name][4]) for name in st.METRICS}

@@ -11,9 +11,10 @@ windows are in the attributes.
 Consistency: the store is created whole (metadata, the designs, every metric filled
 with NaN or -1) in a temporary folder beside the target and renamed into place; each
 batch then writes its rows (one Zarr chunk per batch along ``design``, so batches share
-no chunk) and only after them its ``complete`` flags. A batch killed half-way leaves
-its flags False: a reader sees NaN rows that are marked incomplete, and
-:func:`open_for_resume` hands the batch back to be computed again. Zarr format 2 with
+no chunk) and only after them its ``complete`` flags: the flags are the batch's commit
+record, and a design counts (in the report, in a resume) only when its flag is set. A
+batch killed half-way leaves its flags False, its rows NaN or holding what was written
+before the kill, and :func:`completed_batches` hands it back to be computed again. Zarr format 2 with
 consolidated metadata, which ``xarray.open_zarr`` reads without jaxgear.
 """
 
