@@ -27,7 +27,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 
 def spec_dict(designs, batch, seed=1):
@@ -101,7 +100,7 @@ def main(argv=None):
                   f" ({r.rate / loop:.1f}x the loop), {r.designs} designs in {r.seconds:.1f} s")
         if not args.no_dask:
             out["dask"] = {}
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import LocalCluster
 
             os.environ["XLA_FLAGS"] = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
             b = 16

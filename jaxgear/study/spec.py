@@ -239,7 +239,6 @@ def _number(tbl, key, where, *, positive=False, integer=False, default=None):
 def _base(tbl, where, root):
     """(train, title, source text) of the [base] table."""
     from .. import config as cfg
-    from ..model.graph import as_train
     from ..model.presets import DAMPING, paper_train
 
     _check_keys(tbl, _SECTIONS["base"], where)
@@ -526,7 +525,7 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         _fail(w, f"method = {method!r}: choose {', '.join(METHODS)}")
     levels = [v.name for v in variables if v.dist == "levels"]
     if method == "grid" and len(levels) != len(variables):
-        _fail(w, f"method = \"grid\" needs levels = [...] for every parameter; not: "
+        _fail(w, "method = \"grid\" needs levels = [...] for every parameter; not: "
                  + ", ".join(v.name for v in variables if v.dist != "levels"))
     if method != "grid" and levels:
         _fail(w, f"levels ({', '.join(levels)}) go with method = \"grid\"; give a distribution instead")
