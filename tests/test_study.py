@@ -165,7 +165,7 @@ def _assert_same(a, b, rtol=1e-12):
 def reference(tmp_path_factory):
     """An uninterrupted run of a 24-design, 6-batch study, and its spec file."""
     d = tmp_path_factory.mktemp("study")
-    raw = _raw(analysis__rpm="6000:7000:100", sampling__samples=24)
+    raw = _raw(analysis__rpm="6000:7000:50", sampling__samples=24)
     (d / "spec.toml").write_text(_toml(raw))
     run = run_study(jg.read_study_spec(d / "spec.toml"), d / "ref.zarr")
     assert run.complete and run.computed == 24 and run.batches == 6
@@ -188,7 +188,7 @@ def _wait_for_batches(store, n_designs, batch, count, proc, timeout=240):
 def test_sigkill_mid_batch_then_resume_equals_an_uninterrupted_run(reference):
     d, ref = reference
     store = d / "killed.zarr"
-    proc = _study_cli(d / "spec.toml", store)
+    proc = _study_cli(d / "spec.toml", store, "--jobs", "1")   # one batch at a time: ~1 s to kill in
     _wait_for_batches(store, 24, 4, 1, proc)
     proc.send_signal(signal.SIGKILL)                   # in the middle of the next batches
     proc.wait()
@@ -215,16 +215,25 @@ def test_sigkill_mid_batch_then_resume_equals_an_uninterrupted_run(reference):
 def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference):
     d, ref = reference
     store = d / "interrupted.zarr"
-    proc = _study_cli(d / "spec.toml", store)
-    first = _wait_for_batches(store, 24, 4, 1, proc).sum()
+    proc = _study_cli(d / "spec.toml", store, "--jobs", "2")
+    # Ctrl-C once the store is in place, while the first two batches (one per thread)
+    # compile and run: a post-compile batch takes ~0.1 s, so a Ctrl-C timed after a batch
+    # completed would race the next ones; this one has seconds to spare
+    t0 = time.time()
+    while not (store / "complete" / ".zarray").exists():
+        assert proc.poll() is None, proc.communicate()
+        assert time.time() - t0 < 240, "the store was not created in time"
+        time.sleep(0.02)
+    assert not st.completed_batches(store, 24, 4).any()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
     assert "stopping after the running batch" in err and "--resume" in out
     done = st.completed_batches(store, 24, 4)
     # the batches running at the Ctrl-C (one per thread) were finished and kept, no new one began
-    assert first + 1 <= done.sum() <= first + 2 < 6
+    assert done.sum() == 2, done
     ds = xr.open_zarr(store)
+    assert int(ds.complete.values.sum()) == 8
     assert np.all(np.isfinite(ds.rms.values[ds.complete.values]))
     res = _study_cli(d / "spec.toml", store, "--resume")
     res.communicate(timeout=600)
@@ -234,7 +243,7 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference):
 
 def test_resume_with_another_spec_is_refused_and_writes_nothing(reference):
     d, ref = reference
-    raw = _raw(analysis__rpm="6000:7000:100", sampling__seed=9)
+    raw = _raw(analysis__rpm="6000:7000:50", sampling__seed=9)
     (d / "other.toml").write_text(_toml(raw))
     before = sorted(p.stat().st_mtime_ns for p in ref.rglob("*") if p.is_file())
     res = _study_cli(d / "other.toml", ref, "--resume")
@@ -258,7 +267,7 @@ def test_the_store_reads_without_jaxgear(reference):
             "assert 'jaxgear' not in sys.modules; "
             "print(ds.sizes['design'], ds.sizes['rpm'], ds.rms.dims, float(ds.I1.min()) > 0)")
     out = subprocess.run([sys.executable, "-c", code, str(ref)], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["24", "11", "('design',", "'branch',", "'rpm',", "'coordinate')", "True"]
+    assert out.stdout.split() == ["24", "21", "('design',", "'branch',", "'rpm',", "'coordinate')", "True"]
 
 
 # ---- Dask ----------------------------------------------------------------------------
