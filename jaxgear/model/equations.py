@@ -22,9 +22,10 @@ from __future__ import annotations
 import abc
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 
-from .excitation import mean_torque, mesh_signals, motor_torque
+from .excitation import mean_torque, mesh_angles, mesh_signals_from, motor_torque_from, ripple_angles
 from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
 from .graph import GearTrain, as_train
 from .linear_form import LinearForm, apply_q, linear_form, static_forces
@@ -143,18 +144,156 @@ class Excitation(eqx.Module):
     torque: jnp.ndarray
 
 
-def excitation(model: GearTrainModel, system, t, w1) -> Excitation:
-    """The time-dependent inputs at time t (s) and nominal motor speed w1 (rad/s)."""
-    train = as_train(system)
+def _direct(family, rates, angles):
+    return jnp.cos(angles), jnp.sin(angles)
+
+
+def _excitation(model: GearTrainModel, train, t, w1, trig, t_angles=None) -> Excitation:
+    """The excitation at time(s) t from ``trig(family, rates, angles) -> (cos, sin)``: the
+    one place where the series of Eqs. (1), (3), (6), (7) become the model's inputs.
+    ``family`` is the mesh index j, or -1 for the motor's ripple; the angles are taken at
+    ``t_angles`` (default t) and ``trig`` carries them to t."""
+    ta = t if t_angles is None else t_angles
     fbar = train.excitation_loads()
     out = []
     for j, mesh in enumerate(train.meshes):
-        sig = mesh_signals(mesh.excitation, t, train.mesh_orders[j] * w1, mesh.phase)
+        kw, arg = mesh_angles(mesh.excitation, ta, train.mesh_orders[j] * w1, mesh.phase)
+        c, s = trig(j, kw, arg)
+        sig = mesh_signals_from(mesh.excitation, c, s, kw)
         k, e, e_rate = model.stiffness.stiffness_and_excitation(sig, mesh.excitation.kbar, fbar[j])
         out.append((k, e + sig.eps, e_rate + sig.eps_rate, sig.eps))
-    k, off, off_rate, eps = (jnp.stack([o[i] for o in out]) for i in range(4))
+    k, off, off_rate, eps = (jnp.stack([jnp.broadcast_to(o[i], jnp.shape(t)) for o in out], axis=-1)
+                             for i in range(4))
+    rate, arg = ripple_angles(train.motor, ta, w1)
     return Excitation(stiffness=k, offset=off, offset_rate=off_rate, eps=eps,
-                      torque=motor_torque(train.motor, t, w1))
+                      torque=motor_torque_from(train.motor, t, trig(-1, rate, arg)[1]))
+
+
+def excitation(model: GearTrainModel, system, t, w1) -> Excitation:
+    """The time-dependent inputs at time t (s) and nominal motor speed w1 (rad/s)."""
+    return _excitation(model, as_train(system), t, w1, _direct)
+
+
+class StepRotations(eqx.Module):
+    """Angle-addition tables for a grid of instants ``t0 + i dt``, i = 0..P-1.
+
+    Every angle of the excitation grows linearly in time, ``a(t) = r t + a0``, so
+    ``cos a(t0 + i dt) = cos a(t0) cos(r i dt) - sin a(t0) sin(r i dt)`` (and the same for
+    the sine). The rotations ``cos/sin(r i dt)`` depend on the rates r and the spacing dt
+    only, not on t0: built once, they serve every block of a fixed-step integration, and
+    each block needs the cosines and sines at its first instant only.
+
+    Attributes:
+        offsets: i dt (s), shape (P,).
+        mesh: per mesh, (cos, sin) of k wm i dt, shape (P, K_j) each.
+        ripple: (cos, sin) of k Ze w1 i dt, shape (P, R) each.
+    """
+
+    offsets: jnp.ndarray
+    mesh: tuple
+    ripple: tuple
+
+
+def step_rotations(model: GearTrainModel, system, w1, dt, count: int) -> StepRotations:
+    """The :class:`StepRotations` of ``count`` instants ``dt`` (s) apart at motor speed w1 (rad/s)."""
+    train = as_train(system)
+    offsets = jnp.arange(count) * dt
+
+    def rot(rates):
+        a = offsets[:, None] * rates[None, :]
+        return jnp.cos(a), jnp.sin(a)
+
+    mesh = tuple(rot(mesh_angles(m.excitation, 0.0, train.mesh_orders[j] * w1)[0])
+                 for j, m in enumerate(train.meshes))
+    return StepRotations(offsets=offsets, mesh=mesh, ripple=rot(ripple_angles(train.motor, 0.0, w1)[0]))
+
+
+def start_trig(model: GearTrainModel, system, t0, w1) -> tuple:
+    """(cos, sin) of every angle of the excitation at time(s) t0 (s): one pair per mesh,
+    harmonics last, then the ripple's; t0 may carry leading axes (many blocks at once)."""
+    train = as_train(system)
+    t0 = jnp.asarray(t0, float)[..., None]
+    pairs = [mesh_angles(m.excitation, t0, train.mesh_orders[j] * w1, m.phase)[1]
+             for j, m in enumerate(train.meshes)]
+    pairs.append(ripple_angles(train.motor, t0, w1)[1])
+    return tuple((jnp.cos(a), jnp.sin(a)) for a in pairs)
+
+
+def excitation_steps(model: GearTrainModel, system, t0, w1, rotations: StepRotations,
+                     start=None) -> Excitation:
+    """:func:`excitation` at the instants ``t0 + rotations.offsets`` (s), leading axis P.
+
+    The same values to rounding (``tests/test_excitation.py``), with the cosines and sines
+    taken at t0 only and carried to the other instants by angle addition
+    (:class:`StepRotations`). Mean torque schedules (a reversal, a ramp) are evaluated at
+    each instant, so every motor works.
+
+    ``start``: :func:`start_trig` at t0, when the caller has computed it beforehand for
+    many blocks at once. Inside a loop body this matters: XLA fuses a cosine into each
+    product that uses it and so evaluates it once per instant instead of once per block
+    (measured: 3.7 us per 40-step block of the paper's train, against 0.5 us).
+    """
+    train = as_train(system)
+    start = start_trig(model, train, t0, w1) if start is None else start
+
+    def trig(family, rates, angles):
+        cr, sr = rotations.mesh[family] if family >= 0 else rotations.ripple
+        c0, s0 = start[family]
+        return c0 * cr - s0 * sr, s0 * cr + c0 * sr
+
+    return _excitation(model, train, t0 + rotations.offsets, w1, trig, t_angles=t0)
+
+
+class ExcitationTable(eqx.Module):
+    """The excitation tabulated over shaft angle, for steps tied to the input-shaft angle.
+
+    With a constant mean motor torque every excitation is a function of the shaft angle
+    theta = w1 t alone, the same at every speed, except the rates, which are w1 times
+    their derivative in theta. The table holds :func:`excitation` at unit speed (w1 =
+    1 rad/s, so t = theta) at ``theta_i = i dtheta``; :meth:`lookup` takes a run of
+    consecutive instants and scales ``offset_rate`` by w1.
+
+    Attributes:
+        values: :class:`Excitation` at the tabulated angles, leading axis L.
+        dtheta: angle between entries (rad), static.
+        period: entries per period of the excitation (static): indices are taken modulo it.
+    """
+
+    values: Excitation
+    dtheta: float = eqx.field(static=True)
+    period: int = eqx.field(static=True)
+
+    def lookup(self, start, count: int, w1) -> Excitation:
+        """The excitation at entries ``start .. start + count - 1`` (taken modulo
+        ``period``; ``count`` at most ``L - period + 1``) at motor speed w1 (rad/s)."""
+        i = jnp.mod(start, self.period)
+        ex = jax.tree_util.tree_map(lambda a: jax.lax.dynamic_slice_in_dim(a, i, count), self.values)
+        return eqx.tree_at(lambda e: e.offset_rate, ex, ex.offset_rate * w1)
+
+
+def excitation_table(model: GearTrainModel, system, dtheta: float, period: int, extra: int,
+                     build_block: int = 128) -> ExcitationTable:
+    """:class:`ExcitationTable` of ``period + extra`` entries ``dtheta`` (rad) apart, where
+    ``period`` entries make one period of every excitation and the ``extra`` ones repeat
+    its start, so that a lookup of up to ``extra + 1`` entries never wraps.
+
+    The caller guarantees a constant mean motor torque and the period. Built
+    ``build_block`` entries at a time by angle addition (:func:`excitation_steps`).
+    """
+    train = as_train(system)
+    count = int(period) + int(extra)
+    n_blocks = -(-count // build_block)
+    rotations = step_rotations(model, train, 1.0, dtheta, build_block)
+    starts_t = jnp.arange(n_blocks) * (build_block * dtheta)
+    starts = start_trig(model, train, starts_t, 1.0)
+
+    def one(_, xs):
+        t0, st = xs
+        return None, excitation_steps(model, train, t0, 1.0, rotations, st)
+
+    _, ex = jax.lax.scan(one, None, (starts_t, starts))
+    values = jax.tree_util.tree_map(lambda a: a.reshape((-1,) + a.shape[2:])[:count], ex)
+    return ExcitationTable(values=values, dtheta=float(dtheta), period=int(period))
 
 
 class MeshState(eqx.Module):
@@ -259,6 +398,8 @@ def static_equilibrium(model: GearTrainModel, system):
 __all__ = [
     "AbstractStiffness", "TimeVaryingStiffness", "MeanStiffness", "GearTrainModel",
     "make_model", "prepare", "coordinate_count", "Excitation", "excitation", "MeshState",
+    "excitation_steps", "step_rotations", "StepRotations", "start_trig",
+    "ExcitationTable", "excitation_table",
     "mesh_forces", "mesh_state", "dynamics", "vector_field", "coordinates", "static_equilibrium",
     "static_coordinates",
     "AbstractBacklash", "ExactBacklash", "SmoothBacklash",

@@ -62,18 +62,44 @@ class MeshSignals(eqx.Module):
 
 
 def _series(amplitudes, phases, c, s, kw):
-    """Value, rate and acceleration of sum_k a_k cos(k w t + p_k) from cos/sin(k w t)."""
+    """Value, rate and acceleration of sum_k a_k cos(k w t + p_k) from cos/sin(k w t).
+
+    ``c``, ``s``, ``kw`` carry the harmonics on their last axis; any leading axes (a grid
+    of instants) are kept.
+    """
     n = amplitudes.shape[0]
     if n == 0:
-        z = jnp.zeros((), c.dtype)
+        z = jnp.zeros(c.shape[:-1], c.dtype)
         return z, z, z
     al = amplitudes * jnp.cos(phases)
     be = -amplitudes * jnp.sin(phases)
-    c, s, kw = c[:n], s[:n], kw[:n]
-    value = jnp.sum(al * c + be * s)
-    rate = jnp.sum(kw * (be * c - al * s))
-    accel = -jnp.sum(kw ** 2 * (al * c + be * s))
+    c, s, kw = c[..., :n], s[..., :n], kw[..., :n]
+    value = jnp.sum(al * c + be * s, axis=-1)
+    rate = jnp.sum(kw * (be * c - al * s), axis=-1)
+    accel = -jnp.sum(kw ** 2 * (al * c + be * s), axis=-1)
     return value, rate, accel
+
+
+def harmonic_count(mesh: MeshExcitation) -> int:
+    """Number of harmonics K that the three series of a mesh share (at least 1)."""
+    return max(mesh.kappa.shape[0], mesh.delta.shape[0], mesh.upsilon.shape[0], 1)
+
+
+def mesh_angles(mesh: MeshExcitation, t, wm, phase=0.0):
+    """(rates k wm (rad/s), angles k (wm t - 2 pi phase) (rad)), k = 1..K, of a mesh's series."""
+    ks = jnp.arange(1, harmonic_count(mesh) + 1, dtype=float)
+    kw = ks * wm
+    return kw, kw * t - ks * (2 * jnp.pi * phase)
+
+
+def mesh_signals_from(mesh: MeshExcitation, c, s, kw) -> MeshSignals:
+    """A mesh's signals from the cosines ``c`` and sines ``s`` of its angles
+    (:func:`mesh_angles`, harmonics on the last axis) and their rates ``kw`` (rad/s)."""
+    k, k_rate, _ = _series(mesh.kappa, mesh.phi, c, s, kw)
+    qs, qs_rate, _ = _series(mesh.delta, mesh.psi, c, s, kw)
+    eps, eps_rate, _ = _series(mesh.upsilon, mesh.theta, c, s, kw)
+    return MeshSignals(k=mesh.kbar + k, k_rate=k_rate, qs=mesh.dbar + qs, qs_rate=qs_rate,
+                       eps=eps, eps_rate=eps_rate)
 
 
 def mesh_signals(mesh: MeshExcitation, t, wm, phase=0.0) -> MeshSignals:
@@ -83,16 +109,8 @@ def mesh_signals(mesh: MeshExcitation, t, wm, phase=0.0) -> MeshSignals:
     of Eq. (3); ``phase`` is the mesh phase in mesh periods (planet meshes, Parker &
     Lin 2004). The derivatives are the series differentiated term by term.
     """
-    n = max(mesh.kappa.shape[0], mesh.delta.shape[0], mesh.upsilon.shape[0], 1)
-    ks = jnp.arange(1, n + 1, dtype=float)
-    kw = ks * wm
-    arg = kw * t - ks * (2 * jnp.pi * phase)
-    c, s = jnp.cos(arg), jnp.sin(arg)
-    k, k_rate, _ = _series(mesh.kappa, mesh.phi, c, s, kw)
-    qs, qs_rate, _ = _series(mesh.delta, mesh.psi, c, s, kw)
-    eps, eps_rate, _ = _series(mesh.upsilon, mesh.theta, c, s, kw)
-    return MeshSignals(k=mesh.kbar + k, k_rate=k_rate, qs=mesh.dbar + qs, qs_rate=qs_rate,
-                       eps=eps, eps_rate=eps_rate)
+    kw, arg = mesh_angles(mesh, t, wm, phase)
+    return mesh_signals_from(mesh, jnp.cos(arg), jnp.sin(arg), kw)
 
 
 def mesh_frequencies(system, w1):
@@ -112,18 +130,28 @@ def mean_torque(motor: Motor, t):
     return motor.torque + (motor.regen_torque - motor.torque) * frac
 
 
+def ripple_angles(motor: Motor, t, w1):
+    """(rates k Ze w1 (rad/s), angles k Ze w1 t + gamma_k (rad)) of the ripple harmonics."""
+    k = jnp.arange(1, motor.ripple.shape[0] + 1, dtype=float)
+    rate = k * (motor.ze * w1)
+    return rate, rate * t + motor.ripple_phase
+
+
+def motor_torque_from(motor: Motor, t, sines):
+    """Te(t) from the sines of the ripple angles (:func:`ripple_angles`, harmonics last)."""
+    mean = mean_torque(motor, t)
+    ratios = motor.ripple_at(mean)
+    return mean * (1.0 + jnp.sum(ratios * sines, axis=-1))
+
+
 def motor_torque(motor: Motor, t, w1):
     """Motor torque Te(t) = T(t) (1 + sum_k That_k sin(k Ze w1 t + gamma_k)) (N m), Eqs. (1), (10).
 
     With a ripple map (``motor.ripple_map_torque``/``ripple_map_ratio``) That_1 is the
     map at |T(t)| (:meth:`Motor.ripple_at`); the higher harmonics keep ``motor.ripple``.
     """
-    we = motor.ze * w1
-    k = jnp.arange(1, motor.ripple.shape[0] + 1, dtype=float)
-    mean = mean_torque(motor, t)
-    ratios = motor.ripple_at(mean)
-    ripple = jnp.sum(ratios * jnp.sin(k * we * t + motor.ripple_phase))
-    return mean * (1.0 + ripple)
+    _, arg = ripple_angles(motor, t, w1)
+    return motor_torque_from(motor, t, jnp.sin(arg))
 
 
 def with_rates(f, t):

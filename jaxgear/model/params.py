@@ -255,10 +255,13 @@ class Motor(eqx.Module):
 
     def ripple_at(self, torque):
         """Ripple ratios That_k (-), one per harmonic, at mean torque ``torque`` (N m):
-        ``ripple`` with its first entry from the map (when there is one)."""
+        ``ripple`` with its first entry from the map (when there is one). A ``torque``
+        with leading axes (a grid of instants) gives those axes before the harmonics'."""
         if not self.has_ripple_map:
             return self.ripple
-        return self.ripple.at[0].set(self.ripple_ratio_at(torque))
+        first = self.ripple_ratio_at(torque)
+        rest = jnp.broadcast_to(self.ripple[1:], jnp.shape(first) + (self.ripple.shape[0] - 1,))
+        return jnp.concatenate([first[..., None], rest], axis=-1)
 
     @property
     def effective_ripple(self):
