@@ -37,12 +37,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_positive, check_speed
+from .._errors import ParameterError, SolverError, _concrete, check_positive, check_speed
 from .._runtime import compile_seconds
 from ..model.excitation import rpm_to_rad_s
 from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES
-from ..model.equations import (GearTrainModel, coordinate_count, coordinates, dynamics, excitation, mesh_forces, prepare,
-                               static_coordinates, static_equilibrium)
+from ..model.equations import (GearTrainModel, coordinate_count, coordinates, dynamics, excitation_steps, mesh_forces,
+                               prepare, start_trig, static_coordinates, static_equilibrium,
+                               step_rotations, excitation_table)
 from ..model.graph import as_train
 from ..model.linear_form import apply_q
 from ..analysis.modes import modes
@@ -162,41 +163,66 @@ def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
 # ---- the integrator ------------------------------------------------------------------
 
 
-def rk4_steps(model, form, ex, y, h):
+def _packed(ex):
+    """(array (P, F), unpack): the leaves of a pytree with leading axis P side by side, so
+    that a scan slices one array per step instead of one per leaf (measured: 18% off the
+    step loop of the sweep)."""
+    leaves, tree = jax.tree_util.tree_flatten(ex)
+    p = leaves[0].shape[0]
+    shapes = [leaf.shape[1:] for leaf in leaves]
+    sizes = [math.prod(sh) for sh in shapes]
+    arr = jnp.concatenate([leaf.reshape(p, -1) for leaf in leaves], axis=1)
+
+    def unpack(row):
+        out, i = [], 0
+        for sh, n in zip(shapes, sizes):
+            out.append(row[i:i + n].reshape(sh))
+            i += n
+        return jax.tree_util.tree_unflatten(tree, out)
+
+    return arr, unpack
+
+
+def rk4_steps(model, form, ex, y, h, save: bool = True):
     """Classical RK4 steps of length ``h`` (s) under precomputed excitations.
 
     Args:
         ex: the :class:`jaxgear.model.equations.Excitation` at the 2 N + 1 half-step
             times ``t0, t0 + h/2, ..., t0 + N h`` (leading axis).
         y: state at ``t0``, shape (2 n,).
+        save: keep every step-end state; otherwise only the last.
 
-    Returns (ys, stages): the N step-end states, shape (N, 2 n), and the excitations at
-    (step starts, midpoints, step ends).
+    Returns (ys, stages): the N step-end states, shape (N, 2 n) (with ``save=False`` the
+    last one, shape (2 n,)), and the excitations at (step starts, midpoints, step ends).
     """
     stages = (jax.tree_util.tree_map(lambda a: a[0:-1:2], ex),
               jax.tree_util.tree_map(lambda a: a[1::2], ex),
               jax.tree_util.tree_map(lambda a: a[2::2], ex))
+    arr, unpack = _packed(ex)
+    xs = jnp.stack([arr[0:-1:2], arr[1::2], arr[2::2]], axis=1)        # (N, 3, F)
 
     def step(y, e):
-        e0, em, e1 = e
+        e0, em, e1 = unpack(e[0]), unpack(e[1]), unpack(e[2])
         k1 = dynamics(model, form, y, e0)
         k2 = dynamics(model, form, y + h / 2 * k1, em)
         k3 = dynamics(model, form, y + h / 2 * k2, em)
         k4 = dynamics(model, form, y + h * k3, e1)
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return y, y
+        return y, (y if save else None)
 
-    _, ys = jax.lax.scan(step, y, stages)
-    return ys, stages
+    y_end, ys = jax.lax.scan(step, y, xs)
+    return (ys if save else y_end), stages
 
 
 def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=None, acc0=None,
-            record=False, checkpoint=False):
+            record=False, checkpoint=False, table=None):
     """Integrate ``n_blocks`` blocks of RK4 steps from shaft angle ``theta`` (rad).
 
-    In each block the time-only inputs (:func:`jaxgear._model.excitation`) are first
-    evaluated for every stage time at once, then the steps run in a ``lax.scan`` over
-    the state-dependent part (:func:`jaxgear._model.dynamics`). This is the one
+    In each block the time-only inputs are first evaluated for every stage time at once
+    (:func:`jaxgear.model.equations.excitation_steps`: cosines and sines at the block's
+    first instant, carried to the others by angle addition with rotations built once per
+    call), then the steps run in a ``lax.scan`` over the state-dependent part
+    (:func:`jaxgear.model.equations.dynamics`). This is the one
     integrator of the sweeps, the recorded histories and the objectives
     (:mod:`jaxgear._sensitivity`).
 
@@ -208,6 +234,10 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
             shape (block, shafts); ``acc0`` is the initial accumulator.
         record: also return every step-end coordinate vector, mesh force and shaft torque.
         checkpoint: rematerialise each block in reverse mode (memory O(blocks)).
+        table: the sweep's :class:`jaxgear.model.equations.ExcitationTable`
+            (:func:`sweep_table`), or None. With it each block's excitation is one slice of
+            the table instead of an evaluation; ``theta`` must then be a whole number of
+            half steps (every sweep's angle is: it starts at 0 and moves by whole blocks).
 
     Returns (theta, y, acc or None), or (theta, y, (coordinates, forces, torques)) with ``record``.
     """
@@ -215,14 +245,27 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     h = 2 * jnp.pi / (w1 * steps_per_rev)
     t0 = theta / w1
     train, form = prepare(model, system)
-    ex_at = jax.vmap(lambda t: excitation(model, train, t, w1))
+    keep = accumulate is not None or record
+    kbs = jnp.arange(n_blocks, dtype=float)
+    if table is None:
+        rotations = step_rotations(model, train, w1, h / 2, 2 * block + 1)     # once per call
+        starts = start_trig(model, train, t0 + kbs * block * h, w1)        # every block's, at once
+    else:
+        first = jnp.round(theta / table.dtheta).astype(int)               # half steps from 0
+        starts = first + 2 * block * jnp.arange(n_blocks)
 
-    def one_block(carry, kb):
+    def block_excitation(kb, start):
+        if table is None:
+            return excitation_steps(model, train, t0 + kb * block * h, w1, rotations, start)
+        return table.lookup(start, 2 * block + 1, w1)
+
+    def one_block(carry, xs):
         y, acc = carry
-        ts = t0 + (kb * block + jnp.arange(2 * block + 1) / 2.0) * h
-        ys, stages = rk4_steps(model, form, ex_at(ts), y, h)
-        y = ys[-1]
-        if accumulate is not None or record:
+        kb, start = xs
+        ex = block_excitation(kb, start)
+        ys, stages = rk4_steps(model, form, ex, y, h, save=keep)
+        y = ys[-1] if keep else ys
+        if keep:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
             zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])
             m = form.n_mesh
@@ -234,19 +277,68 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
 
     if checkpoint:
         one_block = jax.checkpoint(one_block)
-    (y, acc), rec = jax.lax.scan(one_block, (y, acc0), jnp.arange(n_blocks, dtype=float))
+    (y, acc), rec = jax.lax.scan(one_block, (y, acc0), (kbs, starts))
     theta = theta + n_blocks * 2 * jnp.pi / BLOCKS_PER_REV
     if record:
         return theta, y, jax.tree_util.tree_map(lambda a: a.reshape((a.shape[0] * a.shape[1],) + a.shape[2:]), rec)
     return theta, y, acc
 
 
-def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev):
-    theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev)
+#: Largest excitation table :func:`sweep_table` builds (entries); the paper's train at 16
+#: steps per mesh cycle needs 13 201 (20.5 revolutions of 640 half steps, and one block).
+MAX_TABLE_ENTRIES = 1 << 18
+
+
+def sweep_table(model, system, steps_per_rev: int):
+    """The excitation table of the sweeps (:class:`jaxgear.model.equations.ExcitationTable`),
+    or None where the excitation is not a function of the shaft angle alone.
+
+    The steps are tied to the input-shaft angle (half step pi / steps_per_rev), so with a
+    constant mean motor torque every excitation repeats after one fundamental period
+    tau_f = 1 / GCD(mesh orders, Ze) revolutions (docs/model.md 8), whatever the speed: it
+    is tabulated once over that period, at every half step, and each block of steps takes
+    its slice. The result is the same as evaluating the series at every stage, to rounding
+    (``tests/test_sweep_table.py``).
+
+    None (the sweeps then evaluate the excitation in every block by angle addition) when:
+    the motor reverses (a finite ``t_star``); Ze or t_star is traced (a design parameter
+    under ``jit``/``grad``); Ze is not a fraction of denominator at most 1000; the period is
+    not a whole number of half steps; or the table would exceed :data:`MAX_TABLE_ENTRIES`.
+    """
+    from fractions import Fraction
+
+    train = as_train(system)
+    ze, t_star = _concrete(train.motor.ze), _concrete(train.motor.t_star)
+    if ze is None or t_star is None or ze.ndim or t_star.ndim or np.isfinite(t_star):
+        return None
+    ze_frac = Fraction(float(ze)).limit_denominator(1000)
+    if float(ze_frac) != float(ze):
+        return None
+    try:
+        order = train.fundamental_order(float(ze))
+    except (ValueError, ZeroDivisionError):
+        return None
+    if order <= 0:
+        return None
+    period = Fraction(2 * steps_per_rev) / order                  # half steps per tau_f
+    block = steps_per_rev // BLOCKS_PER_REV
+    if period.denominator != 1 or period + 2 * block > MAX_TABLE_ENTRIES:
+        return None
+    return excitation_table(model, train, math.pi / steps_per_rev, int(period), 2 * block)
+
+
+def _aligned(theta, steps_per_rev) -> bool:
+    """Whether every angle (rad) is a whole number of half steps pi / steps_per_rev."""
+    k = np.asarray(theta, float) * steps_per_rev / np.pi
+    return bool(np.all(np.abs(k - np.round(k)) < 1e-6))
+
+
+def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
+    theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, table=table)
     return theta, y
 
 
-def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
+def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
     """Integrate while accumulating the steady-state metrics of the window."""
     train, form = prepare(model, system)
     ref = static_coordinates(model, train)
@@ -256,21 +348,30 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev):
     fbar = train.mean_mesh_forces()
     tref = form.shaft_k * ref[m:]
 
+    n_t = tref.shape[0]
+    # (sums, maxima, minima): each a single reduction per block over the quantities side by
+    # side, [dq, dq^2, dF, dF^2, dtau, dtau^2, separated], [dq, |F|] and [dq, q - e] (eleven
+    # reductions made the measuring blocks 1.6x slower than the settling ones)
+    cuts = np.cumsum([n, n, m, m, n_t, n_t])
+
     def accumulate(acc, kb, zs, ms, taus):
         dq = zs - ref
         df = ms.force - fbar
         dt = taus - tref
-        s1, s2, qmax, qmin, fmax, nsep, rmin, f1, f2, t1, t2 = acc
-        return (s1 + dq.sum(0), s2 + (dq * dq).sum(0), jnp.maximum(qmax, dq.max(0)),
-                jnp.minimum(qmin, dq.min(0)), jnp.maximum(fmax, jnp.abs(ms.force).max(0)),
-                nsep + (ms.relative <= b).sum(0), jnp.minimum(rmin, ms.relative.min(0)),
-                f1 + df.sum(0), f2 + (df * df).sum(0), t1 + dt.sum(0), t2 + (dt * dt).sum(0))
+        sums, maxs, mins = acc
+        sep = (ms.relative <= b).astype(dq.dtype)
+        block_sums = jnp.concatenate([dq, dq * dq, df, df * df, dt, dt * dt, sep], axis=1).sum(0)
+        block_max = jnp.concatenate([dq, jnp.abs(ms.force)], axis=1).max(0)
+        block_min = jnp.concatenate([dq, ms.relative], axis=1).min(0)
+        return sums + block_sums, jnp.maximum(maxs, block_max), jnp.minimum(mins, block_min)
 
-    z = jnp.zeros(n, y.dtype)
-    zm, zt = jnp.zeros(m), jnp.zeros(tref.shape[0])
-    acc0 = (z, z, z - jnp.inf, z + jnp.inf, zm, zm, jnp.full(m, jnp.inf), zm, zm, zt, zt)
-    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0)
-    s1, s2, qmax, qmin, fmax, nsep, rmin, f1, f2, t1, t2 = acc
+    acc0 = (jnp.zeros(int(cuts[-1]) + m), jnp.full(n + m, -jnp.inf), jnp.full(n + m, jnp.inf))
+    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
+                            table=table)
+    sums, maxs, mins = acc
+    s1, s2, f1, f2, t1, t2, nsep = jnp.split(sums, cuts)
+    qmax, fmax = maxs[:n], maxs[n:]
+    qmin, rmin = mins[:n], mins[n:]
     count = n_blocks * (steps_per_rev // BLOCKS_PER_REV)
 
     def mean_rms(a1, a2):
@@ -393,11 +494,15 @@ def _branch(label, rpm, stats, states, thetas, half_backlash, names=()) -> Branc
 
 # ---- parallel sweep ------------------------------------------------------------------
 @eqx.filter_jit
-def _parallel(model, system, w1s, y0s, theta0s, windows):
-    """All speeds at once: vmap over (w1, y0, theta0) of shapes (S,), (S, 2 dof), (S,)."""
+def _parallel(model, system, w1s, y0s, theta0s, windows, tabulate):
+    """All speeds at once: vmap over (w1, y0, theta0) of shapes (S,), (S, 2 dof), (S,).
+    ``tabulate`` (static): the angles are whole half steps, so the table may serve."""
+    table = sweep_table(model, system, windows.steps_per_rev) if tabulate else None
+
     def one(w1, y0, theta0):
-        theta, y = _advance(model, system, w1, theta0, y0, windows.start_blocks, windows.steps_per_rev)
-        return _measure(model, system, w1, theta, y, windows.measure_blocks, windows.steps_per_rev)
+        theta, y = _advance(model, system, w1, theta0, y0, windows.start_blocks, windows.steps_per_rev,
+                            table)
+        return _measure(model, system, w1, theta, y, windows.measure_blocks, windows.steps_per_rev, table)
 
     return jax.vmap(one)(w1s, y0s, theta0s)
 
@@ -438,7 +543,8 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
     out = {}
     for name, ys in zip(names, y0):
         th = jnp.broadcast_to(jnp.asarray(theta0, float), (rpm.size,))
-        thetas, states, stats = _parallel(model, system, w1, ys, th, windows)
+        thetas, states, stats = _parallel(model, system, w1, ys, th, windows,
+                                          _aligned(th, windows.steps_per_rev))
         out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash,
                             as_train(system).coordinate_names(model.grounded)).sorted()
     return SweepResult(branches=out, windows=windows, model=model.name,
@@ -447,28 +553,33 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
 
 # ---- continuation --------------------------------------------------------------------
 @eqx.filter_jit
-def _start(model, system, w1, y0, windows):
-    """Settle one lane from its initial state at its first speed w1 (rad/s)."""
-    return _advance(model, system, w1, jnp.zeros_like(w1), y0, windows.start_blocks,
-                    windows.steps_per_rev)
+def _table(model, system, windows):
+    return sweep_table(model, system, windows.steps_per_rev)
 
 
 @eqx.filter_jit
-def _continue(model, system, w1s, y, theta, windows):
+def _start(model, system, w1, y0, windows, table):
+    """Settle one lane from its initial state at its first speed w1 (rad/s)."""
+    return _advance(model, system, w1, jnp.zeros_like(w1), y0, windows.start_blocks,
+                    windows.steps_per_rev, table)
+
+
+@eqx.filter_jit
+def _continue(model, system, w1s, y, theta, windows, table):
     """A chunk of speeds w1s (rad/s), shape (C,), in continuation along one lane."""
     def step(carry, w1):
         theta, y = carry
         theta, y = _advance(model, system, w1, theta, y, windows.settle_blocks,
-                            windows.steps_per_rev)
+                            windows.steps_per_rev, table)
         theta, y, stats = _measure(model, system, w1, theta, y, windows.measure_blocks,
-                                   windows.steps_per_rev)
+                                   windows.steps_per_rev, table)
         return (theta, y), (y, theta, stats)
 
     (theta, y), out = jax.lax.scan(step, (theta, y), w1s)
     return theta, y, out
 
 
-def _run_lane(model, system, grid, y0, windows, c, lane_done, report, first_chunk_done=None,
+def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, first_chunk_done=None,
               wait_for=None):
     """Run one direction chunk by chunk; returns (pieces, timing dict)."""
     n = grid.size
@@ -478,13 +589,13 @@ def _run_lane(model, system, grid, y0, windows, c, lane_done, report, first_chun
         wait_for.wait()
     c0 = compile_seconds()                     # this thread's compile clock
     t0 = time.perf_counter()
-    theta, y = _start(model, system, jnp.asarray(w1[0]), y0, windows)
+    theta, y = _start(model, system, jnp.asarray(w1[0]), y0, windows, table)
     jax.block_until_ready(y)
     timing = {"first": time.perf_counter() - t0, "chunks": []}
     pieces = []
     for k in range(0, n + pad, c):
         t_chunk = time.perf_counter()
-        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows)
+        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows, table)
         jax.block_until_ready(y)
         timing["chunks"].append(time.perf_counter() - t_chunk)
         pieces.append(out)
@@ -548,10 +659,11 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
 
     compiled = threading.Event()
     results, errors = [None] * len(labels), []
+    table = _table(model, system, windows)           # once for both lanes (None: angle addition)
 
     def lane(i):
         try:
-            results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report,
+            results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report, table,
                                    first_chunk_done=compiled if i == 0 else None,
                                    wait_for=compiled if i > 0 else None)
         except BaseException as err:  # re-raised in the caller's thread
@@ -582,10 +694,12 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
 
 
 @eqx.filter_jit
-def _record(model, system, w1, y, theta, n_blocks, steps_per_rev):
+def _record(model, system, w1, y, theta, n_blocks, steps_per_rev, tabulate):
+    table = sweep_table(model, system, steps_per_rev) if tabulate else None
+
     def one(w1, y, theta):
         _, _, (ys, force, _) = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
-                                       record=True)
+                                       record=True, table=table)
         return ys, force
 
     return jax.vmap(one)(w1, y, theta)
@@ -612,7 +726,8 @@ def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm
     n_blocks = max(1, int(round(revs * BLOCKS_PER_REV)))
     w1 = rpm_to_rad_s(jnp.asarray(speeds))
     ys, force = _record(model, system, w1, jnp.asarray(branch.state[idx]),
-                        jnp.asarray(branch.theta[idx]), n_blocks, windows.steps_per_rev)
+                        jnp.asarray(branch.theta[idx]), n_blocks, windows.steps_per_rev,
+                        _aligned(branch.theta[idx], windows.steps_per_rev))
     steps = n_blocks * (windows.steps_per_rev // BLOCKS_PER_REV)
     h = 2 * np.pi / (np.asarray(w1) * windows.steps_per_rev)
     t = h[:, None] * np.arange(1, steps + 1)[None, :]

@@ -21,7 +21,7 @@ import numpy as np
 
 from .._errors import SolverError
 from ..analysis.metrics import GRAZING_DEPTH
-from ..analysis.sweep import Windows, _advance, _measure
+from ..analysis.sweep import Windows, _advance, _measure, sweep_table
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import GearTrainModel, static_equilibrium
 from ..model.paths import set_value
@@ -51,16 +51,19 @@ def design_train(base, names, values, factors=None):
 def _one_design(model, base, names, factors, values, w1, directions, windows):
     train = design_train(base, names, values, factors)
     y0 = static_equilibrium(model, train)
+    # the excitation over one fundamental period, once per design (per batch when no varied
+    # parameter enters it); None when Ze or the motor's schedule is varied
+    table = sweep_table(model, train, windows.steps_per_rev)
 
     def lane(grid):
         theta, y = _advance(model, train, grid[0], jnp.zeros(()), y0, windows.start_blocks,
-                            windows.steps_per_rev)
+                            windows.steps_per_rev, table)
 
         def step(carry, w):
             theta, y = carry
-            theta, y = _advance(model, train, w, theta, y, windows.settle_blocks, windows.steps_per_rev)
+            theta, y = _advance(model, train, w, theta, y, windows.settle_blocks, windows.steps_per_rev, table)
             theta, y, stats = _measure(model, train, w, theta, y, windows.measure_blocks,
-                                       windows.steps_per_rev)
+                                       windows.steps_per_rev, table)
             return (theta, y), (stats, jnp.all(jnp.isfinite(y)))
 
         _, (stats, finite) = jax.lax.scan(step, (theta, y), grid)
