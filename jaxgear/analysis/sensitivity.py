@@ -258,7 +258,7 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
     n, m_count = ref.shape[0], len(as_train(system).meshes)
     if not measure:
         theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
-                              checkpoint=checkpoint)
+                              checkpoint=checkpoint, packed=False)
         return theta, y, None, ref
     block = steps_per_rev // BLOCKS_PER_REV
     n_total = n_blocks * block
@@ -280,7 +280,7 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
     z = jnp.zeros(n, y.dtype)
     acc0 = (z, z, jnp.zeros(m_count), jnp.zeros(m_count), jnp.zeros(m_count), jnp.full(m_count, jnp.inf))
     theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
-                            checkpoint=checkpoint)
+                            checkpoint=checkpoint, packed=False)
     return theta, y, acc, ref
 
 

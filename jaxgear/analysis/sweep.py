@@ -183,7 +183,7 @@ def _packed(ex):
     return arr, unpack
 
 
-def rk4_steps(model, form, ex, y, h, save: bool = True):
+def rk4_steps(model, form, ex, y, h, save: bool = True, packed: bool = True):
     """Classical RK4 steps of length ``h`` (s) under precomputed excitations.
 
     Args:
@@ -191,6 +191,11 @@ def rk4_steps(model, form, ex, y, h, save: bool = True):
             times ``t0, t0 + h/2, ..., t0 + N h`` (leading axis).
         y: state at ``t0``, shape (2 n,).
         save: keep every step-end state; otherwise only the last.
+        packed: hand each step its excitations as one array (:func:`_packed`). Faster
+            forward (18% off the sweep's step loop); in reverse mode the transposed
+            slicing costs more than that at every step, so the gradient path passes False
+            (measured on the 41-speed band objective: the gradient 0.79-0.87 s packed,
+            0.55-0.73 s not).
 
     Returns (ys, stages): the N step-end states, shape (N, 2 n) (with ``save=False`` the
     last one, shape (2 n,)), and the excitations at (step starts, midpoints, step ends).
@@ -198,8 +203,11 @@ def rk4_steps(model, form, ex, y, h, save: bool = True):
     stages = (jax.tree_util.tree_map(lambda a: a[0:-1:2], ex),
               jax.tree_util.tree_map(lambda a: a[1::2], ex),
               jax.tree_util.tree_map(lambda a: a[2::2], ex))
-    arr, unpack = _packed(ex)
-    xs = jnp.stack([arr[0:-1:2], arr[1::2], arr[2::2]], axis=1)        # (N, 3, F)
+    if packed:
+        arr, unpack = _packed(ex)
+        xs = jnp.stack([arr[0:-1:2], arr[1::2], arr[2::2]], axis=1)    # (N, 3, F)
+    else:
+        xs, unpack = stages, lambda e: e
 
     def step(y, e):
         e0, em, e1 = unpack(e[0]), unpack(e[1]), unpack(e[2])
@@ -215,7 +223,7 @@ def rk4_steps(model, form, ex, y, h, save: bool = True):
 
 
 def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=None, acc0=None,
-            record=False, checkpoint=False, table=None):
+            record=False, checkpoint=False, table=None, packed=True):
     """Integrate ``n_blocks`` blocks of RK4 steps from shaft angle ``theta`` (rad).
 
     In each block the time-only inputs are first evaluated for every stage time at once
@@ -238,6 +246,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
             (:func:`sweep_table`), or None. With it each block's excitation is one slice of
             the table instead of an evaluation; ``theta`` must then be a whole number of
             half steps (every sweep's angle is: it starts at 0 and moves by whole blocks).
+        packed: see :func:`rk4_steps` (False on the gradient path).
 
     Returns (theta, y, acc or None), or (theta, y, (coordinates, forces, torques)) with ``record``.
     """
@@ -263,7 +272,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
         y, acc = carry
         kb, start = xs
         ex = block_excitation(kb, start)
-        ys, stages = rk4_steps(model, form, ex, y, h, save=keep)
+        ys, stages = rk4_steps(model, form, ex, y, h, save=keep, packed=packed)
         y = ys[-1] if keep else ys
         if keep:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
