@@ -146,9 +146,15 @@ def test_a_batch_gives_what_the_sweep_gives_for_each_design():
 
 
 # ---- the store and resume ----------------------------------------------------------
+# what the console script runs, with Python's SIGINT handler even where the test runner was
+# started with SIGINT ignored (a background job: its children inherit the ignored SIGINT)
+CONSOLE = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler);"
+           " from jaxgear.cli import main; sys.exit(main())")
+
+
 def _study_cli(spec_path, store, *extra, **kw):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.Popen([sys.executable, "-m", "jaxgear.cli.app", "study", str(spec_path), "--out", str(store),
+    return subprocess.Popen([sys.executable, "-c", CONSOLE, "study", str(spec_path), "--out", str(store),
                              *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, **kw)
 
 
