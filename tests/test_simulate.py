@@ -120,6 +120,46 @@ def test_smooth_law_derivatives_are_those_of_its_formula():
     np.testing.assert_allclose(np.asarray(second), np.asarray(want2), rtol=1e-9, atol=1e-6 / w)
 
 
+@pytest.mark.parametrize("law_name", ["smooth", "exact"])
+@pytest.mark.parametrize("damp_all", [False, True])
+def test_mesh_force_derivatives_are_those_of_its_formula(law_name, damp_all):
+    """The mesh force's derivative rule (in the law's slopes) against autodiff of
+    ``F = k g(x) + c h(x) r`` written out: forward and reverse derivatives in each of x, r,
+    k, c, b and the smoothing width, and the second derivative in x, to rounding."""
+    import jax
+
+    from jaxgear.model.forcelaw import ExactBacklash, SmoothBacklash, mesh_force
+
+    def make(w):
+        return SmoothBacklash(width=w) if law_name == "smooth" else ExactBacklash()
+
+    def formula(x, r, k, c, b, w):
+        law = make(w)
+        if law_name == "smooth":
+            a, e = (x - b) / w, -(x + b) / w
+            g, h = w * (jax.nn.softplus(a) - jax.nn.softplus(e)), jax.nn.sigmoid(a) + jax.nn.sigmoid(e)
+        else:
+            g, h = jnp.where(x > b, x - b, jnp.where(x < -b, x + b, 0.0 * x)), (jnp.abs(x) > b) * 1.0
+        del law
+        return k * g + c * (1.0 if damp_all else h) * r
+
+    def force(x, r, k, c, b, w):
+        return mesh_force(make(w), x, r, k, c, b, damp_all)
+
+    x = jnp.array([-3e-6, -1.1e-6, -0.93e-6, 0.1e-6, 1.05e-6, 4e-6])
+    args = (x, jnp.linspace(-0.02, 0.03, 6), jnp.full(6, 6.7e8), jnp.full(6, 2.0e3), 1e-6, 0.25e-6)
+    for arg in range(6 if law_name == "smooth" else 5):
+        got = jax.jacfwd(force, argnums=arg)(*args)
+        want = jax.jacfwd(formula, argnums=arg)(*args)
+        scale = float(jnp.max(jnp.abs(want)))
+        np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-12, atol=1e-14 * scale)
+        rev = jax.grad(lambda *p: jnp.sum(force(*p)), argnums=arg)(*args)
+        np.testing.assert_allclose(np.asarray(rev), np.asarray(want).sum(0), rtol=1e-12, atol=1e-14 * scale)
+    second = jax.vmap(jax.grad(jax.grad(lambda y, *p: force(y, *p)), argnums=0), in_axes=(0, 0, 0, 0, None, None))(*args)
+    want2 = jax.vmap(jax.grad(jax.grad(lambda y, *p: formula(y, *p)), argnums=0), in_axes=(0, 0, 0, 0, None, None))(*args)
+    np.testing.assert_allclose(np.asarray(second), np.asarray(want2), rtol=1e-9, atol=1e-9 * float(jnp.max(jnp.abs(want2))) + 1e-30)
+
+
 def test_exact_backlash_accuracy_through_contact_changes(impacting):
     """Adaptive steps through the kinks: cutting rtol 100x changes the rms by < 1e-4."""
     s, rpm, dur = impacting

@@ -26,7 +26,7 @@ import jax
 import jax.numpy as jnp
 
 from .excitation import mean_torque, mesh_angles, mesh_signals_from, motor_torque_from, ripple_angles
-from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash
+from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash, mesh_force
 from .graph import GearTrain, as_train
 from .linear_form import LinearForm, apply_q, linear_form, static_forces
 
@@ -321,11 +321,12 @@ def mesh_forces(model: GearTrainModel, form, y, exc: Excitation, side=None) -> M
     b = form.half_backlash
     rel = z - exc.offset
     if side is None:
-        g = model.backlash.gap(rel, b)
         h = model.backlash.contact(rel, b)
-    else:
-        g = model.backlash.gap_on(rel, b, side)
-        h = model.backlash.contact_on(side)
+        force = mesh_force(model.backlash, rel, zd - exc.offset_rate, exc.stiffness, form.mesh_c, b,
+                           model.damping_in_backlash)
+        return MeshState(force=force, contact=h, relative=rel)
+    g = model.backlash.gap_on(rel, b, side)
+    h = model.backlash.contact_on(side)
     h_damp = jnp.ones_like(h) if model.damping_in_backlash else h
     force = exc.stiffness * g + form.mesh_c * h_damp * (zd - exc.offset_rate)
     return MeshState(force=force, contact=h, relative=rel)
