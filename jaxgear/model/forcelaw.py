@@ -134,7 +134,7 @@ def mesh_force(law: AbstractBacklash, x, rate, k, c, b, damping_in_backlash: boo
     ``dF = (k g_x + c h_x r) dx + c h dr + g dk + h r dc + (k g_b + c h_b r) db``, so that
     reverse mode keeps two coefficients per mesh and stage (of dx and dr) instead of the
     law's intermediates (measured on the band objective's gradient: its forward pass
-    0.37 -> 0.26 s, against 0.22 s for the objective alone); terms whose tangent is zero
+    0.37 -> 0.25 s, against 0.20 s for the objective alone); terms whose tangent is zero
     are dropped.
     """
     return _mesh_force(bool(damping_in_backlash), law, x, rate, k, c, b)
