@@ -8,7 +8,6 @@ displacement ``x`` (m) for a half backlash ``b`` (m).
 from __future__ import annotations
 
 import abc
-from functools import partial
 
 import equinox as eqx
 import jax
