@@ -119,8 +119,8 @@ def test_cli_campbell_text_and_out(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["--rpm", "1000"], "min:max"),
-    (["--rpm", "9000:1000"], "0 < min < max"),
+    (["--rpm", "1000"], "write the range as A:B"),
+    (["--rpm", "9000:1000"], "need start < stop"),
     (["--harmonics", "0"], "--harmonics"),
 ])
 def test_cli_campbell_bad_options(capsys, argv, needle):

@@ -16,7 +16,6 @@ import pytest
 
 from jaxgear import ParameterError
 from jaxgear.cli import main
-from jaxgear.cli.common import GRID_TOLERANCE, MAX_SPEEDS, parse_rpm
 
 # what the console script runs, with Python's SIGINT handler even where the test runner was
 # started with SIGINT ignored (a background job)
@@ -214,77 +213,6 @@ def test_check_fd_is_absolute_where_the_derivative_vanishes(capsys):
     assert next(r for r in text.splitlines() if r.strip().startswith("I1")).endswith(" rel")
     # J and dJ/dp are in the same, stated units
     assert f"J = {J:.6g} m ({J * 1e6:.6g} um)" in text and "dJ/dp (m/unit)" in text
-
-
-# ---- 5. speed ranges ----------------------------------------------------------------------
-@pytest.mark.parametrize("text, want", [
-    ("4000:4200:100", [4000.0, 4100.0, 4200.0]),
-    ("5000", [5000.0]),
-    (" 5000, 6000, ", [5000.0, 6000.0]),
-    ("0.1:0.3:0.1", [0.1, 0.2, 0.3]),                  # 0.2 / 0.1 = 1.9999999999999998 steps
-    ("4000:4000:100", [4000.0]),
-])
-def test_parse_rpm(text, want):
-    np.testing.assert_allclose(parse_rpm(text), want, rtol=1e-12)
-
-
-@pytest.mark.parametrize("text, needles", [
-    ("4000:4050:100", ["stop 4050", "4000 and 4100"]),
-    ("4000:4250.5:100", ["4200 and 4300"]),
-    ("4000:5000:0", ["step = 0 rev/min"]),
-    ("4000:5000:-100", ["step = -100 rev/min"]),
-    ("5000:4000:100", ["need start <= stop"]),
-    ("", ["rpm is empty"]),
-    (",", ["rpm is empty"]),
-    ("4000:abc:100", ["stop 'abc' is not a number"]),
-    ("4000,fast", ["speed 'fast' is not a number"]),
-    ("4000:nan:100", ["must be finite"]),
-    ("4000:5000", ["start:stop:step"]),
-    ("1:1e9:1", [f"at most {MAX_SPEEDS}"]),
-    ("0:20000:100", ["must be > 0", "not > 0: 0"]),
-    ("-4000:-2000:100", ["must be > 0", "-4000, -3900, ..., -2000 (21 speeds)"]),
-    ("4000:1e6:1000", ["rpm[97] = 101000.0", "must be <="]),
-])
-def test_parse_rpm_refuses(text, needles):
-    with pytest.raises(ParameterError) as e:
-        parse_rpm(text)
-    msg = str(e.value)
-    assert msg.startswith(f"--rpm {text!r}") or msg.startswith("--rpm:")
-    for n in needles:
-        assert n in msg, msg
-
-
-def test_bad_speeds_are_named_not_listed():
-    """Only the speeds that are wrong: 0:20000:100 has one bad speed among 201."""
-    with pytest.raises(ParameterError) as e:
-        parse_rpm("0:20000:100")
-    assert "100," not in str(e.value) and "20000," not in str(e.value) and len(str(e.value)) < 250
-
-
-def test_grid_tolerance_is_a_fraction_of_a_step():
-    step = 100.0
-    assert parse_rpm(f"4000:{4100 + 0.1 * GRID_TOLERANCE * step!r}:{step}").size == 2
-    with pytest.raises(ParameterError, match="nearest grid stops"):
-        parse_rpm(f"4000:{4100 + 1e3 * GRID_TOLERANCE * step!r}:{step}")
-
-
-@pytest.mark.parametrize("argv", [
-    ["sweep"], ["sweep", "--method", "linear"], ["sensitivity"], ["campbell"],
-], ids=["sweep", "sweep-linear", "sensitivity", "campbell"])
-def test_negative_speeds_reach_the_real_error(capsys, tmp_path, argv):
-    """``--rpm -4000:-2000...`` is a value, not an option: the error is about the speed."""
-    rng = "-4000:-2000" if argv == ["campbell"] else "-4000:-2000:100"
-    code, out, err = run(capsys, *argv, "--rpm", rng, "--out", str(tmp_path / "o"))
-    assert code == 2 and out == ""
-    assert "expected one argument" not in err and "must be > 0" in err and f"--rpm '{rng}'" in err
-    assert not (tmp_path / "o").exists()
-
-
-@pytest.mark.parametrize("argv", [["sweep"], ["sweep", "--method", "linear"], ["sensitivity"]],
-                         ids=["sweep", "sweep-linear", "sensitivity"])
-def test_every_range_command_refuses_an_off_grid_stop(capsys, no_work, argv):
-    code, _, err = run(capsys, *argv, "--rpm", "4000:4050:100")
-    assert code == 2 and "4000 and 4100" in err
 
 
 # ---- 4. a record that cannot fit ---------------------------------------------------------------

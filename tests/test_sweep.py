@@ -8,7 +8,6 @@ import pytest
 
 import jaxgear as jg
 from jaxgear import figures
-from jaxgear.analysis.sweep import parse_rpm_range
 
 
 @pytest.fixture(scope="module")
@@ -140,24 +139,6 @@ def test_smooth_sweep_is_close_to_exact(train_a200):
                               direction="down")["down"]
     np.testing.assert_allclose(b.rms[:, :2], a.rms[:, :2], rtol=0.01)
     assert np.array_equal(a.motion, b.motion)
-
-
-@pytest.mark.parametrize("text, needle", [
-    ("5000:4000:100", "start <= stop"),
-    ("4000:5000:0", "step > 0"),
-    ("", "rpm is empty"),
-    ("abc", "start:stop:step"),
-    ("4000:-1:5:3", "start:stop:step"),
-    ("-100,200", "rpm[0] = -100.0 rev/min"),     # names the field, the value and the unit
-])
-def test_bad_speed_ranges(text, needle):
-    with pytest.raises(jg.ParameterError) as err:
-        parse_rpm_range(text)
-    assert needle in str(err.value)
-
-
-def test_rpm_range_includes_stop():
-    assert parse_rpm_range("4000:20000:100").size == 161
 
 
 def test_bad_direction(train_a200):

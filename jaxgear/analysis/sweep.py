@@ -90,25 +90,6 @@ class Windows:
         return max(1, int(round(self.measure_revs * BLOCKS_PER_REV)))
 
 
-def parse_rpm_range(text: str) -> np.ndarray:
-    """``"start:stop:step"`` (rev/min, stop included) or a comma list, to an array."""
-    usage = f"rpm = {text!r}: write start:stop:step or a comma list (rev/min)"
-    try:
-        parts = [float(p) for p in text.split(":")] if ":" in text else None
-        grid = None if parts else np.array([float(p) for p in text.split(",") if p.strip()])
-    except ValueError:
-        raise ParameterError(usage) from None
-    if parts is not None:
-        if len(parts) != 3:
-            raise ParameterError(usage)
-        start, stop, step = parts
-        if not (step > 0) or not (stop >= start):
-            raise ParameterError(f"rpm = {text!r}: need start <= stop and step > 0 (start:stop:step)")
-        n = int(math.floor((stop - start) / step + 1e-9)) + 1
-        grid = start + step * np.arange(n)
-    return check_rpm_grid(grid)
-
-
 def check_rpm_grid(rpm) -> np.ndarray:
     rpm = np.atleast_1d(np.asarray(rpm, float))
     if rpm.size == 0:

@@ -26,19 +26,9 @@ from .common import check_out_dir, parse_rpm
 
 def parse_rpm_span(text: str):
     """``"min:max"`` (rev/min) to two floats, 0 < min < max."""
-    usage = f"--rpm {text!r}: write min:max in rev/min, e.g. 1000:20000"
-    parts = text.split(":")
-    if len(parts) != 2:
-        raise ParameterError(usage)
-    try:
-        lo, hi = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ParameterError(usage) from None
-    if not (np.isfinite(lo) and np.isfinite(hi)) or not (0.0 < lo < hi):
-        why = ("; speeds must be > 0 (regen is a negative torque, not a negative speed)"
-               if np.isfinite(lo) and lo <= 0 else "")
-        raise ParameterError(f"--rpm {text!r}: need 0 < min < max (rev/min){why}")
-    return lo, hi
+    from ..speeds import parse_span
+
+    return parse_span(text, "--rpm", ordered=True)
 
 
 def add_campbell_command(subparsers, common) -> argparse.ArgumentParser:

@@ -138,91 +138,10 @@ def check_out_dir(path) -> None:
 
 
 # ---- speed ranges --------------------------------------------------------------------
-#: Most speeds one ``--rpm`` range may hold.
-MAX_SPEEDS = 100_000
-#: A ``start:stop:step`` stop must be start + k step to within this fraction of a step.
-GRID_TOLERANCE = 1e-9
+# one parser for every command and the study spec: jaxgear/speeds.py
+from ..speeds import GRID_TOLERANCE, MAX_SPEEDS, number as _number, parse_rpm  # noqa: E402,F401
 
 RPM_OPTIONS = ("--rpm", "--range")
-
-
-def _rpm_usage(text) -> str:
-    return (f"--rpm {text!r}: write start:stop:step (rev/min, stop included, e.g. 4000:20000:100)"
-            " or a comma list (e.g. 5000,6000)")
-
-
-def _number(text, part, what, option="--rpm", unit=" (rev/min)"):
-    """``part`` of the option value ``text`` as a finite float; ParameterError naming both."""
-    try:
-        v = float(part)
-    except ValueError:
-        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} is not a number{unit}") from None
-    if not math.isfinite(v):
-        raise ParameterError(f"{option} {text!r}: {what} {part.strip()!r} must be finite{unit}")
-    return v
-
-
-def _summarise(values, limit: int = 4) -> str:
-    vals = [f"{v:g}" for v in values]
-    if len(vals) <= limit:
-        return ", ".join(vals)
-    return f"{', '.join(vals[:2])}, ..., {vals[-1]} ({len(vals)} speeds)"
-
-
-def parse_rpm(text) -> np.ndarray:
-    """The speeds of an ``--rpm`` option (rev/min): ``start:stop:step`` or a comma list.
-
-    ``start:stop:step`` includes the stop, which must lie on the grid (start + k step,
-    to within :data:`GRID_TOLERANCE` of a step); step > 0 and start <= stop. Every
-    speed must be finite and > 0 (the input shaft turns one way: regen is a negative
-    torque, not a negative speed) and within :func:`jaxgear._errors.check_speed`'s
-    limit, and a range holds at most :data:`MAX_SPEEDS` speeds.
-
-    Raises:
-        ParameterError: naming ``--rpm``, the text and, for bad speeds, only those.
-    """
-    text = "" if text is None else str(text)
-    s = text.strip()
-    if not s or not s.replace(",", "").strip():
-        raise ParameterError(f"--rpm {text!r}: rpm is empty: give start:stop:step or a comma list"
-                             " (rev/min)")
-    if ":" in s:
-        parts = s.split(":")
-        if len(parts) != 3 or "," in s:
-            raise ParameterError(_rpm_usage(text))
-        start, stop, step = (_number(text, p, w) for p, w in zip(parts, ("start", "stop", "step")))
-        if not step > 0:
-            raise ParameterError(f"--rpm {text!r}: step = {step:g} rev/min must be > 0")
-        if start > stop:
-            raise ParameterError(f"--rpm {text!r}: need start <= stop (start:stop:step, rev/min);"
-                                 f" got start {start:g} > stop {stop:g}")
-        k = (stop - start) / step
-        if k > MAX_SPEEDS:
-            raise ParameterError(f"--rpm {text!r}: {math.floor(k) + 1:.3g} speeds; at most {MAX_SPEEDS}"
-                                 " per range (take a larger step)")
-        kr = round(k)
-        if abs(k - kr) > GRID_TOLERANCE:
-            lo, hi = start + math.floor(k) * step, start + math.ceil(k) * step
-            raise ParameterError(f"--rpm {text!r}: stop {stop:g} rev/min is not start + k step;"
-                                 f" the nearest grid stops are {lo:g} and {hi:g}")
-        grid = start + step * np.arange(kr + 1)
-    else:
-        parts = [p for p in s.split(",") if p.strip()]
-        if len(parts) > MAX_SPEEDS:
-            raise ParameterError(f"--rpm: {len(parts)} speeds; at most {MAX_SPEEDS}")
-        grid = np.array([_number(text, p, "speed") for p in parts])
-    bad = grid[~(grid > 0)]
-    if bad.size:
-        raise ParameterError(f"--rpm {text!r}: speeds must be > 0 rev/min (the input shaft turns one"
-                             " way; regen is a negative torque, not a negative speed); not > 0: "
-                             + _summarise(bad))
-    from .._errors import check_speed
-
-    try:
-        check_speed("rpm", grid)        # and the upper limit of the speeds accepted
-    except ParameterError as err:
-        raise ParameterError(f"--rpm {text!r}: {err}") from None
-    return grid
 
 
 def join_negative_values(argv, options=RPM_OPTIONS) -> list:

@@ -126,53 +126,27 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
 
 # ---- option parsing (every check before any computation) ------------------------------------
 def _float(option, text, part, what):
-    from .common import _number
+    from ..speeds import number
 
-    return _number(text, part, what, option=option, unit="")
+    return number(text, part, what, option=option, unit="")
 
 
 def parse_span(option: str, text, *, speed: bool = False):
     """``"A:B"`` to (A, B), finite, A != B; speeds also > 0 and within the speed limit."""
-    text = "" if text is None else str(text)
-    unit = " (rev/min)" if speed else " (SI units)"
-    if not text.strip():
-        raise ParameterError(f"{option} {text!r}: the range is empty: write A:B{unit}")
-    parts = text.split(":")
-    if len(parts) != 2:
-        raise ParameterError(f"{option} {text!r}: write the range as A:B{unit}, e.g."
-                             + (" 6900:7200" if speed else " 0.1:0.3"))
-    a, b = (_float(option, text, p, w) for p, w in zip(parts, ("start", "stop")))
-    if a == b:
-        raise ParameterError(f"{option} {text!r}: the range is empty (start = stop = {a:g}{unit})")
-    if speed:
-        _check_speeds(option, text, (a, b))
-    return a, b
+    from ..speeds import parse_span as span
 
-
-def _check_speeds(option, text, values):
-    from .._errors import check_speed
-
-    bad = [v for v in values if not v > 0]
-    if bad:
-        raise ParameterError(f"{option} {text!r}: speeds must be > 0 rev/min (the input shaft turns one"
-                             f" way); not > 0: {', '.join(f'{v:g}' for v in bad)}")
-    try:
-        check_speed("rpm", np.asarray(values, float))
-    except ParameterError as err:
-        raise ParameterError(f"{option} {text!r}: {err}") from None
+    return span(text, option, speed=speed)
 
 
 def parse_speed(text) -> float:
     """One speed (rev/min) for ``--rpm`` when the continuation is in another parameter."""
+    from ..speeds import parse_speed as one
+
     text = "" if text is None else str(text)
     if ":" in text or "," in text:
         raise ParameterError(f"--rpm {text!r}: continuing in another parameter than rpm, --rpm is one"
                              " speed (rev/min), e.g. --rpm 7000; the range is --range A:B")
-    if not text.strip():
-        raise ParameterError(f"--rpm {text!r}: the speed is empty (rev/min)")
-    v = _float("--rpm", text, text, "speed")
-    _check_speeds("--rpm", text, (v,))
-    return v
+    return one(text, "--rpm")
 
 
 def parse_fold_curve(text):

@@ -415,7 +415,7 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         root: folder that a relative ``[base] config`` path is relative to.
     """
     from .. import config as cfg
-    from ..cli.common import parse_rpm
+    from ..speeds import parse_rpm
     from ..model.graph import as_train
 
     if not isinstance(raw, dict):
@@ -436,10 +436,9 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
     if an["kind"] != "sweep":
         _fail(w, f"kind = {an['kind']!r}: the study analysis is \"sweep\" (up/down continuation)")
     try:
-        rpm = parse_rpm(an["rpm"] if isinstance(an["rpm"], str) else ",".join(str(v) for v in an["rpm"]))
+        rpm = parse_rpm(an["rpm"], "rpm")
     except ParameterError as err:
-        _fail(w, str(err).replace("--rpm", "rpm", 1))
-    rpm = np.unique(rpm)
+        _fail(w, str(err))
     model = an.get("model", "nti")
     if model not in MODELS:
         _fail(w, f"model = {model!r}: choose {', '.join(MODELS)}")
