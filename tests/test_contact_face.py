@@ -176,26 +176,31 @@ def test_coupled_crowns_soften_the_mesh_like_table4(default):
 
 
 def test_first_harmonics_against_table4(default):
-    """First harmonics of kappa, delta and upsilon of trains B and C within a factor two of
-    Table 4, except kappa_1 and delta_1 of C mesh 1. That row breaks Eq. (9)'s
-    consequence kappa_1 = kbar delta_1 / dbar, which every other row of Tables 2 and 4
-    keeps within 8% (it implies delta_1 = 0.40 um, not the printed 0.05): no model with
-    k = Fbar / q_s matches both; ours keeps Eq. (9) there too."""
+    """First harmonics of kappa, delta and upsilon of trains B and C against Table 4: within a
+    factor two where the paper's harmonic is a sizeable one; a first harmonic of the paper
+    below 0.1 um (C mesh 1's delta_1 = 0.05 um, whose kappa_1 = 2.93 N/um follows from it by
+    Eq. (9)) by its absolute difference, since there ours nearly cancels (0.016 um): a
+    ratio of two small numbers says little. Every row of Tables 2 and 4 keeps Eq. (9)'s
+    consequence kappa_1 = kbar delta_1 / dbar within 8%, so the preset's C mesh 1 row is
+    the printed one (kappa_1 = 2.93, which the extracted text runs into kbar = 632)."""
     for (train, torque), rows in presets.EXCITATION_TABLES.items():
         for j, t in enumerate(rows, start=1):
             implied = t["kbar"] * t["delta"][0] / t["dbar"]
-            ok = abs(t["kappa"][0] / implied - 1) < 0.08
-            assert ok == ((train, j) != ("C", 1)), (train, torque, j)
+            assert abs(t["kappa"][0] / implied - 1) < 0.08, (train, torque, j, t["kappa"][0], implied)
     for train in "BC":
         for j in (1, 2):
             _, ex = default["coupled", train, 200.0, j]
             t = table(train, 200.0, j)
             got = {"kappa": float(ex.kappa[0]) / 1e6, "delta": float(ex.delta[0]) / UM,
                    "upsilon": float(ex.upsilon[0]) / UM}
+            small = t["delta"][0] < 0.1                      # um
             for key, value in got.items():
-                if (train, j) == ("C", 1) and key != "upsilon":
-                    continue
-                assert 0.5 < value / t[key][0] < 2.0, (train, j, key, value, t[key][0])
+                if small and key == "delta":
+                    assert abs(value - t[key][0]) < 0.05, (train, j, key, value, t[key][0])
+                elif small and key == "kappa":               # the same miss through Eq. (9)
+                    assert abs(value - t[key][0]) < 0.05 * t["kbar"] / t["dbar"], (train, j, key, value)
+                else:
+                    assert 0.5 < value / t[key][0] < 2.0, (train, j, key, value, t[key][0])
     _, ex = default["coupled", "C", 200.0, 1]
     assert float(ex.kappa[0]) == pytest.approx(float(ex.kbar * ex.delta[0] / ex.dbar), rel=0.1)
 

@@ -81,7 +81,9 @@ EXCITATION_TABLES = {
              upsilon=(0.30, 0.08, 0.02), theta=(1.87, -0.99, -0.83)),
     ),
     ("C", 200.0): (
-        dict(kbar=632, kappa=(22.93, 10.15, 7.04), phi=(-2.89, -1.04, -2.23),
+        # the extracted text runs j = 1, kbar = 632 and kappa_1 = 2.93 together ("j =16322.93");
+        # Eq. (9) confirms 2.93 N/um: kbar delta_1 / dbar = 632 x 0.05 / 10.99 = 2.88
+        dict(kbar=632, kappa=(2.93, 10.15, 7.04), phi=(-2.89, -1.04, -2.23),
              dbar=10.99, delta=(0.05, 0.18, 0.12), psi=(0.26, 2.10, 0.91),
              upsilon=(0.19, 0.21, 0.12), theta=(0.26, -1.00, -2.19)),
         dict(kbar=815, kappa=(15.03, 1.02, 2.35), phi=(-1.46, -1.39, 1.70),
