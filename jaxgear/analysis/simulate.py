@@ -88,10 +88,19 @@ def _scaled_field(t, ys, args):
     return dynamics(model, form, ys * s, excitation(model, train, t, w1)) / s
 
 
+#: Saved samples per compiled solve: :func:`simulate` integrates a record of any length in
+#: chunks of this many samples (the last one padded), so one compiled program serves every
+#: speed, duration and sample rate of a model and train.
+CHUNK_SAMPLES = 2048
+
+
 @eqx.filter_jit
-def _solve(model, system, w1, y0, ts, rtol, atol, max_steps, jump_ts):
+def _solve(model, system, w1, y0, t_start, dt, t_end, rtol, atol, max_steps, jump_ts):
+    """One chunk: from (t_start, y0) the :data:`CHUNK_SAMPLES` samples t_start + i dt, the
+    times past ``t_end`` held at ``t_end`` (no integration beyond it)."""
     train, form = prepare(model, system)
     s = _scale(form.n)
+    ts = jnp.minimum(t_start + dt * jnp.arange(CHUNK_SAMPLES), t_end)
     controller = diffrax.PIDController(rtol=rtol, atol=atol, jump_ts=jump_ts)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(_scaled_field), diffrax.Tsit5(), t0=ts[0], t1=ts[-1], dt0=None,
@@ -173,7 +182,7 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     n = int(math.floor(duration * sample_rate_hz)) + 1
     if n < 2:
         raise ParameterError(f"duration = {duration} s holds fewer than 2 samples at {sample_rate_hz} Hz")
-    ts = t0 + jnp.arange(n) / sample_rate_hz
+    ts = t0 + np.arange(n) / sample_rate_hz
     if y0 is None:
         y0 = static_equilibrium(model, system)
     y0 = jnp.asarray(y0, float)
@@ -182,10 +191,28 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     if not np.all(np.isfinite(np.asarray(y0))):
         raise ParameterError(f"y0 = {np.asarray(y0)}: must be finite")
     jump_ts = _jump_times(system, float(ts[0]), float(ts[-1]))
-    q, qd, force, rel, tau, y_end, result, steps = _solve(model, system, rpm_to_rad_s(jnp.asarray(rpm, float)), y0,
-                                           ts, rtol, atol, max_steps, jump_ts)
-    check_result(result, f"simulate at {rpm} rpm")
-    if not np.all(np.isfinite(np.asarray(q))) or not np.all(np.isfinite(np.asarray(qd))):
+    w1 = rpm_to_rad_s(jnp.asarray(rpm, float))
+    dt, t_end = 1.0 / sample_rate_hz, float(ts[-1])
+    # chunks of CHUNK_SAMPLES samples, each starting at the last sample of the one before
+    parts, steps, y, start = [], 0, y0, 0
+    while True:
+        out = _solve(model, system, w1, y, jnp.asarray(float(ts[start])), jnp.asarray(dt),
+                     jnp.asarray(t_end), rtol, atol, max_steps, jump_ts)
+        check_result(out[6], f"simulate at {rpm} rpm")
+        steps += int(out[7])
+        if steps > max_steps:
+            raise SolverError(f"simulate at {rpm} rpm did not finish: it reached max_steps = {max_steps}"
+                              " (raise max_steps, loosen rtol, or shorten the run)")
+        first = 0 if start == 0 else 1              # the first sample is the last one kept
+        stop = min(CHUNK_SAMPLES, n - start)
+        parts.append([np.asarray(x)[first:stop] for x in out[:5]])
+        y = out[5]                                  # the state at sample start + stop - 1
+        if start + stop >= n:
+            break
+        start += CHUNK_SAMPLES - 1
+    q, qd, force, rel, tau = (np.concatenate(cols) for cols in zip(*parts))
+    y_end = y
+    if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
         raise SolverError(f"simulate at {rpm} rpm: the state became non-finite")
     a = _numpy
     return TimeHistory(t=a(ts), q=a(q), qd=a(qd), force=a(force), relative=a(rel),
