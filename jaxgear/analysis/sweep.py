@@ -68,14 +68,16 @@ class Windows:
             speed of a parallel sweep).
         settle_revs: settle revolutions after each speed change in a continuation.
         measure_revs: revolutions over which the metrics are taken.
-        note: how they were chosen.
+        note: how they were chosen. Not part of equality: windows are static data of the
+            compiled integrators, and a note that differs only in a quoted decay time (a
+            calibrated stiffness, another design) must not compile them again.
     """
 
     steps_per_rev: int
     start_revs: int
     settle_revs: int
     measure_revs: float
-    note: str = ""
+    note: str = field(default="", compare=False)
 
     @property
     def start_blocks(self):

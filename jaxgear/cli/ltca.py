@@ -140,6 +140,7 @@ def calibrate_pairs(pairs, mods, forces, targets, solver, teeth=None):
     from ..contact.ltca import calibrate_stiffness_scale, reference_kbar_from_csv
 
     import equinox as eqx
+    import jax.numpy as jnp
 
     out, report = [], []
     for j, (pair, target) in enumerate(zip(pairs, targets)):
@@ -153,7 +154,7 @@ def calibrate_pairs(pairs, mods, forces, targets, solver, teeth=None):
                 kbar = reference_kbar_from_csv(v, teeth=z1, force_n=float(forces[j]))
                 entry["calibrated_from"] = str(v)
             scale = calibrate_stiffness_scale(pair, mods[j], forces[j], kbar, **solver)
-            pair = eqx.tree_at(lambda p: p.stiffness_scale, pair, scale)
+            pair = eqx.tree_at(lambda p: p.stiffness_scale, pair, jnp.asarray(scale, float))
             entry.update(stiffness_scale=scale, calibrated_to_kbar_n_per_um=kbar / 1e6)
         out.append(pair)
         report.append(entry)

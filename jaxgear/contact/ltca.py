@@ -207,7 +207,9 @@ class GearPair(eqx.Module):
         self.bore_radius_m = jnp.asarray(bore_radius_m, float)
         self.young_pa = young_pa
         self.poisson = poisson
-        self.stiffness_scale = stiffness_scale
+        # an array, not a float: a float field is static under jit, and every calibration step
+        # (a new scale) compiled the contact solve again
+        self.stiffness_scale = jnp.asarray(stiffness_scale, float)
         if line_count is None:
             line_count = _line_count(self)
         self.line_count = int(line_count)
@@ -921,7 +923,7 @@ def calibrate_stiffness_scale(pair: GearPair, mods: Modifications, force, kbar_n
     scale = float(np.asarray(pair.stiffness_scale))
     kbar = float("nan")
     for _ in range(int(max_iterations)):
-        trial = eqx.tree_at(lambda p: p.stiffness_scale, pair, scale)
+        trial = eqx.tree_at(lambda p: p.stiffness_scale, pair, jnp.asarray(scale, float))
         kbar = float(np.mean(np.asarray(solve_contact(trial, mods, force, **solver).stiffness)))
         if abs(kbar / target - 1) < rtol:
             return scale
@@ -933,7 +935,7 @@ def calibrate_stiffness_scale(pair: GearPair, mods: Modifications, force, kbar_n
 def calibrated_pair(pair: GearPair, mods: Modifications, force, kbar_n_per_m, **solver) -> GearPair:
     """``pair`` with the :func:`calibrate_stiffness_scale` that gives mean stiffness ``kbar_n_per_m``."""
     scale = calibrate_stiffness_scale(pair, mods, force, kbar_n_per_m, **solver)
-    return eqx.tree_at(lambda p: p.stiffness_scale, pair, scale)
+    return eqx.tree_at(lambda p: p.stiffness_scale, pair, jnp.asarray(scale, float))
 
 
 def reference_kbar_from_csv(path, *, teeth: int | None = None, force_n=None) -> float:
