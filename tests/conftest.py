@@ -1,11 +1,17 @@
 """Shared fixtures: the paper's systems, built once per session."""
 
 import gc
+import os
 
 import jax
 import pytest
 
 import jaxgear as jg
+
+if os.environ.get("JAXGEAR_EXPLAIN_CACHE_MISSES"):
+    # why each function was traced again (a changed static value, a weak type, ...): for
+    # finding the compilations a test repeats; see tests/README.md
+    jax.config.update("jax_explain_cache_misses", True)
 
 
 @pytest.fixture(autouse=True, scope="module")

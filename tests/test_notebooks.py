@@ -6,17 +6,15 @@ package fails the tests. Nothing is written back.
 """
 
 import ast
-import os
 import re
 from pathlib import Path
 
+import ipykernel  # noqa: F401  (the test extras: a missing one is an error, not a skip)
+import nbclient
+import nbformat
 import pytest
 
 import jaxgear as jg
-
-nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
-pytest.importorskip("ipykernel")
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
 
@@ -57,12 +55,18 @@ def test_notebook_uses_the_public_api_only(path):
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs(path, monkeypatch):
+    """Every cell runs without an error, on the reduced sizes (the kernel says it ran with
+    FAST set), and the committed notebook is left as it was."""
     monkeypatch.setenv("JAXGEAR_NB_FAST", "1")
+    before = path.read_bytes()
     nb = nbformat.read(path, as_version=4)
+    nb.cells.append(nbformat.v4.new_code_cell('print("reduced sizes:", FAST)'))
     client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                                      resources={"metadata": {"path": str(path.parent)}})
     client.execute()
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
               if o.get("output_type") == "error"]
     assert not errors, errors
-    assert os.environ["JAXGEAR_NB_FAST"] == "1"
+    said = "".join(o.get("text", "") for o in nb.cells[-1].get("outputs", []))
+    assert said.strip() == "reduced sizes: True", said
+    assert path.read_bytes() == before

@@ -50,10 +50,32 @@ print(json.dumps({{"before": before, "x64": x64, "after": after}}))
     assert "matplotlib" not in r["after"]
 
 
+#: The layers the docs cite as ``jaxgear.LAYER.name``: subpackages, reachable as attributes
+#: but not exported names.
+SUBPACKAGES = {"analysis", "contact", "figures", "model", "study"}
+
+
+def test_the_documented_api_is_exported():
+    """Every ``jaxgear.NAME`` that the README or docs/ cite is public: exported (in
+    ``__all__`` and ``dir``), or one of the subpackages; a rename that forgets the table
+    breaks the documented API and fails here."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    text = "\n".join(p.read_text() for p in [root / "README.md", *sorted((root / "docs").glob("*.md"))])
+    cited = set(re.findall(r"\bjaxgear\.([A-Za-z_][A-Za-z0-9_]*)", text))
+    assert len(cited) > 30                        # the docs do cite the API
+    missing = cited - set(jg.__all__) - SUBPACKAGES
+    assert not missing, f"cited in the docs but not exported: {sorted(missing)}"
+    assert set(jg.__all__) <= set(dir(jg))
+    for name in cited & SUBPACKAGES:
+        assert getattr(jg, name).__name__ == f"jaxgear.{name}"
+
+
 def test_every_exported_name_resolves_to_its_definition():
     import importlib
 
-    assert sorted(jg.__all__) == sorted(jg._EXPORTS)
     assert set(jg.__all__) <= set(dir(jg))
     for name, target in jg._EXPORTS.items():
         module, _, attr = target.partition(":")

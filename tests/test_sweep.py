@@ -217,11 +217,26 @@ def test_parallel_sweep_returns_speeds_ascending(three_speeds):
 def test_compile_time_is_reported_for_short_sweeps(three_speeds):
     """A sweep shorter than one chunk used to report compile 0.00 s; the first run of new
     shapes in this process does trace and compile (or load from the persistent cache), a
-    repeat compiles nothing."""
+    repeat compiles nothing: no trace, lowering or compile event (counted, not timed: a
+    ratio of two compile times races the machine's load and the cache's state)."""
+    import jax
+
+    from jaxgear import _runtime
+
     s, m, rpm, first = three_speeds
     assert 0.0 < first.timing_s["compile"] <= first.timing_s["total"]
-    again = jg.sweep_continuation(s, m, rpm, direction="both", chunk=2, windows=first.windows)
-    assert again.timing_s["compile"] < 0.1 * first.timing_s["compile"]
+    events = []
+
+    def listener(event, duration, **kwargs):
+        if event in _runtime.COMPILE_EVENTS:
+            events.append(event)
+
+    jax.monitoring.register_event_duration_secs_listener(listener)
+    try:
+        again = jg.sweep_continuation(s, m, rpm, direction="both", chunk=2, windows=first.windows)
+    finally:
+        jax.monitoring.unregister_event_duration_listener(listener)
+    assert events == [] and again.timing_s["compile"] == 0.0
 
 
 def test_cli_sweep_json_keeps_meshes_by_speeds(capsys):

@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 
 import jaxgear as jg
-from jaxgear._errors import ParameterError
 from jaxgear.analysis import sweep as sw
 from jaxgear.examples import example_train
 from jaxgear.model.graph import as_train
@@ -56,10 +55,6 @@ def _systems():
 def test_angle_addition_equals_the_series_at_every_instant(name, model):
     system = _systems()[name]
     m = jg.make_model(model)
-    try:
-        prepare(m, system)
-    except ParameterError:
-        pytest.skip(f"{model} does not apply to {name}")
     w1 = 2 * np.pi * 7300 / 60
     dt = 2 * np.pi / (w1 * 320) / 2
     for t0 in (0.0, 0.01197, 0.0311):              # the reversal at 0.0123 s falls in a block
@@ -117,11 +112,14 @@ def _old_advance(model, system, w1, theta, y, n_blocks, spr):
     block = spr // sw.BLOCKS_PER_REV
     h = 2 * jnp.pi / (w1 * spr)
     t0 = theta / w1
-    for kb in range(n_blocks):
+    form = prepare(model, system)[1]
+
+    def one(y, kb):                  # a scan over the blocks: one block traced, not n_blocks
         ts = t0 + (kb * block + jnp.arange(2 * block + 1) / 2.0) * h
-        ys, _ = sw.rk4_steps(model, prepare(model, system)[1], _direct(model, system, ts, w1), y, h)
-        y = ys[-1]
-    return y
+        ys, _ = sw.rk4_steps(model, form, _direct(model, system, ts, w1), y, h)
+        return ys[-1], None
+
+    return jax.lax.scan(one, y, jnp.arange(n_blocks))[0]
 
 
 @pytest.mark.parametrize("name, model", [("A", "nti"), ("C", "ntv"), ("planetary", "ntv")])
