@@ -205,6 +205,40 @@ def test_first_harmonics_against_table4(default):
     assert float(ex.kappa[0]) == pytest.approx(float(ex.kbar * ex.delta[0] / ex.dbar), rel=0.1)
 
 
+#: Regression pins (this commit's values; the comparisons with Tables 2 and 4 above are the
+#: physics): (face, train, torque N m, mesh) -> kbar N/um, dbar um, kappa_1 N/um, delta_1 um,
+#: upsilon_1 um, kappa_2 N/um, delta_2 um of the default model (tangent split) with coupled
+#: and with independent slices. Update them only with a reason in the commit.
+PINNED = {
+    ("coupled", "A", 70.0, 1): (623.2405274, 3.904790299, 15.45657047, 0.09537497199, 0.005148792205, 8.683113028, 0.05298083537),
+    ("coupled", "A", 70.0, 2): (652.5187703, 9.808410898, 17.29279906, 0.2562363326, 0.01503862585, 8.861964052, 0.1293639735),
+    ("coupled", "A", 200.0, 1): (649.4472246, 10.70622218, 15.83028385, 0.2570478234, 0.01471711146, 8.962374441, 0.1439734114),
+    ("coupled", "A", 200.0, 2): (682.5764631, 26.78958532, 17.75329203, 0.6869426335, 0.04300542933, 9.173753588, 0.3499150243),
+    ("coupled", "B", 200.0, 1): (645.1406456, 10.77632674, 12.63765227, 0.2083750049, 0.2102653231, 7.774567684, 0.1275668336),
+    ("coupled", "B", 200.0, 2): (682.0603532, 26.80961918, 17.53670459, 0.6796590164, 0.3642944263, 9.100827055, 0.3478371726),
+    ("coupled", "C", 200.0, 1): (617.3506382, 11.25966924, 0.9384326514, 0.01594504364, 0.1739321032, 7.894922356, 0.1439958536),
+    ("coupled", "C", 200.0, 2): (674.8700515, 27.09098949, 13.450703, 0.5337802707, 0.5657778308, 7.451019578, 0.2934308617),
+    ("independent", "A", 70.0, 1): (622.5883581, 3.908880842, 15.44638061, 0.09551379074, 0.005203333878, 8.666915066, 0.05299207736),
+    ("independent", "A", 70.0, 2): (652.0055518, 9.8161287, 17.27578009, 0.2563911838, 0.01517006199, 8.848271464, 0.1293688726),
+    ("independent", "A", 200.0, 1): (648.8681567, 10.71577516, 15.8164891, 0.2572867954, 0.01486862554, 8.947689319, 0.1439944295),
+    ("independent", "A", 200.0, 2): (682.1568659, 26.8060514, 17.7335852, 0.6870331621, 0.04335189366, 9.161757855, 0.3498959292),
+    ("independent", "B", 200.0, 1): (648.6915256, 10.71862991, 15.67462945, 0.2551307812, 0.2648140549, 8.905585478, 0.1434390138),
+    ("independent", "B", 200.0, 2): (682.1909509, 26.80471221, 17.73534686, 0.6870350922, 0.3666665325, 9.16095181, 0.3498300742),
+    ("independent", "C", 200.0, 1): (643.5010959, 10.80325845, 9.623413471, 0.1586883772, 0.4336914988, 8.309355481, 0.1377299174),
+    ("independent", "C", 200.0, 2): (681.8562327, 26.81761334, 17.49870353, 0.6785780397, 0.7609124678, 9.098248518, 0.3479529143),
+}
+
+
+def test_table_values_are_pinned(default):
+    """Today's values at 1e-6: the paper comparisons allow a factor two on the harmonics and
+    on the crowns' shifts, so a change of several times would pass them; not these."""
+    for key, want in PINNED.items():
+        ex = default[key][1]
+        got = (float(ex.kbar) / 1e6, float(ex.dbar) / UM, float(ex.kappa[0]) / 1e6, float(ex.delta[0]) / UM,
+               float(ex.upsilon[0]) / UM, float(ex.kappa[1]) / 1e6, float(ex.delta[1]) / UM)
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-9, err_msg=str(key))
+
+
 # ---- gradients ---------------------------------------------------------------------
 def test_coupled_gradients_against_finite_differences(pairs):
     """jacfwd of kbar, dbar, upsilon_1 through the coupled load sharing and the tangent

@@ -180,6 +180,32 @@ def test_table4_trends(paper):
                 assert 0.1 < got / want < 10
 
 
+#: Regression pins (this commit's values; the paper comparisons above are the physics):
+#: (train, torque N m, mesh) -> kbar N/um, dbar um, kappa_1 N/um, delta_1 um, upsilon_1 um,
+#: kappa_2 N/um, delta_2 um of the independent-slice, secant model of the ``paper`` fixture.
+#: A change of the model moves them; update them only with a reason in the commit.
+PINNED = {
+    ("A", 70.0, 1): (599.4790149, 4.059609074, 15.10257471, 0.1007169485, 0, 8.414957727, 0.05546469316),
+    ("A", 70.0, 2): (625.6854599, 10.22918811, 16.85211248, 0.2715604148, 0, 8.568411749, 0.1359501352),
+    ("A", 200.0, 1): (623.793018, 11.14665685, 15.46399773, 0.2721548626, 0, 8.680112446, 0.1510556794),
+    ("A", 200.0, 2): (653.3833305, 27.98692301, 17.29753598, 0.7303823477, 0, 8.862970044, 0.3686922291),
+    ("B", 200.0, 1): (493.6440568, 14.08382206, 10.58041128, 0.2982563863, 0.3079461876, 4.966480504, 0.1371113813),
+    ("B", 200.0, 2): (569.5096129, 32.10553709, 13.39192433, 0.7454426905, 0.4250888534, 6.462483243, 0.3530922499),
+    ("C", 200.0, 1): (408.9971158, 16.99798858, 8.285412515, 0.3408858403, 0.6158923752, 3.145536706, 0.1252576629),
+    ("C", 200.0, 2): (504.9244435, 36.2100264, 10.83067726, 0.7678204773, 0.8501777067, 4.891874798, 0.3391325972),
+}
+
+
+def test_table_values_are_pinned(paper):
+    """Today's values at 1e-6: the comparisons with Tables 2 and 4 are loose (factors of 3
+    and 10 on the harmonics), so a change of several times would pass them; not these."""
+    for key, want in PINNED.items():
+        ex = paper[key][1]
+        got = (float(ex.kbar) / 1e6, float(ex.dbar) / UM, float(ex.kappa[0]) / 1e6, float(ex.delta[0]) / UM,
+               float(ex.upsilon[0]) / UM, float(ex.kappa[1]) / 1e6, float(ex.delta[1]) / UM)
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-9, err_msg=str(key))
+
+
 def test_table4_phase_pattern(paper):
     """As in Table 4 (B, and C on mesh 2), eps is in phase with k: theta_1 = phi_1, and
     q_s in antiphase (psi_1 = phi_1 + pi, Eq. 9). The time origin is arbitrary, so only
