@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .plotting import legend_outside  # noqa: E402
+from .plotting import clear_label, legend_outside, mesh_text, panel_letter  # noqa: E402
 
 #: Short labels and marker styles of the bifurcation kinds.
 KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "limit": "L"}
@@ -69,8 +69,6 @@ def branch_figure(branches, sweep=None, title: str = "", coordinates=(0, 1), uni
     names = tuple(first.names)
     fig, axes = plt.subplots(len(coordinates), 1, figsize=(9, 3.0 * len(coordinates) + 0.8),
                              sharex=True, constrained_layout=True, squeeze=False)
-    letters = "abcdefgh"
-    span = max(float(np.ptp(np.concatenate([np.asarray(b.values, float) for b in branches]))), 1e-30)
     for k, (a, j) in enumerate(zip(axes[:, 0], coordinates)):
         seen = set()
         count, placed = {}, []
@@ -94,10 +92,9 @@ def branch_figure(branches, sweep=None, title: str = "", coordinates=(0, 1), uni
                        mec="k", zorder=5, label=(KIND_LEGEND.get(b.kind, b.kind) if b.kind not in seen
                                                  else "_nolegend_"))
                 seen.add(b.kind)
-                near = sum(abs(b.value - v) < 0.03 * span for v in placed)   # stack close labels
-                placed.append(b.value)
-                a.annotate(f"{text}: {b.value:.6g}", xy=(b.value * scale, y), xytext=(5, 5 + 9 * near),
-                           textcoords="offset points", fontsize=7, color="0.2")
+                if np.isfinite(y):                # off the curves, markers and other labels
+                    placed.append(clear_label(a, f"{text}: {b.value:.6g}", (b.value * scale, y), placed,
+                                              fontsize=7, color="0.2"))
         if sweep is not None and first.parameter == "rpm":
             for lab, marker, color in (("up", "^", "C1"), ("down", "v", "C2")):
                 if lab in sweep.branches:
@@ -107,8 +104,8 @@ def branch_figure(branches, sweep=None, title: str = "", coordinates=(0, 1), uni
                            label=f"sweep {lab}")
         unit = "um" if units is None else units[j]
         name = names[j] if j < len(names) else f"q{j + 1}"
-        a.set_ylabel(f"q{j + 1} rms ({unit})" if unit == "um" else f"{name} rms ({unit})")
-        a.set_title(f"({letters[k % len(letters)]})", loc="left", fontsize=9)
+        a.set_ylabel(mesh_text(names, j, "q{j} rms (um)") if unit == "um" else f"{name} rms ({unit})")
+        a.set_title(panel_letter(k, len(coordinates)), loc="left", fontsize=9)
         a.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(xlabel)
     legend_outside(axes[0, 0], loc="right", fontsize=8)

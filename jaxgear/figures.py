@@ -55,12 +55,16 @@ def run_case(model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, max_measu
 
 
 def _resonances(system, ze, rpm_range, mesh=True):
-    from .plotting import resonance_speeds
+    """(rpm, "fe = fn1") of the ripple and mesh orders meeting the modes in ``rpm_range``; the
+    meshes named as in the plots (:func:`jaxgear.plotting.mesh_marks`: fm1, fm2 for the
+    paper's m1, m2; meshes of one order, as in a planetary stage, once, by their names)."""
+    from .model.graph import as_train
+    from .plotting import mesh_marks, resonance_speeds
 
     f = np.asarray(modes(system).frequencies_hz)
     orders = {"fe": float(ze)}
     if mesh:
-        orders.update({f"fm{j + 1}": o for j, o in enumerate(system.mesh_orders)})
+        orders.update({lab: o for o, lab in mesh_marks(system.mesh_orders, as_train(system).mesh_names)})
     return resonance_speeds(f, orders, rpm_range)
 
 

@@ -7,6 +7,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.text import Annotation, Text  # noqa: E402
 
 from .output import spectrum  # noqa: E402
 
@@ -28,6 +29,55 @@ def legend_outside(ax, loc="above", **kw):
         opts.update(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     opts.update(kw)
     return ax.legend(handles, labels, **opts)
+
+
+def panel_letter(k: int, n: int, suffix: str = "") -> str:
+    """``"(a)"``, ``"(b)"``, ... (with ``suffix``: ``"(a1)"``) for panel ``k`` of ``n`` lettered
+    panels; ``""`` when there is only one, which needs no letter."""
+    if n <= 1 and not suffix:
+        return ""
+    return f"({'abcdefghijklmnopqrstuvwxyz'[k % 26]}{suffix})"
+
+
+def mesh_names_of(obj, count: int) -> tuple:
+    """The names of the first ``count`` coordinates of ``obj`` (its ``names``: meshes, then
+    shafts), or ``m1``, ``m2``, ... where it carries none."""
+    names = tuple(getattr(obj, "names", ()) or ())
+    return tuple(names[j] if j < len(names) else f"m{j + 1}" for j in range(count))
+
+
+def paper_notation(names, j: int) -> bool:
+    """Whether mesh ``j`` is written as the paper writes it (q1, F1, b1): its name is
+    ``m<j+1>``, as the paper's meshes m1, m2 are (and those of trains that follow it)."""
+    return j >= len(names) or names[j] == f"m{j + 1}"
+
+
+def mesh_text(names, j: int, text: str) -> str:
+    """``text`` for mesh ``j``, its ``{j}`` fields the mesh's index in the paper's notation
+    (``"q{j} - b{j} (um)"`` -> ``"q1 - b1 (um)"`` for a mesh named m1) or, for a mesh of any
+    other name, dropped and the name put in front (``"stage.sp1: q - b (um)"``): the names
+    the train carries, as the CSV and JSON columns use them."""
+    if paper_notation(names, j):
+        return text.format(j=j + 1)
+    return f"{names[j]}: " + text.format(j="")
+
+
+def mesh_marks(frequencies_hz, names, prefix: str = "fm"):
+    """[(frequency, label)]: one mark per distinct frequency (meshes of equal frequency, as in
+    a planetary stage, share one, their names joined: ``"fm stage.sp1-3 & stage.rp1-3"``);
+    ``"fm1"``, ``"fm2"`` where the meshes are named as in the paper."""
+    from .analysis.campbell import join_names, mesh_groups
+
+    fm = np.atleast_1d(np.asarray(frequencies_hz, float))
+    names = tuple(names) + tuple(f"m{j + 1}" for j in range(len(names), fm.size))
+    index = {n: j for j, n in enumerate(names[:fm.size])}
+    out = []
+    for f, group in mesh_groups(names[:fm.size], fm):
+        if len(group) == 1 and paper_notation(names, index[group[0]]):
+            out.append((f, f"{prefix}{index[group[0]] + 1}"))
+        else:
+            out.append((f, f"{prefix} {join_names(group)}"))
+    return out
 
 
 def spectrum_limit_hz(freqs_hz, amps, mesh_frequencies_hz=None, *, factor: float = 3.5,
@@ -96,7 +146,8 @@ def _backlash_lines(ax, b_um, lo, hi, *, labelled=True):
 
 def time_history_figure(history, title: str = "", start: float | None = None, *,
                         mesh_frequencies_hz=None, cycles: float = 5.0):
-    """A simulated run, one column per mesh: (a) the tooth deflection past the backlash
+    """A simulated run, one column of four panels per mesh (at most three columns, further
+    meshes in further rows, :func:`mesh_grid`): (a) the tooth deflection past the backlash
     d_j = q_j - b_j (um; > 0 on the drive flank, F_j = k_j d_j there) over the whole run,
     (b) d_j and (c) the mesh force F_j (kN) over its last ``cycles`` mesh cycles, (d) the
     amplitude spectrum of q_j (um, log scale) over t >= ``start``.
@@ -118,6 +169,9 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
             not given, the dominant frequency of each F_j and the spectrum's content
             are used instead.
         cycles: mesh cycles in the zoomed panels.
+
+    Meshes are labelled as the train names them (``history.names``; :func:`mesh_text`):
+    ``q1``, ``F1`` for meshes named m1, m2 as in the paper, else by name.
     """
     t = np.asarray(history.t, float)
     q = np.asarray(history.q, float)
@@ -143,15 +197,25 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
         strong = np.flatnonzero((amps >= 0.1 * amps.max(axis=0)).any(axis=1) & (fr > 0))
         f_slow = float(fr[strong[0]]) if strong.size else 1.0 / (t[-1] - t[0])
     bins = int(np.clip((t[-1] - t[0]) * f_slow / 2.0, 50, 600))   # each slice >= 2 slow cycles
-    fig, ax = plt.subplots(4, nm, figsize=(5.5 * nm, 11), constrained_layout=True, squeeze=False)
+    names = mesh_names_of(history, nm)
+    marks = [] if fm is None else mesh_marks(fm, names)
+    ncols, groups = mesh_grid(nm)
+    fig, grid = plt.subplots(4 * groups, ncols, figsize=(5.5 * ncols, 11 * groups), constrained_layout=True,
+                             squeeze=False)
+    for a in grid.flat:
+        a.set_visible(False)
     for j in range(nm):
+        ax = grid[4 * (j // ncols):4 * (j // ncols) + 4, j % ncols]    # mesh j's four panels
+        for a in ax:
+            a.set_visible(True)
+        tag = "" if nm == 1 else str(j + 1)
         bj = b[j] * 1e6
         qj = q[:, j] * 1e6 - bj                 # d_j = q_j - b_j (um)
         span = min(cycles / fj[j] if fj[j] > 0 else np.inf, t[-1] - t[0])
         z = t >= t[-1] - max(span, 20 * dt)
         t0 = t[z][0]
         # (a) the whole run
-        a = ax[0, j]
+        a = ax[0]
         tc, lo, hi = _envelope(t, qj, bins)
         a.fill_between(tc, lo, hi, color="C0", lw=0.4, alpha=0.8)
         a.axvspan(t0, t[-1], color="0.85", zorder=0)
@@ -160,49 +224,61 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
         if off:
             note = ("; flanks" if len(off) == 2 else ("; drive flank" if off[0] == 0 else "; coast flank"))
             note += " off scale (" + ", ".join(f"{y:.4g}" for y in off) + " um)"
-        a.set_title(f"(a{j + 1}) whole run (min-max envelope), zoom shaded{note}", loc="left", fontsize=8)
-        a.set_ylabel(f"q{j + 1} - b{j + 1} (um)")
+        a.set_title(f"{panel_letter(0, 4, tag)} whole run (min-max envelope), zoom shaded{note}", loc="left",
+                    fontsize=8)
+        a.set_ylabel(mesh_text(names, j, "q{j} - b{j} (um)"))
         a.set_xlabel("t (s)")
         legend_outside(a)
         # (b) deflection over the last cycles
         tz = (t[z] - t0) * 1e3
-        a = ax[1, j]
+        a = ax[1]
         a.plot(tz, qj[z], lw=0.9, color="C0")
         _backlash_lines(a, bj, qj[z].min(), qj[z].max())
-        a.set_title(f"(b{j + 1}) last {span * fj[j]:.3g} " + ("mesh cycles" if fm is not None else "cycles")
-                    + f" ({fj[j]:.5g} Hz" + (")" if fm is not None else f", the strongest line of F{j + 1})"),
+        strongest = "F" if not paper_notation(names, j) else f"F{j + 1}"
+        a.set_title(f"{panel_letter(1, 4, tag)} last {span * fj[j]:.3g} "
+                    + ("mesh cycles" if fm is not None else "cycles")
+                    + f" ({fj[j]:.5g} Hz" + (")" if fm is not None else f", the strongest line of {strongest})"),
                     loc="left", fontsize=8)
-        a.set_ylabel(f"q{j + 1} - b{j + 1} (um)")
+        a.set_ylabel(mesh_text(names, j, "q{j} - b{j} (um)"))
         a.set_xlabel(f"t - {t0:.4g} s (ms)")
         legend_outside(a)
         # (c) force over the last cycles
-        a = ax[2, j]
+        a = ax[2]
         a.plot(tz, f[z, j] / 1e3, lw=0.9, color="C1")
-        a.axhline(fbar[j] / 1e3, color="k", ls=":", lw=0.8, label=f"Fbar{j + 1} (static)")
-        a.set_title(f"(c{j + 1})", loc="left", fontsize=8)
-        a.set_ylabel(f"F{j + 1} (kN)")
+        a.axhline(fbar[j] / 1e3, color="k", ls=":", lw=0.8,
+                  label=("Fbar" if not paper_notation(names, j) else f"Fbar{j + 1}") + " (static)")
+        a.set_title(panel_letter(2, 4, tag), loc="left", fontsize=8)
+        a.set_ylabel(mesh_text(names, j, "F{j} (kN)"))
         a.set_xlabel(f"t - {t0:.4g} s (ms)")
         legend_outside(a)
         # (d) spectrum; the mesh frequencies lie in the left 1/3.5 of the axis, the
         # title on the right
-        a = ax[3, j]
+        a = ax[3]
         keep = fr <= fmax
         aj = amps[keep, j]
         a.semilogy(fr[keep] / 1e3, np.maximum(aj, 1e-30), lw=0.8, color="C2")
         top = float(aj.max()) if aj.size and aj.max() > 0 else 1.0
         a.set_ylim(top * 1e-4, top * 2.0)
         a.set_xlim(0, fmax / 1e3)
-        if fm is not None:
-            for k, fk in enumerate(fm):
-                a.axvline(fk / 1e3, color="0.4", ls=":", lw=0.8, label=f"fm{k + 1}")
-                a.text(fk / 1e3, 1.01, f"fm{k + 1}", transform=a.get_xaxis_transform(), ha="center",
-                       va="bottom", fontsize=7, color="0.3")
-        a.set_title(f"(d{j + 1}) spectrum of t >= {start:.4g} s", loc="right", fontsize=8)
+        for fk, lab in marks:
+            a.axvline(fk / 1e3, color="0.4", ls=":", lw=0.8, label=lab)
+            a.text(fk / 1e3, 1.01, lab, transform=a.get_xaxis_transform(), ha="center",
+                   va="bottom", fontsize=7, color="0.3")
+        a.set_title(f"{panel_letter(3, 4, tag)} spectrum of t >= {start:.4g} s", loc="right", fontsize=8)
         a.set_xlabel("frequency (kHz)")
-        a.set_ylabel(f"|q{j + 1}| (um)")
+        a.set_ylabel(mesh_text(names, j, "|q{j}| (um)"))
     if title:
         fig.suptitle(title)
     return fig
+
+
+def mesh_grid(count: int, most: int = 3) -> tuple:
+    """(columns, rows) of a grid of ``count`` per-mesh panel groups: at most ``most`` columns,
+    the rows filled as evenly as they go (4 -> 2 x 2, 5 and 6 -> 3 x 2, 7 -> 3 x 3)."""
+    count = max(int(count), 1)
+    rows = -(-count // most)
+    cols = -(-count // rows)
+    return cols, rows
 
 
 def resonance_speeds(frequencies_hz, orders: dict, rpm_range):
@@ -261,7 +337,9 @@ def sweep_figure(curves, resonances=(), title: str = "", coordinates=(0, 1), *, 
             leader, so that none lies on a curve or on another label.
         coordinates: which rms columns to draw (0: q1, 1: q2).
         headroom: extra room above the curves, as a fraction of the axis height.
-        ylabels: axis labels, one per coordinate (default ``"q<j> rms (um)"``).
+        ylabels: axis labels, one per coordinate (default ``"q<j> rms (um)"`` for meshes
+            named m<j> as in the paper, else ``"<name>: q rms (um)"`` by the names the
+            first curve's Branch carries, :func:`mesh_text`).
         train: the gear train's name (``"A"``); added to the title unless it names it.
         backlash: the backlash law: ``"exact"``, ``"smooth"``, a force law or a model
             (see :func:`backlash_text`); added to the title.
@@ -270,12 +348,14 @@ def sweep_figure(curves, resonances=(), title: str = "", coordinates=(0, 1), *, 
     """
     fig, axes = plt.subplots(len(coordinates), 1, figsize=(9, 3.2 * len(coordinates) + 0.6),
                              sharex=True, constrained_layout=True, squeeze=False)
+    names = tuple(getattr(curves[0][1], "names", ()) or ()) if curves else ()
     for a, j in zip(axes[:, 0], coordinates):
         for label, br, style in curves:
             a.plot(np.asarray(br.rpm) / 1e3, np.asarray(br.rms)[:, j] * 1e6, label=label, **style)
         if headroom:
             a.set_ylim(top=a.get_ylim()[1] * (1.0 + headroom))
-        a.set_ylabel(f"q{j + 1} rms (um)" if ylabels is None else ylabels[list(coordinates).index(j)])
+        a.set_ylabel(mesh_text(names, j, "q{j} rms (um)") if ylabels is None
+                     else ylabels[list(coordinates).index(j)])
         a.grid(alpha=0.3)
     top = axes[0, 0]
     x0, x1 = top.get_xlim()
@@ -361,16 +441,49 @@ def _spread(pos, gap, lo=0.0, hi=1.0):
 _HARMONIC_STYLES = ("-", "--", ":", "-.")
 
 
+def campbell_top_hz(frequencies_hz, orders, rpm_max: float, *, margin: float = 1.25,
+                    squeeze: float = 4.0) -> float:
+    """Top of a Campbell diagram's frequency axis (Hz), set by what it draws.
+
+    The larger of ``margin`` x the highest natural frequency and the frequency of the
+    flattest excitation line at ``rpm_max``, ``min(orders) rpm_max / 60``, so that the
+    flattest line runs across the whole speed range instead of leaving the top early
+    and an empty band beside it; the line's end is capped at ``squeeze`` x the highest
+    mode so that the modes keep a readable share of the height. Without a mode: the
+    steepest line's end.
+
+    Args:
+        frequencies_hz: the natural frequencies (Hz); NaN or <= 0 are ignored.
+        orders: the excitation orders per motor revolution.
+        rpm_max: the top of the speed range (rev/min).
+    """
+    f = np.asarray(frequencies_hz, float)
+    f = f[np.isfinite(f) & (f > 0)]
+    o = np.asarray(orders, float)
+    o = o[np.isfinite(o) & (o > 0)]
+    if not f.size:
+        return float(o.max() * rpm_max / 60.0) if o.size else 1.0
+    top = margin * float(f.max())
+    if o.size:
+        top = max(top, min(float(o.min()) * rpm_max / 60.0, squeeze * float(f.max())))
+    return top
+
+
 def campbell_figure(result, title: str = ""):
     """Campbell diagram: order lines ``f = order rpm / 60``, natural frequencies, crossings.
 
     Args:
         result: a :class:`jaxgear.analysis.campbell.CampbellResult`.
 
-    The frequency axis ends 25 % above the highest mode; each order line is labelled
-    in the margin where it leaves the plot (top or right, joined by a thin leader),
-    each mode on the right margin, so that no label sits on a curve. Crossings are
-    circles; colours mark the source (mesh or ripple), line styles the harmonic.
+    The frequency axis is set by what is drawn (:func:`campbell_top_hz`): it reaches
+    the flattest excitation line's frequency at the top speed, so that some line
+    crosses the whole speed range, and 25 % above the highest mode. Meshes that share
+    an order are one line (:func:`jaxgear.analysis.campbell.excitation_orders`). Each
+    order line is labelled in the margin where it leaves the plot (top or right,
+    joined by a thin leader; by its harmonic alone, ``x2``, where its source's name is
+    long, the legend naming the source by colour), each mode on the right margin, so
+    that no label sits on a curve. Crossings are circles; colours mark the source (mesh or ripple), line
+    styles the harmonic.
     """
     from matplotlib.lines import Line2D
 
@@ -378,8 +491,7 @@ def campbell_figure(result, title: str = ""):
     f = np.asarray(result.frequencies_hz, float)
     good = np.isfinite(f) & (f > 0)
     orders = list(result.orders)
-    vals = np.array([o.order for o in orders], float)
-    ytop = 1.25 * f[good].max() if good.any() else (vals.max() * hi / 60.0 if vals.size else 1.0)
+    ytop = campbell_top_hz(f, [o.order for o in orders], hi)
     fig, ax = plt.subplots(figsize=(10, 6.2), constrained_layout=True)
     sources = list(dict.fromkeys(o.source for o in orders))
     colors = {s: f"C{i % 10}" for i, s in enumerate(sources)}
@@ -390,12 +502,14 @@ def campbell_figure(result, title: str = ""):
         ls = _HARMONIC_STYLES[(o.harmonic - 1) % len(_HARMONIC_STYLES)]
         ax.plot(x, o.order * x / 60.0, color=c, ls=ls, lw=1.2)
         y_end = o.order * hi / 60.0
+        # a long source name (meshes grouped) is in the legend, by colour; the margin says the harmonic
+        text = o.label if len(o.source) <= 14 else f"x{o.harmonic}"
         if y_end <= ytop:
-            right.append((y_end, hi, y_end, o.label, c))
+            right.append((y_end, hi, y_end, text, c))
         else:
             r_exit = 60.0 * ytop / o.order
             if r_exit >= lo:
-                top.append((r_exit, r_exit, ytop, o.label, c))
+                top.append((r_exit, r_exit, ytop, text, c))
     for i in np.flatnonzero(good):
         ax.axhline(f[i], color="0.55", ls="-", lw=2.2, alpha=0.6, zorder=1)
         right.append((f[i], hi, f[i], f"mode {i + 1}: {f[i]:.1f} Hz", "0.15"))
@@ -419,7 +533,9 @@ def campbell_figure(result, title: str = ""):
     ax.set_xlabel("motor speed (rpm)")
     ax.set_ylabel("frequency (Hz)")
     ax.grid(alpha=0.25)
-    handles = [Line2D([], [], color=colors[s], lw=1.5, label=("motor ripple" if s == "ripple" else f"mesh {s}"))
+    count = {o.source: len(o.meshes) for o in orders}
+    handles = [Line2D([], [], color=colors[s], lw=1.5,
+                      label=("motor ripple" if s == "ripple" else f"mesh{'es' if count[s] > 1 else ''} {s}"))
                for s in sources]
     nh = max((o.harmonic for o in orders), default=1)
     handles += [Line2D([], [], color="0.4", ls=_HARMONIC_STYLES[(k - 1) % len(_HARMONIC_STYLES)], lw=1.2,
@@ -430,12 +546,26 @@ def campbell_figure(result, title: str = ""):
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=min(len(handles), 8),
               fontsize=8, frameon=False)
     if title:
-        ax.set_title(title, pad=42 if top else 6)
+        fig.suptitle(title)                     # above the rotated labels, however long
     return fig
 
 
+#: Entries of a mode shape below this fraction of its largest are round-off (a body at
+#: rest in that mode): they are drawn and labelled as 0.
+SHAPE_ROUNDOFF = 1e-9
+
+
+def shape_values(v, rel: float = SHAPE_ROUNDOFF):
+    """A mode shape with the entries below ``rel`` x its largest |entry| set to 0
+    (+0.0: a body at rest is labelled "0", not "9.37e-17" or "-0")."""
+    v = np.asarray(v, float)
+    big = float(np.nanmax(np.abs(v))) if v.size else 0.0
+    return np.where(np.abs(v) <= rel * big, 0.0, v)
+
+
 def mode_shapes_figure(modes, title: str = ""):
-    """One bar chart per mode: the body rotations (largest = 1) by body name.
+    """One bar chart per mode: the body rotations (largest = 1) by body name. Entries
+    below :data:`SHAPE_ROUNDOFF` of the mode's largest are shown as 0.
 
     Args:
         modes: a :class:`jaxgear.Modes`; without body shapes the coordinate shapes
@@ -459,7 +589,7 @@ def mode_shapes_figure(modes, title: str = ""):
         if i >= n:
             a.set_visible(False)
             continue
-        v = shapes[:, i]
+        v = shape_values(shapes[:, i])
         a.bar(xpos, v, color=np.where(v >= 0, "C0", "C3"), width=0.6)
         a.axhline(0, color="k", lw=0.7)
         for xx, vv in zip(xpos, v):
@@ -476,3 +606,178 @@ def mode_shapes_figure(modes, title: str = ""):
     if title:
         fig.suptitle(title)
     return fig
+
+
+#: Bar colours of :func:`sensitivity_figure` and what they mean (the legend says it).
+ELASTICITY_COLORS = (("C3", "raises J (d ln J / d ln p > 0)"), ("C0", "lowers J (d ln J / d ln p < 0)"),
+                     ("0.6", "no effect (d ln J / d ln p = 0)"))
+
+
+def sensitivity_figure(p: dict):
+    """Horizontal bars of the elasticities d ln J / d ln p of a ``jaxgear sensitivity``
+    payload (:func:`jaxgear.cli.sensitivity.run_sensitivity`: ``gradient``,
+    ``elasticity``, ``values``, ``objective``, ``rpm``, ``branch``, ``kind``, and
+    ``finite_difference`` when computed), one row per parameter, with the
+    finite-difference elasticities ``p FD / J`` as black ticks when they were computed.
+
+    The parameter names (``body.g1.inertia``, ``mesh.m1.kbar``) are the row labels, so
+    that long dotted names never overlap; the figure grows with their number and
+    length. A bar's colour says the sign (:data:`ELASTICITY_COLORS`), and the legend,
+    below the axes, names each colour drawn.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    names = list(p["gradient"])
+    el = np.array([p["elasticity"][n] for n in names], float)
+    longest = max((len(n) for n in names), default=1)
+    fig, ax = plt.subplots(figsize=(max(6.0, 4.2 + 0.075 * longest), 1.6 + 0.32 * max(len(names), 1)),
+                           constrained_layout=True)
+    y = np.arange(len(names))
+    kind = np.where(el > 0, 0, np.where(el < 0, 1, 2))
+    colors = [ELASTICITY_COLORS[k][0] for k in kind]
+    ax.barh(y, el, height=0.6, color=colors)
+    handles = [Patch(color=ELASTICITY_COLORS[k][0], label=ELASTICITY_COLORS[k][1])
+               for k in range(len(ELASTICITY_COLORS)) if np.any(kind == k)]
+    if "finite_difference" in p:
+        fd = [p["values"][n] * p["finite_difference"][n] / p["objective"] for n in names]
+        ax.plot(fd, y, "k|", ms=14, mew=2)
+        handles.append(Line2D([], [], color="k", ls="", marker="|", ms=10, mew=2,
+                              label="central differences"))
+    ax.axvline(0.0, color="k", lw=0.7)
+    ax.set_yticks(y, names, fontsize=9)
+    ax.set_ylim(len(names) - 0.5, -0.5)          # the first parameter at the top
+    ax.set_xlabel("elasticity d ln J / d ln p (-)")
+    ax.grid(axis="x", alpha=0.3)
+    where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
+             f"{p['rpm']['min']:g}-{p['rpm']['max']:g} rpm")
+    branch = "both branches" if p["branch"] == "both" else f"{p['branch']} branch"
+    ax.set_title(f"{p['kind']} {where}, {branch}", fontsize=10)
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 2), fontsize=8,
+               frameon=False)
+    return fig
+
+
+# ---- labels that keep off the data ------------------------------------------------------
+def _segments_hit(p0, p1, box) -> np.ndarray:
+    """Which segments p0 -> p1 (display px, arrays (N, 2)) meet the rectangle ``box`` =
+    (x0, y0, x1, y1) (Liang-Barsky clipping)."""
+    x0, y0, x1, y1 = box
+    d = p1 - p0
+    lo = np.zeros(len(p0))
+    hi = np.ones(len(p0))
+    ok = np.ones(len(p0), bool)
+    for p, q in ((-d[:, 0], p0[:, 0] - x0), (d[:, 0], x1 - p0[:, 0]),
+                 (-d[:, 1], p0[:, 1] - y0), (d[:, 1], y1 - p0[:, 1])):
+        zero = p == 0
+        ok &= ~(zero & (q < 0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(zero, 0.0, q / np.where(zero, 1.0, p))
+        lo = np.where(~zero & (p < 0), np.maximum(lo, r), lo)
+        hi = np.where(~zero & (p > 0), np.minimum(hi, r), hi)
+    return ok & (lo <= hi)
+
+
+def _obstacles(ax, skip=()):
+    """(p0, p1, points, radii) in display px of what ``ax`` draws as lines: the segments of
+    every drawn line and the markers (centre, radius) of every marked one."""
+    p0, p1, pts, rad = [], [], [], []
+    px = ax.figure.dpi / 72.0
+    for ln in ax.get_lines():
+        if ln in skip or not ln.get_visible():
+            continue
+        xy = np.column_stack([np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)])
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if not xy.size:
+            continue
+        d = ln.get_transform().transform(xy)
+        if ln.get_linestyle() not in ("None", "", " ") and len(d) > 1:
+            p0.append(d[:-1])
+            p1.append(d[1:])
+        if ln.get_marker() not in (None, "None", "", " "):
+            pts.append(d)
+            rad.append(np.full(len(d), 0.5 * ln.get_markersize() * px))
+    cat = (lambda a, n: np.concatenate(a) if a else np.zeros((0, n)))
+    return cat(p0, 2), cat(p1, 2), cat(pts, 2), (np.concatenate(rad) if rad else np.zeros(0))
+
+
+class ClearLabel(Annotation):
+    """A label of a point that, each time it is drawn, puts its text at the nearest of a ring
+    of offsets around the point (6 to 70 pt, away from the nearby data first) where the
+    text box meets no line or marker of the axes and no earlier :class:`ClearLabel`, and
+    stays inside the axes; a thin leader joins it to the point. Placed at draw time, so
+    that it holds for the final layout. Where no offset is clear it takes the one with
+    the fewest crossings."""
+
+    RADII_PT = (6.0, 10.0, 16.0, 24.0, 34.0, 48.0, 70.0)
+    ANGLES = tuple(np.deg2rad(a) for a in range(0, 360, 30))
+
+    def __init__(self, text, xy, ax, others=(), pad_pt: float = 4.0, **kw):
+        kw.setdefault("arrowprops", dict(arrowstyle="-", lw=0.5, color="0.5", shrinkA=0.5, shrinkB=3.0))
+        super().__init__(text, xy, xytext=(self.RADII_PT[0], self.RADII_PT[0]), textcoords="offset points",
+                         **kw)
+        self._ax = ax
+        self._others = list(others)
+        self._pad = pad_pt
+
+    def _hits(self, box, segs, pts, rad, others):
+        p0, p1 = segs
+        n = int(np.count_nonzero(_segments_hit(p0, p1, box))) if len(p0) else 0
+        if len(pts):
+            cx = np.clip(pts[:, 0], box[0], box[2])
+            cy = np.clip(pts[:, 1], box[1], box[3])
+            n += int(np.count_nonzero(np.hypot(pts[:, 0] - cx, pts[:, 1] - cy) < rad))
+        for o in others:
+            if box[0] < o.x1 and o.x0 < box[2] and box[1] < o.y1 and o.y0 < box[3]:
+                n += 1
+        return n
+
+    def place(self, renderer):
+        """Choose the offset for the present transforms (called by :meth:`draw`)."""
+        ax = self._ax
+        px = ax.figure.dpi / 72.0
+        p0, p1, pts, rad = _obstacles(ax)
+        others = [Text.get_window_extent(o, renderer) for o in self._others if o.get_visible()]
+        frame = ax.get_window_extent(renderer)
+        anchor = ax.transData.transform(np.asarray(self.xy, float))
+        # the nearby data's side: try the directions away from it first
+        near = np.concatenate([p0, pts]) if len(p0) or len(pts) else np.zeros((0, 2))
+        near = near[np.hypot(*(near - anchor).T) < 60 * px] if len(near) else near
+        away = anchor - near.mean(axis=0) if len(near) else np.array([1.0, 1.0])
+        heading = np.arctan2(away[1], away[0])
+        angles = sorted(self.ANGLES, key=lambda a: -np.cos(a - heading))
+        pad = self._pad * px
+        best = None
+        for r in self.RADII_PT:
+            for a in angles:
+                c, s = np.cos(a), np.sin(a)
+                self.set_horizontalalignment("left" if c > 0.3 else "right" if c < -0.3 else "center")
+                self.set_verticalalignment("bottom" if s > 0.3 else "top" if s < -0.3 else "center")
+                self.xyann = (r * c, r * s)
+                bb = Text.get_window_extent(self, renderer)
+                box = (bb.x0 - pad, bb.y0 - pad, bb.x1 + pad, bb.y1 + pad)
+                outside = bb.x0 < frame.x0 or bb.x1 > frame.x1 or bb.y0 < frame.y0 or bb.y1 > frame.y1
+                n = self._hits(box, (p0, p1), pts, rad, others) + (1000 if outside else 0)
+                if best is None or n < best[0]:
+                    best = (n, self.xyann, self.get_horizontalalignment(), self.get_verticalalignment())
+                if n == 0:
+                    return
+        _, self.xyann, ha, va = best
+        self.set_horizontalalignment(ha)
+        self.set_verticalalignment(va)
+
+    def draw(self, renderer):
+        if self.get_visible():
+            self.place(renderer)
+        super().draw(renderer)
+
+
+def clear_label(ax, text, xy, others=(), **kw):
+    """Add a :class:`ClearLabel` of the data point ``xy`` to ``ax``, clear of ``others``
+    (earlier labels) and of the axes' lines and markers; returns it."""
+    from matplotlib.transforms import IdentityTransform
+
+    label = ClearLabel(text, xy, ax, others, **kw)
+    label.set_transform(IdentityTransform())
+    ax._add_text(label)
+    return label

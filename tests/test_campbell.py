@@ -162,3 +162,94 @@ def test_cli_modes_out_on_a_file(capsys, tmp_path, sub):
     assert code == 2 and out == ""
     assert "--out" in err and "file" in err
     assert f.read_text() == "keep" and sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+# ---- graph trains: meshes of one order, the axis set by what is drawn -------------------
+def test_join_names_and_groups():
+    from jaxgear.analysis.campbell import join_names, mesh_groups
+
+    planet = ("stage.sp1", "stage.rp1", "stage.sp2", "stage.rp2", "stage.sp3", "stage.rp3")
+    assert join_names(planet) == "stage.sp1-3 & stage.rp1-3"
+    assert join_names(("m1", "m3")) == "m1 & m3"
+    assert join_names(("m1",)) == "m1"
+    # equal to round-off: one group; 0.1 % apart: two
+    assert mesh_groups(("a", "b", "c"), (17.6, 17.6 * (1 + 1e-12), 17.6 * 1.001)) == [
+        (17.6, ("a", "b")), (17.6 * 1.001, ("c",))]
+
+
+def test_planetary_meshes_of_one_order_are_one_line_and_one_crossing_each():
+    """Every mesh of a planetary stage has the order Zr Zs / (Zs + Zr) per sun revolution
+    (24 x 66 / 90 = 17.6): one line per harmonic, one label, one crossing per mode, in the
+    list and in the plot."""
+    import re
+
+    from matplotlib.text import Text
+
+    from jaxgear.examples import example_train
+    from jaxgear.plotting import campbell_figure
+
+    train = example_train("planetary")
+    lo, hi, h = 1000.0, 20000.0, 3
+    res = campbell(train, lo, hi, harmonics=h)
+    mesh = [o for o in res.orders if o.source != "ripple"]
+    assert [o.order for o in mesh] == pytest.approx([17.6 * k for k in range(1, h + 1)], rel=1e-12)
+    assert {o.source for o in mesh} == {"stage.sp1-3 & stage.rp1-3"}
+    assert all(set(o.meshes) == set(train.mesh_names) and len(o.meshes) == 6 for o in mesh)
+    f = np.asarray(jg.modes(train).frequencies_hz)
+    want = sorted((60 * fn / (17.6 * k), k, i + 1) for k in range(1, h + 1) for i, fn in enumerate(f)
+                  if lo <= 60 * fn / (17.6 * k) <= hi)
+    want += [(60 * fn / 8.0, 0, i + 1) for i, fn in enumerate(f) if lo <= 60 * fn / 8.0 <= hi]   # ripple, Ze = 8
+    assert len(res.crossings) == len(want) == 7
+    got = sorted((c.rpm, c.mode) for c in res.crossings)
+    want = sorted((r, i) for r, _, i in want)
+    np.testing.assert_allclose([r for r, _ in got], [r for r, _ in want], rtol=1e-12)
+    assert [i for _, i in got] == [i for _, i in want]
+    fig = campbell_figure(res, "t")
+    ax = fig.axes[0]
+    sloped = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 2 and ln.get_ydata()[1] != ln.get_ydata()[0]]
+    assert len(sloped) == h + 1
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend.count("meshes stage.sp1-3 & stage.rp1-3") == 1
+    texts = [t.get_text() for t in fig.findobj(Text)]
+    alone = [t for t in texts if re.search(r"stage\.[sr]p\d(?!-\d)", t)]      # a mesh named on its own
+    assert not alone
+
+
+def _largest_empty_radius(ax):
+    """The largest distance (axes fraction) from a point of the axes to the nearest drawn line."""
+    inv = ax.transAxes.inverted()
+    pts = []
+    for ln in ax.get_lines():
+        xy = inv.transform(ln.get_transform().transform(np.column_stack([ln.get_xdata(), ln.get_ydata()])))
+        if len(xy) < 2:
+            continue
+        for a, b in zip(xy[:-1], xy[1:]):
+            u = np.linspace(0.0, 1.0, 400)[:, None]
+            pts.append(a + u * (b - a))
+    p = np.concatenate(pts)
+    p = p[(p[:, 0] >= 0) & (p[:, 0] <= 1) & (p[:, 1] >= 0) & (p[:, 1] <= 1)]
+    g = np.stack(np.meshgrid(np.linspace(0, 1, 41), np.linspace(0, 1, 41)), axis=-1).reshape(-1, 2)
+    d = np.min(np.hypot(g[:, None, 0] - p[None, :, 0], g[:, None, 1] - p[None, :, 1]), axis=1)
+    return float(d.max())
+
+
+def test_single_stage_campbell_has_no_big_empty_area():
+    """One mesh and the ripple at Ze = 12 over 1000-20000 rpm: the flattest line (the ripple,
+    12 x 20000 / 60 = 4000 Hz at the top speed) runs over the whole speed range instead of
+    leaving the top at 10300 rpm, no point of the plot lies farther than 0.45 of its size from
+    a drawn line (it was 0.8: the right half empty under a 1.25 fn axis), and the mode still
+    sits in the lower half, not squashed."""
+    from jaxgear.examples import example_train
+    from jaxgear.plotting import campbell_figure
+
+    train = example_train("single-stage")
+    res = campbell(train, 1000, 20000)
+    fn = float(res.frequencies_hz[0])
+    fig = campbell_figure(res, "t")
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    top = ax.get_ylim()[1]
+    assert 12 * 20000 / 60 <= top <= 1.02 * max(1.25 * fn, 12 * 20000 / 60)
+    assert fn / top >= 0.25
+    assert _largest_empty_radius(ax) < 0.45
+    assert len(ax.texts) == len(res.orders) + 1              # every line and the mode labelled

@@ -256,3 +256,257 @@ def test_orbit_figures_draw_every_branch_and_compress_huge_multipliers():
     fig2 = O.multipliers_figure(brs)
     assert fig2.axes[0].get_xlim()[1] < 40 and "log10" in fig2.axes[0].get_xlabel()
     plt.close("all")
+
+
+# ---- what a user reads: labels that do not collide, layouts of any size, names -------
+PLANET = ("stage.sp1", "stage.rp1", "stage.sp2", "stage.rp2", "stage.sp3", "stage.rp3")
+
+
+def _texts(fig):
+    from matplotlib.text import Text
+
+    return [t.get_text() for t in fig.findobj(Text) if t.get_visible() and t.get_text()]
+
+
+def _sensitivity_payload(names, el, fd=True):
+    p = dict(gradient={n: 1.0 for n in names}, elasticity=dict(zip(names, el)),
+             values={n: 2.0 for n in names}, objective=4.0, rpm={"min": 5000.0, "max": 9000.0, "count": 41},
+             branch="up", kind="band-rms")
+    if fd:           # p FD / J = 2 FD / 4: the elasticity again, 1 % off
+        p["finite_difference"] = {n: 2.0 * e * 1.01 for n, e in zip(names, el)}
+    return p
+
+
+@pytest.mark.parametrize("first", [-0.8, 0.8])
+def test_sensitivity_names_do_not_overlap_and_the_legend_tells_the_sign(first):
+    """Dotted graph names as row labels that never overlap; each colour of the legend is the
+    colour of the bars of its sign, whichever sign the first bar has."""
+    from matplotlib.patches import Patch, Rectangle
+
+    names = ["body.g1.inertia", "body.g23.inertia", "body.g4.inertia", "mesh.m1.kbar", "mesh.m2.kbar",
+             "mesh.m1.half_backlash", "shaft.driveline.stiffness", "ze", "ripple"]
+    el = [first, 0.3, 0.5, -1.2, 0.05, 0.0, -0.02, 0.4, 1.0]
+    fig = P.sensitivity_figure(_sensitivity_payload(names, el))
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    (ax,) = fig.axes
+    lo, hi = sorted(ax.get_xlim())
+    shown = [t for x, t in zip(ax.get_xticks(), ax.get_xticklabels()) if lo <= x <= hi]   # drawn ones
+    ticks = [t for t in ax.get_yticklabels() + shown if t.get_text()]
+    assert {t.get_text() for t in ax.get_yticklabels()} == set(names)
+    boxes = [t.get_window_extent(r) for t in ticks]
+    for i in range(len(boxes)):
+        for k in range(i + 1, len(boxes)):
+            assert not _overlap(boxes[i], boxes[k]), (ticks[i].get_text(), ticks[k].get_text())
+    page = fig.bbox
+    assert all(page.x0 <= b.x0 and b.x1 <= page.x1 for b in boxes)      # no name cut off
+    # the legend: which colour means which sign
+    leg = fig.legends[0] if fig.legends else ax.get_legend()
+    meaning = {}
+    for h, t in zip(leg.legend_handles, leg.get_texts()):
+        if isinstance(h, Patch):
+            meaning[matplotlib.colors.to_hex(h.get_facecolor())] = t.get_text()
+    bars = [p for p in ax.patches if isinstance(p, Rectangle)]
+    assert len(bars) == len(names)
+    by_row = sorted(bars, key=lambda b: b.get_y())          # the first name is at the top (y = 0)
+    for b, e, n in zip(by_row, el, names):
+        text = meaning[matplotlib.colors.to_hex(b.get_facecolor())]
+        want = "> 0" if e > 0 else "< 0" if e < 0 else "= 0"
+        assert want in text, (n, e, text)
+        assert b.get_width() == pytest.approx(e)
+    assert len(meaning) == 3                                  # +, - and the exact zero
+    assert any(t.get_text() == "central differences" for t in leg.get_texts())
+
+
+def _transient_n(m, names):
+    dt = 1e-4                                # 5 kHz Nyquist: the spectrogram's default top
+    t = np.arange(0.0, 0.12, dt)
+    s = np.where(t < 0.05, 1.0, -1.0)
+    b = np.linspace(50e-6, 60e-6, m)
+    ring = np.exp(-np.maximum(t - 0.05, 0.0) / 0.03) * np.sin(2 * np.pi * 60.0 * t) * (t > 0.05)
+    rel = np.stack([b[j] * (1.05 * s + 0.6 * ring) for j in range(m)], axis=1)
+    h = types.SimpleNamespace(t=t, relative=rel, half_backlash=b, q=np.c_[rel, 1e-3 * s],
+                              force=np.stack([7e3 * s] * m, axis=1), names=tuple(names[:m]) + ("output",))
+    return types.SimpleNamespace(history=h, scenario=types.SimpleNamespace(times=[0.05]),
+                                 reference_force=np.full(m, 7e3))
+
+
+def _panels(fig):
+    return [a for a in fig.axes if a.get_visible() and a.get_label() != "<colorbar>"]
+
+
+def test_mesh_grid_rows_of_at_most_three():
+    for n in range(1, 13):
+        cols, rows = P.mesh_grid(n)
+        assert cols <= 3 and rows == -(-n // 3)                 # as few rows as three columns allow
+        assert 0 <= cols * rows - n < rows                      # filled evenly: no column left empty
+    assert [P.mesh_grid(n) for n in (1, 2, 4, 6, 7)] == [(1, 1), (2, 1), (2, 2), (3, 2), (3, 3)]
+
+
+@pytest.mark.parametrize("m", [1, 2, 6])
+def test_spectrogram_panels_lie_in_a_grid_of_readable_size(m):
+    """Each mesh's q/b over its spectrogram; at most 3 meshes side by side, so six meshes are
+    2 rows x 3, not 6 panels in one 33-inch row (3973 x 853 px), and every panel keeps the
+    size of the paper's two-mesh Fig. 15."""
+    from jaxgear import _plot_transient as T
+
+    fig = T.spectrogram_figure(_transient_n(m, PLANET + ("stage.sp4",)), "t")
+    fig.canvas.draw()
+    dpi = 120                                   # jaxgear.output.figure_bytes
+    w, h = fig.get_size_inches() * dpi
+    panels = _panels(fig)
+    assert len(panels) == 2 * m
+    cols = sorted({round(a.get_position().x0, 3) for a in panels})
+    assert len(cols) == P.mesh_grid(m)[0] == min(m, 3)
+    assert w <= 20 * dpi and h <= 22 * dpi and 0.5 <= w / h <= 2.5
+    for a in panels:
+        e = a.get_window_extent()
+        assert e.width >= 3.0 * fig.dpi and e.height >= 2.0 * fig.dpi, a.get_title(loc="left")
+    for j in range(m):                           # mesh j: its q/b panel right above its map
+        name = PLANET[j] if j < 6 else "stage.sp4"
+        top = [a for a in panels if a.get_ylabel().startswith(name + ":")]
+        maps = [a for a in panels if a.get_title(loc="left").endswith(f"spectrogram of {name}")]
+        assert len(top) == 1 and len(maps) == 1
+        assert top[0].get_position().x0 == pytest.approx(maps[0].get_position().x0)
+        assert top[0].get_position().y0 > maps[0].get_position().y1
+
+
+def test_mode_shape_labels_say_0_for_round_off():
+    """Entries below 1e-9 of a mode's largest are labelled 0, a real small entry keeps its value;
+    on the planetary example, the sun and the carrier stand still in the planet modes 2, 3
+    (their rotations are round-off, 1e-16) and are labelled 0."""
+    shapes = np.array([[1.0, 9.37e-17], [-0.5, 1.0], [2e-5, -3e-12]])
+    modes = types.SimpleNamespace(frequencies_hz=np.array([100.0, 200.0]), damping_ratios=np.array([0.01, 0.02]),
+                                  body_shapes=shapes, bodies=("a", "b", "c"))
+    fig = P.mode_shapes_figure(modes)
+    labels = [[t.get_text() for t in a.texts] for a in fig.axes[:2]]
+    assert labels == [["1", "-0.5", "2e-05"], ["0", "1", "0"]]
+
+    import jaxgear as jg
+    from jaxgear.examples import example_train
+
+    m = jg.modes(example_train("planetary"))
+    fig = P.mode_shapes_figure(m)
+    bodies = list(m.bodies)
+    for i in (1, 2):                             # the degenerate planet pair at 12164 Hz
+        texts = [t.get_text() for t in fig.axes[i].texts]
+        assert texts[bodies.index("sun")] == "0" and texts[bodies.index("carrier")] == "0"
+        assert not any("e-1" in t for t in texts)
+
+
+def _left_titles(fig):
+    return [a.get_title(loc="left") for a in _panels(fig)] + [a.get_title(loc="right") for a in _panels(fig)]
+
+
+def _one_panel_figures():
+    from jaxgear import _plot_orbits as O
+    from jaxgear import _plot_transient as T
+
+    one = _transient_n(1, ("m1",))
+    bare = types.SimpleNamespace(history=types.SimpleNamespace(**{**vars(one.history),
+                                                                  "q": one.history.q[:, :1]}),
+                                 scenario=one.scenario, reference_force=one.reference_force)
+    return [("force, one mesh", T.force_figure(one)), ("displacement, no shaft", T.displacement_figure(bare)),
+            ("branch, one coordinate", O.branch_figure(_s_branch(), coordinates=(0,)))]
+
+
+def test_no_panel_letter_on_a_single_panel():
+    """"(a)" only where there is a "(b)": one-panel figures carry no letter; a single mesh's
+    several panels are (a), (b), ... not (a1), (a2)."""
+    import re
+
+    from jaxgear import _plot_orbits as O
+    from jaxgear import _plot_transient as T
+
+    for what, fig in _one_panel_figures():
+        assert len(_panels(fig)) == 1, what
+        assert not any(re.match(r"\(\w+\)", t) for t in _left_titles(fig)), (what, _left_titles(fig))
+    h = _history()
+    one = types.SimpleNamespace(**{**vars(h), "q": h.q[:, :1], "force": h.force[:, :1],
+                                   "half_backlash": B[:1], "mean_force": h.mean_force[:1], "names": ("m1",)})
+    lettered = {
+        "simulate, one mesh": (P.time_history_figure(one, mesh_frequencies_hz=FM[:1]), ["(a)", "(b)", "(c)", "(d)"]),
+        "spectrogram, one mesh": (T.spectrogram_figure(_transient_n(1, ("m1",))), ["(a)", "(b)"]),
+        "force, two meshes": (T.force_figure(_transient()), ["(a)", "(b)"]),
+        "branch, two coordinates": (O.branch_figure(_s_branch()), ["(a)", "(b)"]),
+    }
+    for what, (fig, want) in lettered.items():
+        got = sorted(re.match(r"\(\w+\)", t).group(0) for t in _left_titles(fig) if re.match(r"\(\w+\)", t))
+        assert got == want, (what, got)
+
+
+def _s_branch():
+    """An S-shaped branch (rms in m against rpm): folds at s = -1 (right, F1, 7133 rpm) and
+    s = +1 (left, F2, 6867 rpm), each with the curve running on beside it."""
+    s = np.linspace(-1.8, 1.8, 121)
+    x = 7000.0 + 200.0 * (s ** 3 / 3 - s)
+    rms = np.c_[8.0 + 3.0 * s, 0.8 * (8.0 + 3.0 * s)] * 1e-6
+    bif = [types.SimpleNamespace(kind="fold", value=float(x[i]), rms=rms[i], multipliers=np.zeros(4))
+           for i in (int(np.argmin(abs(s + 1))), int(np.argmin(abs(s - 1))))]
+    return types.SimpleNamespace(values=x, rms=rms, stable=np.abs(s) > 1, parameter="rpm", names=("m1", "m2"),
+                                 bifurcations=bif, multipliers=np.zeros((s.size, 4), complex))
+
+
+def test_fold_labels_keep_off_the_curve():
+    """branch.png: no fold label's text box holds a point of any drawn curve (each line
+    sampled every 0.5 px along its path) or a marker, nor another label; each stays inside
+    its panel and is joined to its fold by a leader."""
+    from matplotlib.text import Text
+
+    from jaxgear import _plot_orbits as O
+
+    fig = O.branch_figure(_s_branch())
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    for ax in _panels(fig):
+        labels = [t for t in ax.texts if t.get_text().startswith("F")]
+        assert [t.get_text()[:3] for t in labels] == ["F1:", "F2:"]
+        boxes = [Text.get_window_extent(t, r) for t in labels]
+        assert not _overlap(*boxes)
+        frame = ax.get_window_extent(r)
+        for t, box in zip(labels, boxes):
+            assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            for ln in ax.get_lines():
+                xy = ln.get_transform().transform(np.column_stack([ln.get_xdata(), ln.get_ydata()]))
+                if ln.get_linestyle() not in ("None", ""):
+                    step = np.r_[0.0, np.cumsum(np.hypot(*np.diff(xy, axis=0).T))]
+                    u = np.arange(0.0, step[-1], 0.5)
+                    xy = np.column_stack([np.interp(u, step, xy[:, 0]), np.interp(u, step, xy[:, 1])])
+                inside = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
+                assert not inside.any(), (t.get_text(), ln.get_label())
+            assert t.arrow_patch is not None
+
+
+def test_graph_meshes_are_labelled_by_their_names():
+    """A train whose meshes are not the paper's m1, m2 shows their names on every plot, never
+    q1..q6 or F1..F6; the paper's train keeps q1, q2, F1, F2."""
+    import re
+
+    from jaxgear import _plot_orbits as O
+    from jaxgear import _plot_transient as T
+
+    paper = re.compile(r"(?<!\()\b(q|F|b|Fbar|fm)[1-9]\b")      # not the panel letters (b1)
+    res = _transient_n(6, PLANET)
+    h = _history()
+    named = types.SimpleNamespace(**{**vars(h), "names": ("stage.sp1", "stage.rp1")})
+    br = _s_branch()
+    br_named = types.SimpleNamespace(**{**vars(br), "names": ("stage.sp1", "stage.rp1")})
+    sweep_named = types.SimpleNamespace(rpm=br.values, rms=br.rms, names=("stage.sp1", "stage.rp1"))
+    figs = {"displacements": T.displacement_figure(res), "forces": T.force_figure(res),
+            "spectrograms": T.spectrogram_figure(res),
+            "simulate": P.time_history_figure(named, mesh_frequencies_hz=[FM[0], FM[0]]),
+            "branch": O.branch_figure(br_named), "sweep": P.sweep_figure([("up", sweep_named, {})])}
+    for what, fig in figs.items():
+        texts = [t for t in _texts(fig) if not re.match(r"(F|PD|NS|L)\d+: ", t)]   # F1: the first fold
+        assert not [t for t in texts if paper.search(t)], (what, [t for t in texts if paper.search(t)])
+        need = PLANET if what in ("displacements", "forces", "spectrograms") else PLANET[:2]
+        for n in need:
+            assert any(t.startswith(n + ":") for t in texts), (what, n)
+    # two meshes of one frequency: one mark, both names
+    marks = [t for t in _texts(figs["simulate"]) if t.startswith("fm")]
+    assert set(marks) == {"fm stage.sp1 & stage.rp1"}
+    # the paper's notation for the paper's meshes
+    fig = T.force_figure(_transient())
+    assert [a.get_ylabel() for a in _panels(fig)] == ["F1 (kN)", "F2 (kN)"]
+    fig = O.branch_figure(br)
+    assert [a.get_ylabel() for a in _panels(fig)] == ["q1 rms (um)", "q2 rms (um)"]

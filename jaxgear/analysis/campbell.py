@@ -6,7 +6,9 @@ excitation is a line ``f = order * rpm / 60`` in the (speed, frequency) plane, w
 the order counted per motor revolution:
 
 * mesh j and its harmonics: ``k * mesh_orders[j]``, k = 1..``harmonics``
-  (labels ``"m1 x1"``, ``"m1 x2"``, ... by mesh name);
+  (labels ``"m1 x1"``, ``"m1 x2"``, ... by mesh name). Meshes whose orders agree to
+  :data:`ORDER_RTOL` (the meshes of a planetary stage all share one) are one line,
+  labelled with their names joined (:func:`join_names`: ``"stage.sp1-3 & stage.rp1-3 x1"``);
 * the motor ripple: ``k * Ze`` for every ripple harmonic of the motor, at least the
   first (labels ``"ripple x1"``, ...), whatever the ripple amplitude.
 
@@ -33,16 +35,21 @@ class Order:
     """One excitation line of the diagram.
 
     Attributes:
-        label: ``"<mesh> x<k>"`` or ``"ripple x<k>"``.
+        label: ``"<source> x<k>"``: ``"m1 x1"``, ``"stage.sp1-3 & stage.rp1-3 x1"``,
+            ``"ripple x1"``.
         order: excitation frequency per motor revolution (f = order * rpm / 60).
-        source: the mesh name, or ``"ripple"``.
+        source: the mesh name, the names of the meshes that share this order joined
+            (:func:`join_names`), or ``"ripple"``.
         harmonic: k.
+        meshes: the names of the meshes of this line, in the train's order (empty for
+            the ripple).
     """
 
     label: str
     order: float
     source: str
     harmonic: int
+    meshes: tuple = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,15 +136,64 @@ def _check_range(rpm_min, rpm_max):
     return lo, hi
 
 
+#: Mesh orders within this relative difference are one excitation line (one label, one
+#: crossing per mode): they excite the same frequency at every speed.
+ORDER_RTOL = 1e-6
+
+
+def join_names(names) -> str:
+    """Names joined for one label, runs of numbered names as ranges.
+
+    ``("stage.sp1", "stage.rp1", "stage.sp2", "stage.rp2", "stage.sp3", "stage.rp3")``
+    gives ``"stage.sp1-3 & stage.rp1-3"``; names that do not end in a number, or fewer
+    than three numbers that run on, are listed as they are (``"m1 & m3"``). Stems keep
+    the order in which they first appear. ``" & "``, not a comma, so that the label
+    reads as one item in a comma-separated list.
+    """
+    import re
+
+    stems: dict = {}
+    for n in names:
+        m = re.fullmatch(r"(.*?)(\d+)", n)
+        stem, num = (m.group(1), int(m.group(2))) if m else (n, None)
+        stems.setdefault(stem, []).append((num, n))
+    parts = []
+    for stem, items in stems.items():
+        nums = [k for k, _ in items]
+        if None in nums or len(items) < 3 or nums != list(range(nums[0], nums[0] + len(nums))):
+            parts += [n for _, n in items]
+        else:
+            parts.append(f"{stem}{nums[0]}-{nums[-1]}")
+    return " & ".join(parts)
+
+
+def mesh_groups(names, orders, rtol: float = ORDER_RTOL) -> list:
+    """[(order, (name, ...)), ...]: the meshes grouped by equal order (to ``rtol``),
+    each group in the train's mesh order, the groups in the order of their first mesh."""
+    groups: list = []
+    for name, o in zip(names, (float(x) for x in orders)):
+        for g in groups:
+            if abs(o - g[0]) <= rtol * max(abs(o), abs(g[0])):
+                g[1].append(name)
+                break
+        else:
+            groups.append((o, [name]))
+    return [(o, tuple(n)) for o, n in groups]
+
+
 def excitation_orders(system, harmonics: int = 3) -> tuple:
-    """The excitation lines of ``system``: mesh orders x 1..harmonics, then ripple k Ze."""
+    """The excitation lines of ``system``: mesh orders x 1..harmonics, then ripple k Ze.
+
+    Meshes with the same order (:data:`ORDER_RTOL`) make one line per harmonic.
+    """
     if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)) or harmonics < 1:
         raise ParameterError(f"harmonics = {harmonics!r}: need a whole number >= 1")
     train = as_train(system)
     out = []
-    for name, o in zip(train.mesh_names, train.mesh_orders):
+    for o, names in mesh_groups(train.mesh_names, train.mesh_orders):
+        source = join_names(names)
         for k in range(1, int(harmonics) + 1):
-            out.append(Order(f"{name} x{k}", k * float(o), name, k))
+            out.append(Order(f"{source} x{k}", k * o, source, k, names))
     ze = float(np.asarray(train.motor.ze))
     n_ripple = max(1, int(np.size(np.asarray(train.motor.ripple))))
     for k in range(1, n_ripple + 1):
@@ -180,4 +236,5 @@ def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> Campb
                           crossings=tuple(crossings))
 
 
-__all__ = ["CampbellResult", "Crossing", "Order", "campbell", "excitation_orders"]
+__all__ = ["CampbellResult", "Crossing", "Order", "campbell", "excitation_orders", "join_names", "mesh_groups",
+           "ORDER_RTOL"]
