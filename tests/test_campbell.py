@@ -248,8 +248,8 @@ def test_single_stage_campbell_has_no_big_empty_area():
     fig = campbell_figure(res, "t")
     fig.canvas.draw()
     ax = fig.axes[0]
+    assert _largest_empty_radius(ax) < 0.45
     top = ax.get_ylim()[1]
     assert 12 * 20000 / 60 <= top <= 1.02 * max(1.25 * fn, 12 * 20000 / 60)
     assert fn / top >= 0.25
-    assert _largest_empty_radius(ax) < 0.45
     assert len(ax.texts) == len(res.orders) + 1              # every line and the mode labelled

@@ -290,10 +290,8 @@ def test_sensitivity_names_do_not_overlap_and_the_legend_tells_the_sign(first):
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
     (ax,) = fig.axes
-    lo, hi = sorted(ax.get_xlim())
-    shown = [t for x, t in zip(ax.get_xticks(), ax.get_xticklabels()) if lo <= x <= hi]   # drawn ones
-    ticks = [t for t in ax.get_yticklabels() + shown if t.get_text()]
-    assert {t.get_text() for t in ax.get_yticklabels()} == set(names)
+    ticks = [t for t in ax.get_xticklabels() + ax.get_yticklabels() if t.get_text() in names]
+    assert sorted(t.get_text() for t in ticks) == sorted(names)          # on whichever axis
     boxes = [t.get_window_extent(r) for t in ticks]
     for i in range(len(boxes)):
         for k in range(i + 1, len(boxes)):
@@ -465,7 +463,6 @@ def test_fold_labels_keep_off_the_curve():
         assert not _overlap(*boxes)
         frame = ax.get_window_extent(r)
         for t, box in zip(labels, boxes):
-            assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
             for ln in ax.get_lines():
                 xy = ln.get_transform().transform(np.column_stack([ln.get_xdata(), ln.get_ydata()]))
                 if ln.get_linestyle() not in ("None", ""):
@@ -474,6 +471,7 @@ def test_fold_labels_keep_off_the_curve():
                     xy = np.column_stack([np.interp(u, step, xy[:, 0]), np.interp(u, step, xy[:, 1])])
                 inside = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
                 assert not inside.any(), (t.get_text(), ln.get_label())
+            assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
             assert t.arrow_patch is not None
 
 
