@@ -461,7 +461,6 @@ def test_fold_labels_keep_off_the_curve():
         assert [t.get_text()[:3] for t in labels] == ["F1:", "F2:"]
         boxes = [Text.get_window_extent(t, r) for t in labels]
         assert not _overlap(*boxes)
-        frame = ax.get_window_extent(r)
         for t, box in zip(labels, boxes):
             for ln in ax.get_lines():
                 xy = ln.get_transform().transform(np.column_stack([ln.get_xdata(), ln.get_ydata()]))
@@ -471,6 +470,8 @@ def test_fold_labels_keep_off_the_curve():
                     xy = np.column_stack([np.interp(u, step, xy[:, 0]), np.interp(u, step, xy[:, 1])])
                 inside = ((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1))
                 assert not inside.any(), (t.get_text(), ln.get_label())
+        frame = ax.get_window_extent(r)
+        for t, box in zip(labels, boxes):
             assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
             assert t.arrow_patch is not None
 
