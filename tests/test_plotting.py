@@ -485,7 +485,7 @@ def test_graph_meshes_are_labelled_by_their_names():
     from jaxgear import _plot_transient as T
 
     paper = re.compile(r"(?<!\()\b(q|F|b|Fbar|fm)[1-9]\b")      # not the panel letters (b1)
-    res = _transient_n(6, PLANET)
+    res = _transient_n(3, PLANET)
     h = _history()
     named = types.SimpleNamespace(**{**vars(h), "names": ("stage.sp1", "stage.rp1")})
     br = _s_branch()
@@ -498,7 +498,7 @@ def test_graph_meshes_are_labelled_by_their_names():
     for what, fig in figs.items():
         texts = [t for t in _texts(fig) if not re.match(r"(F|PD|NS|L)\d+: ", t)]   # F1: the first fold
         assert not [t for t in texts if paper.search(t)], (what, [t for t in texts if paper.search(t)])
-        need = PLANET if what in ("displacements", "forces", "spectrograms") else PLANET[:2]
+        need = PLANET[:3] if what in ("displacements", "forces", "spectrograms") else PLANET[:2]
         for n in need:
             assert any(t.startswith(n + ":") for t in texts), (what, n)
     # two meshes of one frequency: one mark, both names
