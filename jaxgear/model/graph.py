@@ -42,7 +42,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
-from .params import MeshExcitation, Motor, check_motor_loads
+from .params import MeshExcitation, Motor, _leaf, check_motor_loads
 
 GROUND = "ground"
 
@@ -89,8 +89,10 @@ class Body(eqx.Module):
     """
 
     name: str = eqx.field(static=True)
-    inertia: float
-    mass: float = 0.0
+    # numbers become array leaves (jaxgear.model.params._leaf): a float field is static under
+    # jit, and trains differing only in a value would compile every integrator again
+    inertia: float = eqx.field(converter=_leaf)
+    mass: float = eqx.field(default=0.0, converter=_leaf)
 
     def __check_init__(self):
         check_positive(f"body.{self.name}.inertia", self.inertia, "kg m^2")
@@ -109,8 +111,8 @@ class Shaft(eqx.Module):
 
     name: str = eqx.field(static=True)
     bodies: tuple = eqx.field(static=True)
-    stiffness: float
-    damping: float | None = None
+    stiffness: float = eqx.field(converter=_leaf)
+    damping: float | None = eqx.field(default=None, converter=_leaf)
 
     def __check_init__(self):
         check_positive(f"shaft.{self.name}.stiffness", self.stiffness, "N m/rad")
@@ -166,13 +168,13 @@ class Mesh(eqx.Module):
     bodies: tuple = eqx.field(static=True)
     teeth: tuple = eqx.field(static=True)
     base_radius: jnp.ndarray
-    half_backlash: float
+    half_backlash: float = eqx.field(converter=_leaf)
     excitation: MeshExcitation
     carrier: str | None = eqx.field(static=True, default=None)
-    carrier_radius: float = 0.0
-    pressure_angle: float = 0.0
+    carrier_radius: float = eqx.field(default=0.0, converter=_leaf)
+    pressure_angle: float = eqx.field(default=0.0, converter=_leaf)
     internal: bool = eqx.field(static=True, default=False)
-    phase: float = 0.0
+    phase: float = eqx.field(default=0.0, converter=_leaf)
     tooth: tuple | None = eqx.field(static=True, default=None, converter=_tooth_tuple)
 
     @property
@@ -278,8 +280,8 @@ class GearTrain(eqx.Module):
         self.motor = motor
         self.motor_body = motor_body
         self.load_body = load_body
-        self.alpha = alpha
-        self.beta = beta
+        self.alpha = _leaf(alpha)
+        self.beta = _leaf(beta)
         self.name = name
         self.structure = _analyse(self) if structure is None else structure
 

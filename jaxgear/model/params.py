@@ -62,6 +62,20 @@ def _as_array(x):
     return jnp.asarray(x, dtype=float)
 
 
+def _leaf(x):
+    """A number as a float64 0-d array (arrays, tracers and None pass through).
+
+    A Python float in an ``eqx.Module`` is static under ``jit``: two trains that differ only
+    in a value (train B against A, 70 against 200 N m, an inertia) compiled every integrator
+    again. As an array leaf, the value is traced and the compiled programs are shared.
+    (Ze and t_star stay as given: the period and the sweeps' excitation table need them
+    concrete.)
+    """
+    if x is None or isinstance(x, bool) or not isinstance(x, (int, float, np.number)):
+        return x
+    return jnp.asarray(x, dtype=float)
+
+
 def _check_same_length(names_values):
     lengths = {n: np.shape(v) for n, v in names_values}
     shapes = set(lengths.values())
@@ -113,15 +127,15 @@ class MeshExcitation(eqx.Module):
         if theta is None:
             theta = np.zeros(np.shape(upsilon))
         self.name = name
-        self.kbar = kbar
+        self.kbar = _leaf(kbar)
         self.kappa = _as_array(kappa)
         self.phi = _as_array(phi)
-        self.dbar = dbar
+        self.dbar = _leaf(dbar)
         self.delta = _as_array(delta)
         self.psi = _as_array(psi)
         self.upsilon = _as_array(upsilon)
         self.theta = _as_array(theta)
-        self.load = load
+        self.load = _leaf(load)
 
     def __check_init__(self):
         p = self.name
@@ -228,15 +242,15 @@ class Motor(eqx.Module):
 
     def __init__(self, torque, ripple=0.0, ze=12.0, ripple_phase=None, regen_torque=None,
                  t_star=float("inf"), ramp=0.0, ripple_map_torque=None, ripple_map_ratio=None):
-        self.torque = torque
+        self.torque = _leaf(torque)
         self.ripple = jnp.atleast_1d(_as_array(ripple))
         if ripple_phase is None:
             ripple_phase = np.zeros(np.shape(self.ripple))
         self.ripple_phase = jnp.atleast_1d(_as_array(ripple_phase))
         self.ze = ze
-        self.regen_torque = torque if regen_torque is None else regen_torque
+        self.regen_torque = self.torque if regen_torque is None else _leaf(regen_torque)
         self.t_star = t_star
-        self.ramp = ramp
+        self.ramp = _leaf(ramp)
         self.ripple_map_torque = None if ripple_map_torque is None else _as_array(ripple_map_torque)
         self.ripple_map_ratio = None if ripple_map_ratio is None else _as_array(ripple_map_ratio)
 
@@ -515,16 +529,16 @@ class Drivetrain(eqx.Module):
     teeth: tuple = eqx.field(static=True)
 
     def __init__(self, I1, I23, I4, radii, half_backlash, meshes, motor, kt, alpha, beta, teeth):
-        self.I1 = I1
-        self.I23 = I23
-        self.I4 = I4
+        self.I1 = _leaf(I1)
+        self.I23 = _leaf(I23)
+        self.I4 = _leaf(I4)
         self.radii = _as_array(radii)
         self.half_backlash = _as_array(half_backlash)
         self.meshes = tuple(meshes)
         self.motor = motor
-        self.kt = kt
-        self.alpha = alpha
-        self.beta = beta
+        self.kt = _leaf(kt)
+        self.alpha = _leaf(alpha)
+        self.beta = _leaf(beta)
         self.teeth = tuple(int(z) for z in teeth)
 
     def __check_init__(self):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import equinox as eqx
+import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError
@@ -164,4 +165,5 @@ def paper_train(train: str = "A", torque: float = 200.0, *, damping: str = "stea
 def with_driveline_frequency(system: Drivetrain, fd_hz: float) -> Drivetrain:
     """``system`` with kt set so that the 3-DOF driveline mode is at ``fd_hz`` (Hz)."""
     kt = driveline_stiffness_for_frequency(system, fd_hz)
-    return eqx.tree_at(lambda s: s.kt, system, kt)
+    # an array leaf, not a float (static under jit: each train's kt compiled its own programs)
+    return eqx.tree_at(lambda s: s.kt, system, jnp.asarray(kt, float))
