@@ -19,8 +19,10 @@ RPM = np.arange(1000.0, 5001.0, 100.0)          # 41 speeds, rev/min
 
 
 def study(values, names, *, rms=None, method="mc", samples=None, seed=1, complete=None, objective=None,
-          gradient=None, parameters=None, band=None, branches=("up", "down"), title="synthetic train"):
-    """A Dataset with the study schema: ``values`` (N, P) in SI units; ``rms`` (N, B, S, C)."""
+          gradient=None, parameters=None, band=None, branches=("up", "down"), title="synthetic train",
+          motion=None):
+    """A Dataset with the study schema: ``values`` (N, P) in SI units; ``rms`` (N, B, S, C);
+    ``motion`` (N, B, S, 2), default NI below 3000 rpm and SSI on mesh 1 from there."""
     values = np.asarray(values, float)
     n, p = values.shape
     b, s = len(branches), RPM.size
@@ -30,8 +32,10 @@ def study(values, names, *, rms=None, method="mc", samples=None, seed=1, complet
         rms = np.broadcast_to(1e-6 * (1 + 0.2 * np.sin(RPM / 700.0))[None, None, :, None], (n, b, s, 3)).copy()
     rng = np.random.default_rng(seed)
     ratio = 1.5 + rng.random((n, b, s, 2))
-    motion = np.zeros((n, b, s, 2), np.int8)
-    motion[:, :, 20:, 0] = 1
+    if motion is None:
+        motion = np.zeros((n, b, s, 2), np.int8)
+        motion[:, :, 20:, 0] = 1
+    motion = np.asarray(motion, np.int8)
     complete = np.ones(n, bool) if complete is None else np.asarray(complete, bool)
     rms = np.asarray(rms, float).copy()
     rms[~complete] = np.nan
@@ -71,8 +75,9 @@ def step(lo_value, hi_value, at_rpm):
 
 
 def jump_study(**kw):
-    """Design 0 smooth; 1: up jumps down at 3050, down jumps up at 2550 (hysteresis in
-    2600-3000); 2: a jump at 4550 only (both branches); 3: incomplete."""
+    """Design 0 smooth (separation from 3000 rpm on, no step); 1: up jumps down at 3050,
+    down jumps up at 2550 (hysteresis in 2600-3000), separating from 3000 rpm on; 2: a jump
+    at 4550 only (both branches), where mesh 1 starts to separate; 3: incomplete."""
     n = 4
     rms = np.empty((n, 2, RPM.size, 3))
     smooth = 1e-6 * (1 + 0.1 * np.sin(RPM / 900.0))
@@ -80,8 +85,11 @@ def jump_study(**kw):
     rms[1, 0, :, 0] = step(3e-6, 1e-6, 3050.0)       # up: on the upper branch until 3000, falls after
     rms[1, 1, :, 0] = step(3e-6, 1e-6, 2550.0)       # down: jumps up below 2600
     rms[2, :, :, 0] = step(1e-6, 2e-6, 4550.0)
+    motion = np.zeros((n, 2, RPM.size, 2), np.int8)
+    motion[:, :, 20:, 0] = 1                         # SSI on mesh 1 from 3000 rpm
+    motion[2, :, :, 0] = step(0, 1, 4550.0)          # design 2: SSI only from 4600 rpm
     values = np.arange(n * 2, dtype=float).reshape(n, 2) + 1.0
-    return study(values, ["I1", "ripple"], rms=rms, complete=[True, True, True, False], **kw)
+    return study(values, ["I1", "ripple"], rms=rms, complete=[True, True, True, False], motion=motion, **kw)
 
 
 # ---- summaries ----------------------------------------------------------------------------
@@ -99,6 +107,36 @@ def test_summaries_jump_and_hysteresis():
     assert np.all((s.force_max.values >= 1.5) & (s.force_max.values <= 2.5))
     assert s.attrs["band"] == [1000.0, 5000.0]
     assert s.worst_motion.sel(mesh="m1").values.tolist() == [1, 1, 1]
+
+
+def test_a_jump_is_a_change_of_branch_not_a_steep_flank():
+    """A 50 % rise between two speeds is a jump only with a change of motion type at it or
+    next to it, or where the up and down sweeps coexist apart: a steep flank of a linear
+    response (no separation) or of a separated one (SSI throughout) is not."""
+    rise = step(1e-6, 1.5e-6, 3050.0)                # a 33 % step between 3000 and 3100 rpm
+    n = 5
+    rms = np.broadcast_to(rise[None, None, :, None], (n, 1, RPM.size, 3)).copy()
+    motion = np.zeros((n, 1, RPM.size, 2), np.int8)  # 0: NI everywhere (a linear flank)
+    motion[1, 0, :, 1] = step(0, 1, 3050.0)          # 1: mesh 2 separates across the step
+    motion[2, 0, :, 0] = step(0, 1, 2950.0)          # 2: separation starts one speed before it
+    motion[3] = 1                                    # 3: SSI throughout: a flank of a separated response
+    motion[4, 0, :, 0] = step(0, 1, 3350.0)          # 4: separation starts three speeds after it
+    s = rp.summaries(study(np.ones((n, 1)), ["I1"], rms=rms, branches=("up",), motion=motion))
+    assert s.jump.values.tolist() == [False, True, True, False, False]
+    np.testing.assert_array_equal(s.jump_rpm.values[:, 0], [np.nan, 3050.0, 3050.0, np.nan, np.nan])
+    # two branches that part: the step leaves a speed where the sweeps coexist apart
+    both = np.empty((3, 2, RPM.size, 3))
+    both[:] = rise[None, None, :, None]
+    both[1, 1, :, 0] = step(1e-6, 1.5e-6, 2550.0)    # 1: down falls at 2550, up at 3050: apart in 2600-3000
+    both[2, 0, :, 0] = step(1e-6, 1.2e-6, 3050.0)    # 2: up and down differ by 20 % < 25 % above 3000
+    ds = study(np.ones((3, 1)), ["I1"], rms=both, motion=np.zeros((3, 2, RPM.size, 2), np.int8))
+    s2 = rp.summaries(ds)
+    assert s2.jump.values.tolist() == [False, True, False] and s2.hysteresis.values.tolist() == [False, True, False]
+    np.testing.assert_array_equal(s2.jump_rpm.values[1], [3050.0, 2550.0])
+    # a store without motion: coexistence only
+    assert rp.summaries(ds.drop_vars("motion")).jump.values.tolist() == [False, True, False]
+    assert not rp.summaries(study(np.ones((n, 1)), ["I1"], rms=rms, branches=("up",),
+                                  motion=motion).drop_vars("motion")).jump.values.any()
 
 
 def test_band_restriction_excludes_outside_jump():
@@ -133,7 +171,9 @@ def test_single_branch_has_no_hysteresis():
     n = 2
     rms = np.full((n, 1, RPM.size, 3), 1e-6)
     rms[1, 0, :, 0] = step(1e-6, 3e-6, 2050.0)
-    s = rp.summaries(study(np.ones((n, 1)), ["I1"], rms=rms, branches=("up",)))
+    motion = np.zeros((n, 1, RPM.size, 2), np.int8)
+    motion[1, 0, :, 0] = step(0, 1, 2050.0)          # design 1 separates where it jumps
+    s = rp.summaries(study(np.ones((n, 1)), ["I1"], rms=rms, branches=("up",), motion=motion))
     assert s.jump.values.tolist() == [False, True]
     assert not s.hysteresis.values.any()
     bands = rp.percentile_bands(study(np.ones((n, 1)), ["I1"], rms=rms, branches=("up",)))

@@ -99,7 +99,7 @@ def cmd_study(args) -> int:
     if args.threshold is not None:
         raise ParameterError("--threshold goes with `jaxgear study report`")
     from ..study import STOP
-    from ..study.runner import run_study
+    from ..study.runner import EXECUTOR_NONE, run_study
     from ..study.spec import read_spec
 
     spec = read_spec(args.spec)
@@ -111,6 +111,15 @@ def cmd_study(args) -> int:
                                                         else "must be >= 1"))
     STOP.clear()
     run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress())
+    if run.executor == EXECUTOR_NONE:           # --resume of a finished store: nothing computed or written
+        if args.json:
+            print(json.dumps({"store": run.store, "designs": run.designs, "done_before": run.done_before,
+                              "computed": 0, "batches": 0, "stopped": False, "complete": True,
+                              "executor": run.executor, "spec_fingerprint": spec.fingerprint()}))
+        else:
+            print(f"study {spec.source}: store {run.store} is complete ({run.designs} of {run.designs} designs);"
+                  " nothing to compute, nothing written")
+        return 0
     payload = {"store": run.store, "designs": run.designs, "done_before": run.done_before,
                "computed": run.computed, "batches": run.batches, "seconds": run.seconds,
                "designs_per_second": run.rate, "stopped": run.stopped, "complete": run.complete,

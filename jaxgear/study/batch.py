@@ -14,6 +14,8 @@ inputs that change between designs: one compilation serves every batch of a stud
 
 from __future__ import annotations
 
+import dataclasses
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
@@ -111,6 +113,9 @@ def sweep_batch(base, model: GearTrainModel, names, values, rpm, windows: Window
     """
     values = jnp.asarray(values, float)
     w1 = rpm_to_rad_s(jnp.asarray(np.asarray(rpm, float)))
+    # the windows are static: drop their note (text only), so that studies whose windows
+    # count the same steps share one compiled program
+    windows = dataclasses.replace(windows, note="")
     stats, finite = _batch(model, base, tuple(names), factors, values, w1, tuple(directions), windows)
     out = {k: np.asarray(v) for k, v in stats.items()}
     ok = np.asarray(finite) & np.all(np.isfinite(out["rms"]), axis=-1)

@@ -183,15 +183,28 @@ def summaries(ds, *, band=None, coordinate=0, jump_rtol: float = 0.25) -> xr.Dat
             :func:`study_band`).
         coordinate: the rms coordinate (index or name) that ``band_max``, ``jump`` and
             ``hysteresis`` use (0: the first mesh deflection).
-        jump_rtol: a step between adjacent speeds, or between the two branches, counts
+        jump_rtol: a step between adjacent speeds, or between the two branches, is large
             when it exceeds this fraction of the larger of the two rms values.
+
+    A jump is a change of branch, not a steep flank: a resonance flank of a linear
+    response sampled every 50 rpm can rise by far more than 25 % per step. A large step
+    between adjacent speeds of a branch is a jump only when
+
+    * the motion type (``motion``: NI, SSI, DSI of any mesh) changes across the step or
+      across a neighbouring one (tooth separation appears or disappears; on a coarse grid
+      the separation that starts a jump is often seen one speed before the step: Fig. 2's
+      up sweep separates at 7050 rpm and jumps between 7050 and 7100), or
+    * the up and down sweeps coexist apart (differ by more than ``jump_rtol`` of the
+      larger) at one end of the step: the step leaves or reaches a speed with two branches.
+
+    In this model the only nonlinearity is the backlash, so coexisting branches and
+    jumps need tooth separation; a store without ``motion`` has only the second test.
 
     Returns a Dataset over ``design`` (the complete ones, in order) with
         ``band_max``: max of rms[coordinate] over branches and the speeds in the band (m or rad);
         ``force_max``: max of ``max_force_ratio`` over branches, speeds in the band and meshes (-);
-        ``jump`` (bool): on some branch two adjacent speeds in the band differ by more than
-            ``jump_rtol`` of the larger rms;
-        ``jump_rpm`` (design, branch): the speed midway across the largest such step
+        ``jump`` (bool): some branch has a jump (above) between adjacent speeds in the band;
+        ``jump_rpm`` (design, branch): the speed midway across the largest such jump
             (rev/min), NaN if none;
         ``hysteresis`` (bool): the up and down rms differ by more than ``jump_rtol`` of the
             larger at some speed in the band (False when the study has one branch only);
@@ -207,30 +220,44 @@ def summaries(ds, *, band=None, coordinate=0, jump_rtol: float = 0.25) -> xr.Dat
     rpm = np.asarray(dc["rpm"].values, float)
     inside = np.flatnonzero(_in_band(rpm, (lo, hi)))
     branches = _branches(dc)
-    r = np.asarray(dc["rms"].isel(coordinate=c).transpose("design", "branch", "rpm").values, float)
-    r = r[:, :, inside]                                        # (N, B, S_band)
-    n = r.shape[0]
+    full = np.asarray(dc["rms"].isel(coordinate=c).transpose("design", "branch", "rpm").values, float)
+    r = full[:, :, inside]                                     # (N, B, S_band)
+    n, s_all = r.shape[0], full.shape[2]
+    two = "up" in branches and "down" in branches
     with np.errstate(invalid="ignore"):
         band_max = _nanmax(r.reshape(n, -1))
         f = np.asarray(dc["max_force_ratio"].transpose("design", "branch", "rpm", "mesh").values, float)
         force_max = _nanmax(f[:, :, inside, :].reshape(n, -1))
-        # adjacent speeds of the band: consecutive grid indices both inside it
+        # coexistence (N, S): the up and down sweeps apart at a speed of the grid
+        coexist = np.zeros((n, s_all), bool)
+        if two:
+            u, d = full[:, branches.index("up")], full[:, branches.index("down")]
+            coexist = np.abs(u - d) > jump_rtol * np.maximum(u, d)
+        # steps between neighbouring speeds of the whole grid (N, B, S - 1), then those
+        # with both speeds inside the band
         jump_rpm = np.full((n, len(branches)), np.nan)
         jump = np.zeros(n, bool)
-        if inside.size > 1:
-            step = np.abs(np.diff(r, axis=2))
-            bigger = np.maximum(r[:, :, 1:], r[:, :, :-1])
-            mid = 0.5 * (rpm[inside][1:] + rpm[inside][:-1])
-            adjacent = np.diff(inside) == 1
-            counts = (step > jump_rtol * bigger) & adjacent[None, None, :]
+        if s_all > 1:
+            step = np.abs(np.diff(full, axis=2))
+            large = step > jump_rtol * np.maximum(full[:, :, 1:], full[:, :, :-1])
+            branch_change = coexist[:, None, 1:] | coexist[:, None, :-1]
+            if "motion" in dc:
+                mo = np.asarray(dc["motion"].transpose("design", "branch", "rpm", "mesh").values)
+                changed = np.any(mo[:, :, 1:] != mo[:, :, :-1], axis=3)           # across step k
+                near = changed.copy()
+                near[:, :, 1:] |= changed[:, :, :-1]                              # or step k - 1
+                near[:, :, :-1] |= changed[:, :, 1:]                              # or step k + 1
+                branch_change = branch_change | near
+            in_band = np.zeros(s_all, bool)
+            in_band[inside] = True
+            pair = in_band[1:] & in_band[:-1]
+            counts = large & branch_change & pair[None, None, :]
             has = counts.any(axis=2)
             jump = has.any(axis=1)
             k = np.argmax(np.where(counts, step, -np.inf), axis=2)
+            mid = 0.5 * (rpm[1:] + rpm[:-1])
             jump_rpm = np.where(has, mid[k], np.nan)
-        hysteresis = np.zeros(n, bool)
-        if "up" in branches and "down" in branches:
-            u, d = r[:, branches.index("up")], r[:, branches.index("down")]
-            hysteresis = (np.abs(u - d) > jump_rtol * np.maximum(u, d)).any(axis=1)
+        hysteresis = coexist[:, inside].any(axis=1) if two else np.zeros(n, bool)
     out = xr.Dataset(
         {"band_max": ("design", band_max), "force_max": ("design", force_max),
          "jump": ("design", jump), "jump_rpm": (("design", "branch"), jump_rpm),

@@ -39,6 +39,9 @@ from .spec import StudySpec
 
 from . import STOP  # noqa: E402  (set by the command line's first Ctrl-C)
 
+#: :attr:`StudyRun.executor` of a resume that found every batch complete (nothing ran).
+EXECUTOR_NONE = "none: the store is complete"
+
 
 @dataclass
 class StudyRun:
@@ -53,7 +56,8 @@ class StudyRun:
         seconds: wall time of the computing (s).
         stopped: True when it stopped early (:data:`STOP`), the store complete up to
             the last finished batch.
-        executor: "local" or the Dask scheduler's address.
+        executor: "local, N threads", "dask ADDRESS", or :data:`EXECUTOR_NONE` when a
+            resume found every batch complete.
         windows: the windows' note.
     """
 
@@ -217,7 +221,8 @@ def _client(address):
 
 
 def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None = None,
-              jobs: int | None = None, progress=None, stop: threading.Event | None = None) -> StudyRun:
+              jobs: int | None = None, progress=None, stop: threading.Event | None = None,
+              on_batch=None) -> StudyRun:
     """Run (or, with ``resume``, continue) the study ``spec`` into the Zarr ``store``.
 
     Args:
@@ -232,9 +237,20 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
             the store, designs in the study, seconds since this run started.
         stop: an event; when set, the run ends after the running batches, which are
             written (default :data:`STOP`).
+        on_batch: callable(k, done, total), called in the thread that called
+            ``run_study``: with ``k = None`` once the store is in place (created, or
+            reopened by ``resume``) and before any batch is written, then with the batch
+            index ``k`` (designs ``k * batch`` to ``(k + 1) * batch - 1``) as soon as that
+            batch's rows and its ``complete`` flags are written (the batch is committed:
+            a kill after this call keeps it); ``done`` and ``total`` count designs as in
+            ``progress``. The run waits while it runs (the batches already started go on
+            in their threads or workers), so it may read the store, record progress, or
+            set ``stop``; tests use it to interrupt a run at a known point.
 
     Returns:
-        :class:`StudyRun`.
+        :class:`StudyRun`. Resuming a store whose batches are all complete computes and
+        writes nothing (``computed`` 0, ``executor`` "none: the store is complete"), and
+        calls neither ``progress`` nor ``on_batch``.
     """
     from . import store as st
     from ..model.graph import as_train
@@ -261,11 +277,17 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         done = np.zeros(n_batches, bool)
     todo = [k for k in range(n_batches) if not done[k]]
     done_before = int(sum(min(b, n - k * b) for k in range(n_batches) if done[k]))
+    if not todo:                                # a finished store: nothing to run, nothing written
+        return StudyRun(store=str(path), designs=n, done_before=done_before, computed=0, batches=0,
+                        seconds=0.0, stopped=False, executor=EXECUTOR_NONE, windows=windows.note,
+                        timing={"batches": []})
     complete = done_before
     t0 = time.perf_counter()
     timing = {"batches": []}
     if progress is not None:
         progress(complete, n, 0.0)
+    if on_batch is not None:
+        on_batch(None, complete, n)
 
     def finish(k, result):
         nonlocal complete
@@ -279,6 +301,8 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         timing["batches"].append(time.perf_counter() - t0)
         if progress is not None:
             progress(complete, n, time.perf_counter() - t0)
+        if on_batch is not None:
+            on_batch(k, complete, n)
 
     computed_batches = 0
     stopped = False
