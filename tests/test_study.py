@@ -168,15 +168,14 @@ def _files(path):
 def reference(tmp_path_factory):
     """An uninterrupted run of a 7-design study in 4 batches (the last one short, padded
     to the batch size), its spec file, and the ``on_batch`` calls of the run: (k, done,
-    total, batch k committed in the store when called)."""
+    total, the store's complete batches when called)."""
     d = tmp_path_factory.mktemp("study")
     raw = _raw(analysis__rpm=FIG2_RPM, sampling__samples=7, run={"batch": 2})
     (d / "spec.toml").write_text(_toml(raw))
     calls = []
 
     def on_batch(k, done, total):
-        committed = None if k is None else bool(st.completed_batches(d / "ref.zarr", 7, 2)[k])
-        calls.append((k, done, total, committed, (d / "ref.zarr" / "complete").exists()))
+        calls.append((k, done, total, st.completed_batches(d / "ref.zarr", 7, 2).tolist()))
 
     run = run_study(jg.read_study_spec(d / "spec.toml"), d / "ref.zarr", on_batch=on_batch)
     assert run.complete and run.computed == 7 and run.batches == 4
@@ -185,12 +184,13 @@ def reference(tmp_path_factory):
 
 def test_on_batch_is_called_once_the_store_is_in_place_then_after_each_commit(reference):
     _, _, calls = reference
-    assert calls[0] == (None, 0, 7, None, True)                      # the store exists, nothing written
+    assert calls[0] == (None, 0, 7, [False] * 4)                     # the store in place, no batch written
     ks = [c[0] for c in calls[1:]]
     assert sorted(ks) == [0, 1, 2, 3]
     sizes = {0: 2, 1: 2, 2: 2, 3: 1}
     assert [c[1] for c in calls[1:]] == np.cumsum([sizes[k] for k in ks]).tolist()
-    assert all(c[2] == 7 and c[3] for c in calls[1:])               # each batch committed when called
+    for j, (k, _, total, flags) in enumerate(calls[1:]):            # batch k committed when called, and
+        assert total == 7 and flags == [b in ks[:j + 1] for b in range(4)]   # only those called before
 
 
 def test_a_batch_gives_what_the_sweep_gives_for_each_design(reference):

@@ -53,7 +53,8 @@ def add_study_command(subparsers) -> argparse.ArgumentParser:
     c.add_argument("--jobs", type=int, default=None, metavar="N",
                    help="local batches run at once, one per thread (default: the number of cores)")
     c.add_argument("--resume", action="store_true",
-                   help="continue the store: keep its complete batches, compute the rest")
+                   help="continue the store: keep its complete batches, compute the rest (a finished"
+                        " store: says so and writes nothing)")
     c.add_argument("--threshold", type=float, default=None, metavar="UM",
                    help="(report) rms threshold in um for the probability of exceeding it")
     c.add_argument("--json", action="store_true", help="print the result as JSON")
