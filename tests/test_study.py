@@ -288,7 +288,7 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference, mon
             committed.append(k)
             if len(committed) == 1:
                 os.kill(os.getpid(), signal.SIGINT)
-                assert STOP.wait(600), "the command line's Ctrl-C handler did not set STOP"
+                assert STOP.wait(120), "the command line's Ctrl-C handler did not set STOP"
 
         return real(*args, on_batch=on_batch, **kw)
 
