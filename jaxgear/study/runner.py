@@ -209,10 +209,11 @@ def _client(address):
             raise ParameterError(f"--dask {address!r}: write local:N with N >= 1 worker processes")
         import os
 
-        # one XLA thread per worker process: the workers, not XLA, share the cores
-        os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+        # one XLA thread per worker process: the workers, not XLA, share the cores (in the
+        # workers' environment only: this process and what it starts later keep their own)
+        flags = os.environ.get("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=40)
+                               silence_logs=40, env={"XLA_FLAGS": flags})
         return Client(cluster), cluster
     try:
         return Client(address, timeout=30), None
