@@ -105,6 +105,26 @@ def check_interval(name: str, value, lo: float, hi: float, unit: str = "", why: 
     _require(name, arr, bad, unit, f"must lie in [{lo:g}, {hi:g}]" + (f" ({why})" if why else ""))
 
 
+def check_plausible(name: str, value, lo: float, hi: float, unit: str, why: str) -> None:
+    """Raise :class:`ParameterError` for entries of ``value`` outside ``[lo, hi]`` (``unit``):
+    a value no gear train has, most often a unit slip (mm or um typed as m, N/um as N/m).
+
+    Run after the sign and finiteness checks (it assumes finite entries). ``why`` says
+    what the range stands for and which slip it catches; it ends the message. The
+    ranges and their reasons: docs/model.md, "Validity ranges".
+    """
+    arr = _concrete(value)
+    if arr is None:
+        return
+    bad = np.isfinite(arr) & ((arr < lo) | (arr > hi))
+    if lo == 0:
+        _require(name, arr, bad, unit, f"above {hi:g}{_u(unit)}: {why}")
+    elif hi == np.inf:
+        _require(name, arr, bad, unit, f"below {lo:g}{_u(unit)}: {why}")
+    else:
+        _require(name, arr, bad, unit, f"outside [{lo:g}, {hi:g}]{_u(unit)}: {why}")
+
+
 def check_speed(name: str, rpm) -> None:
     """Raise :class:`ParameterError` unless every speed of ``rpm`` (rev/min) is finite,
     > 0 and <= :data:`MAX_SPEED_RPM` (docs/model.md, "Validity ranges").

@@ -431,3 +431,64 @@ def test_ltca_per_mesh_on_a_graph_uses_each_mesh_geometry_and_static_load():
     np.testing.assert_allclose(np.asarray(got.kappa), np.asarray(direct.kappa), rtol=1e-9)
     with pytest.raises(jg.ParameterError, match="pairs: mesh 'm1' has neither"):
         jg.with_ltca_excitations(train)
+
+
+# ---- labels and the driveline of a graph ------------------------------------------------------
+def test_mesh_labels_and_coordinate_labels():
+    """The labels the CLI's CSV and JSON columns (and the plots) use: the paper's q1, q2 for
+    meshes named m1, m2 in order (its train and the worked examples), q_NAME otherwise; shafts
+    by name."""
+    from jaxgear.examples import example_train
+    from jaxgear.model.graph import mesh_labels, paper_graph
+
+    paper = paper_graph(jg.paper_train("A", 200.0))
+    assert paper.mesh_labels() == ("q1", "q2") and paper.mesh_labels("F") == ("F1", "F2")
+    assert paper.coordinate_labels(True) == ("q1", "q2", "driveline")
+    stage = example_train("planetary")
+    assert stage.mesh_labels()[:2] == ("q_stage.sp1", "q_stage.rp1")
+    assert stage.mesh_labels("F") == tuple(f"F_{n}" for n in stage.mesh_names)
+    assert mesh_labels(("m1", "m3")) == ("q_m1", "q_m3")          # not m1, m2 in order
+
+
+def test_the_driveline_is_the_load_shaft():
+    """The transient's driveline xi is the shaft carrying the load to ground, not the first
+    [[shaft]] of the file: the compliant countershaft lists its countershaft first."""
+    from jaxgear.analysis import transient as T
+    from jaxgear.examples import example_train
+    from jaxgear.model.equations import prepare
+
+    train = example_train("compliant-countershaft")
+    assert train.shaft_names == ("countershaft", "driveline")
+    assert train.load_shaft == "driveline"
+    assert example_train("single-stage").load_shaft == "driveline"
+    assert example_train("three-stage").load_shaft == "driveline"
+    # without a [load] body: the shaft to ground on the slowest body (the output)
+    two = GearTrain((Body("pinion", I1), Body("wheel", I2)),
+                    (Mesh("m", ("pinion", "wheel"), (Z1, Z2), np.array([R1, R2]), 50e-6,
+                          _excitation(KBAR, 100.0 / R1 / KBAR)),),
+                    (Shaft("motor_mount", ("pinion", GROUND), 1e3), Shaft("axle", ("wheel", GROUND), 2e5)),
+                    jg.Motor(100.0), "pinion")
+    assert two.load_shaft == "axle"
+    # run_transient records it (the integration stubbed out: this checks the wiring only)
+    model = jg.make_model("3dof")
+    n = prepare(model, train)[1].n
+    got = {}
+
+    class Done(Exception):
+        pass
+
+    def fake_concat(histories, mean_force):
+        got["n"] = len(histories)
+        return "history"
+
+    import unittest.mock as mock
+
+    with mock.patch.object(T, "simulate", lambda *a, **k: mock.Mock(final_state=np.zeros(2 * n))), \
+            mock.patch.object(T, "_concat", fake_concat):
+        res = T.run_transient(train, model, 5000.0, T.reversal(200.0, -200.0, 0.05), 0.1,
+                              start=np.zeros(2 * n))
+    assert res.driveline == "driveline" and got["n"] == 1
+    # the metrics read xi from that column
+    hist = mock.Mock(half_backlash=np.zeros(2), q=np.zeros((5, 4)),
+                     names=("m1", "m2", "countershaft", "driveline"))
+    assert T.driveline_column(hist, "driveline") == 3 and T.driveline_column(hist) == 2

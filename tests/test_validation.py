@@ -355,3 +355,106 @@ def test_a_transient_scenario_is_checked_before_any_work(monkeypatch):
         T.run_transient(s, m, 9000.0, T.reversal(200.0, -1e9, 0.05), 0.1)
     with pytest.raises(AssertionError, match="integrated"):     # valid: it goes on to work
         T.run_transient(s, m, 9000.0, T.reversal(200.0, -200.0, 0.05), 0.1)
+
+
+# ---- unit slips: plausibility ranges (docs/model.md, Validity ranges) --------------------------
+SLIPS = [  # (text in single-stage.toml, the slip, the start of the message, the hint)
+    ("half_backlash = 0.169e-3", "half_backlash = 40", "mesh.m1.half_backlash = 40.0 m: above", "is the unit m?"),
+    ("half_backlash = 0.169e-3", "half_backlash = 0.169", "mesh.m1.half_backlash = 0.169 m", "mm x 1e-3"),
+    ("base_radius_m = [0.028775, 0.117979]", "base_radius_m = [28.775, 117.979]",
+     "mesh.m1.base_radius_m[0] = 28.775 m, mesh.m1.base_radius_m[1] = 117.979 m", "is the unit m?"),
+    ("kbar = 668e6", "kbar = 668", "mesh.m1.kbar = 668.0 N/m: outside [100000, 1e+13] N/m",
+     "is the unit N/m?"),
+    ("dbar = 10.41e-6", "dbar = 10.41", "mesh.m1.dbar = 10.41 m: above 0.0001 m", "is the unit m?"),
+    ("upsilon = [0.0, 0.0, 0.0]", "upsilon = [5.0, 0.0, 0.0]", "mesh.m1.upsilon[0] = 5.0 m",
+     "is the unit m?"),
+]
+
+
+@pytest.mark.parametrize("was, slip, start, hint", SLIPS, ids=[s[1].split(" =")[0] + ":" + s[1].split("= ")[1]
+                                                              for s in SLIPS])
+def test_unit_slips_in_a_file_are_refused(capsys, tmp_path, was, slip, start, hint):
+    """A value typed in the wrong unit (um or mm as m, N/um as N/m) is refused, with the unit,
+    the range and the question which unit was meant; one line, exit 2."""
+    text = example_toml("single-stage")
+    assert was in text
+    f = tmp_path / "slip.toml"
+    f.write_text(text.replace(was, slip, 1))
+    code, out, err = _cli(capsys, "modes", "--config", str(f))
+    assert (code, out) == (2, "") and len(err.splitlines()) == 1
+    assert err.startswith(f"jaxgear modes: error: {start}") and hint in err
+
+
+@pytest.mark.parametrize("argv, start", [
+    (["--set", "b1=40"], "b1 = 40.0 m: above 0.005 m: a half backlash"),          # the paper's form
+    (["--set", "mesh.m2.half_backlash=40"], "mesh.m2.half_backlash = 40.0 m: above 0.005 m"),
+    (["--set", "k1=668"], "mesh1.kbar = 668.0 N/m: outside"),
+    (["--set", "mesh.m1.base_radius_m.2=117.979"],
+     "mesh.m1.base_radius_m[1] = 117.979 m (1 of 2 values): above 5 m"),
+])
+def test_unit_slips_by_set_are_refused(capsys, argv, start):
+    code, out, err = _cli(capsys, "modes", *argv)
+    assert (code, out) == (2, "") and len(err.splitlines()) == 1
+    assert err.startswith(f"jaxgear modes: error: {start}") and "is the unit" in err
+
+
+def test_plausibility_ranges_end_where_docs_say():
+    """The bounds of docs/model.md, Validity ranges: half backlash <= 5 mm, base radius <= 5 m,
+    kbar in [1e5, 1e13] N/m, dbar <= 100 um, |upsilon_k| <= 1 mm, inertia >= 1e-12 kg m^2,
+    shaft stiffness <= 1e12 N m/rad; inside them a value passes."""
+    g = paper_graph(paper_train("A", 200.0))
+    set_value(g, "mesh.m1.half_backlash", 5e-3)
+    assert _error(lambda: set_value(g, "mesh.m1.half_backlash", 5.001e-3)).startswith(
+        "mesh.m1.half_backlash = 0.005001 m: above 0.005 m")
+    single = cfg.parse_config(example_toml("single-stage"))
+    set_value(single, "mesh.m1.dbar", 99e-6)
+    assert "above 0.0001 m" in _error(lambda: set_value(single, "mesh.m1.dbar", 101e-6))
+    exc = dict(kappa=[0.0], phi=[0.0], dbar=1e-5, delta=[0.0], psi=[0.0])
+    jg.MeshExcitation(kbar=1e5, **exc)
+    jg.MeshExcitation(kbar=1e13, **exc)
+    for kbar in (0.99e5, 1.01e13):
+        assert _error(lambda: jg.MeshExcitation(kbar=kbar, **exc)).startswith(f"mesh.kbar = {kbar!r} N/m: outside")
+    set_value(g, "body.g1.inertia", 1e-12)
+    assert _error(lambda: set_value(g, "I1", 0.99e-12)).startswith(
+        "body.g1.inertia = 9.9e-13 kg m^2: below 1e-12 kg m^2")
+    set_value(g, "kt", 1e12)
+    assert _error(lambda: set_value(g, "kt", 1.01e12)).startswith(
+        "shaft.driveline.stiffness = 1010000000000.0 N m/rad: above 1e+12 N m/rad")
+    jg.MeshExcitation(kbar=1e8, upsilon=[1e-3], theta=[0.0], **exc)
+    assert "mesh.upsilon = 0.0011 m" in _error(lambda: jg.MeshExcitation(kbar=1e8, upsilon=[1.1e-3],
+                                                                         theta=[0.0], **exc))
+
+
+def _mesh(teeth, radii):
+    exc = jg.MeshExcitation(kbar=5e8, kappa=[0.0], phi=[0.0], dbar=1e-5, delta=[0.0], psi=[0.0])
+    return jg.Mesh("m1", ("a", "b"), teeth, radii, 1e-4, exc)
+
+
+def test_teeth_that_contradict_the_base_radii_are_refused(capsys, tmp_path):
+    """Gears in mesh share the base pitch 2 pi r_b / Z: r_b2 / r_b1 = Z2 / Z1. Teeth [25, 37]
+    with base radii 25 / 73 mm (ratio 2.92 against 1.48) are refused naming both; a 1 %
+    difference (radii rounded in a file) passes."""
+    msg = _error(lambda: _mesh((25, 37), [0.025, 0.073]))
+    assert msg.startswith("mesh.m1: teeth = [25, 37] and base_radius_m = [0.025, 0.073] m disagree")
+    assert "1.48" in msg and "2.92" in msg
+    _mesh((25, 37), [0.025, 0.025 * 37 / 25 * 1.0099])
+    assert _error(lambda: _mesh((25, 37), [0.025, 0.025 * 37 / 25 * 1.0101])).startswith("mesh.m1: teeth")
+    # in a file (with its tooth table: the ratio is named, not the table's radii) and the paper's form
+    text = example_toml("single-stage").replace("teeth = [20, 82]", "teeth = [25, 37]")
+    (tmp_path / "t.toml").write_text(text)
+    code, _, err = _cli(capsys, "modes", "--config", str(tmp_path / "t.toml"))
+    assert code == 2 and err.startswith("jaxgear modes: error: mesh.m1: teeth = [25, 37] and base_radius_m")
+    d = cfg.system_to_dict(paper_train("A", 200.0))
+    d["gears"]["teeth"] = [20, 81, 33, 82]           # the prose's order (docs/model.md 1)
+    assert _error(lambda: cfg.config_from_dict(d)).startswith("mesh 1: teeth Z1, Z2 = [20, 81] and radii r1, r2")
+
+
+@pytest.mark.parametrize("teeth", ["[0, 82]", "[-20, 82]", "[20, 0]"])
+def test_bad_teeth_with_a_tooth_table_are_bad_teeth(capsys, tmp_path, teeth):
+    """Zero or negative teeth on a mesh with a [mesh.tooth] table: a bad tooth count, not a
+    base-radius mismatch of the table."""
+    text = example_toml("single-stage").replace("teeth = [20, 82]", f"teeth = {teeth}")
+    assert "[mesh.tooth]" in text
+    (tmp_path / "t.toml").write_text(text)
+    code, _, err = _cli(capsys, "modes", "--config", str(tmp_path / "t.toml"))
+    assert code == 2 and err == f"jaxgear modes: error: mesh.m1.teeth = {teeth}: need two positive tooth counts\n"

@@ -323,12 +323,34 @@ class TransientResult(eqx.Module):
         start: the :class:`SteadyStart`.
         reference_force: |Fbar_j| (N) at the larger of the scheduled |torques|, the
             steady mesh force that the peak-force ratios compare with, shape (2,).
+        driveline: name of the shaft whose twist is the driveline coordinate xi: the
+            load shaft (:attr:`jaxgear.model.graph.GearTrain.load_shaft`, the shaft
+            that carries the load to ground; "driveline" on the paper's train), or None.
     """
 
     history: TimeHistory
     scenario: Scenario
     start: SteadyStart
     reference_force: np.ndarray
+    driveline: str | None = eqx.field(static=True, default=None)
+
+    @property
+    def driveline_index(self) -> int | None:
+        """Column of :attr:`driveline` in ``history.q`` (meshes, then shafts), or None."""
+        return driveline_column(self.history, self.driveline)
+
+
+def driveline_column(history: TimeHistory, driveline: str | None = None) -> int | None:
+    """Column of the driveline twist xi in ``history.q``: the shaft named ``driveline``
+    (the load shaft), or the first shaft when ``driveline`` is None; None for a history
+    without shafts (the drive-mode model)."""
+    n_mesh = np.shape(history.half_backlash)[0]
+    if np.shape(history.q)[1] <= n_mesh:
+        return None
+    names = tuple(history.names)
+    if driveline is not None and driveline in names[n_mesh:]:
+        return n_mesh + names[n_mesh:].index(driveline)
+    return n_mesh
 
 
 def _carry_state(model, old, new, t, y, rpm):
@@ -445,7 +467,8 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
     hist = _concat(histories, np.asarray(first.mean_mesh_forces(), float))
     tmax = max(abs(float(t)) for t in scenario.torques)
     ref = np.abs(np.asarray(system.mean_mesh_forces(tmax), float))
-    return TransientResult(history=hist, scenario=scenario, start=start, reference_force=ref)
+    return TransientResult(history=hist, scenario=scenario, start=start, reference_force=ref,
+                           driveline=as_train(system).load_shaft)
 
 
 def scan_reversal_phase(system: Drivetrain, model: GearTrainModel, rpm: float, torques, t_star: float,
@@ -598,7 +621,7 @@ def spectrogram(x, dt: float, *, window_s: float, overlap: float = 0.75):
 
 def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign: int, new_sign: int,
                      reference_force, *, depth: float = GRAZING_DEPTH,
-                     window: float | None = None) -> dict:
+                     window: float | None = None, driveline: str | None = None) -> dict:
     """Metrics of one reversal from flank ``old_sign`` to ``new_sign`` (+1 drive, -1 coast).
 
     Over ``[t_star, t_end)`` per mesh j:
@@ -623,6 +646,8 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
 
     Args:
         window: seconds (default a quarter of ``t_end - t_star``).
+        driveline: name of the shaft whose twist is xi (the load shaft,
+            :attr:`TransientResult.driveline`); None: the first shaft.
     """
     t = np.asarray(history.t)
     rel = np.asarray(history.relative)
@@ -674,9 +699,9 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
     out["motion_before"] = [MOTION_NAMES[int(i)] for i in np.asarray(mb)] if mb is not None else [None] * rel.shape[1]
     out["motion_after"] = [MOTION_NAMES[int(i)] for i in np.asarray(ma)]
     q = np.asarray(history.q)
-    n_mesh = np.shape(history.half_backlash)[0]
-    if q.shape[1] > n_mesh:        # the first shaft's twist (the paper's driveline xi)
-        out["xi_dominant_hz"] = dominant_frequency(q[after, n_mesh], float(t[1] - t[0]))
+    col = driveline_column(history, driveline)
+    if col is not None:            # the load shaft's twist (the paper's driveline xi)
+        out["xi_dominant_hz"] = dominant_frequency(q[after, col], float(t[1] - t[0]))
     else:
         out["xi_dominant_hz"] = None
     return out
@@ -692,7 +717,8 @@ def transient_metrics(result: TransientResult, *, depth: float = GRAZING_DEPTH,
     """
     h = result.history
     t_end = float(h.t[-1] + (h.t[1] - h.t[0]))   # the window includes the last sample
-    per = [reversal_metrics(h, ts, te, so, sn, result.reference_force, depth=depth, window=window)
+    per = [reversal_metrics(h, ts, te, so, sn, result.reference_force, depth=depth, window=window,
+                            driveline=result.driveline)
            for ts, te, so, sn in result.scenario.phases(t_end)]
     out = dict(per[0])
     if len(per) > 1:
@@ -707,4 +733,5 @@ __all__ = [
     "Scenario", "reversal", "drive_regen_drive", "SteadyStart", "steady_start", "flank_equilibrium",
     "TransientResult", "run_transient", "scan_reversal_phase", "contact_states", "impact_times", "dominant_frequency",
     "spectrogram", "flank_switches", "reversal_metrics", "transient_metrics", "DEFAULT_KICKS", "JSON_KEYS",
+    "driveline_column",
 ]

@@ -41,8 +41,11 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
-from .params import MeshExcitation, Motor, check_motor_loads
+from .._errors import (ParameterError, _concrete, check_finite, check_nonnegative, check_plausible,
+                       check_positive)
+from .params import (BASE_RADIUS_WHY, HALF_BACKLASH_WHY, INERTIA_WHY, MAX_BASE_RADIUS_M, MAX_HALF_BACKLASH_M,
+                     MAX_SHAFT_STIFFNESS, MIN_INERTIA_KGM2, SHAFT_STIFFNESS_WHY, MeshExcitation, Motor,
+                     check_motor_loads, check_tooth_ratio)
 
 GROUND = "ground"
 
@@ -94,6 +97,8 @@ class Body(eqx.Module):
 
     def __check_init__(self):
         check_positive(f"body.{self.name}.inertia", self.inertia, "kg m^2")
+        check_plausible(f"body.{self.name}.inertia", self.inertia, MIN_INERTIA_KGM2, np.inf, "kg m^2",
+                        INERTIA_WHY)
         check_nonnegative(f"body.{self.name}.mass", self.mass, "kg")
 
 
@@ -114,6 +119,8 @@ class Shaft(eqx.Module):
 
     def __check_init__(self):
         check_positive(f"shaft.{self.name}.stiffness", self.stiffness, "N m/rad")
+        check_plausible(f"shaft.{self.name}.stiffness", self.stiffness, 0.0, MAX_SHAFT_STIFFNESS, "N m/rad",
+                        SHAFT_STIFFNESS_WHY)
         if self.damping is not None:
             check_nonnegative(f"shaft.{self.name}.damping", self.damping, "N m s/rad")
         if len(self.bodies) != 2 or self.bodies[0] == self.bodies[1]:
@@ -182,19 +189,25 @@ class Mesh(eqx.Module):
 
     def __check_init__(self):
         p = f"mesh.{self.name}"
-        if self.tooth is not None:
-            self._check_tooth(p)
         if len(self.bodies) != 2 or self.bodies[0] == self.bodies[1]:
             raise ParameterError(f"{p}.bodies = {list(self.bodies)}: need a driver and a driven body")
         if len(self.teeth) != 2 or min(self.teeth) <= 0:
             raise ParameterError(f"{p}.teeth = {list(self.teeth)}: need two positive tooth counts")
-        check_positive(f"{p}.base_radius_m", self.base_radius, "m")
         if np.shape(self.base_radius) != (2,):
             raise ParameterError(f"{p}.base_radius_m: need two radii, got shape {np.shape(self.base_radius)}")
+        check_positive(f"{p}.base_radius_m", self.base_radius, "m")
+        check_plausible(f"{p}.base_radius_m", self.base_radius, 0.0, MAX_BASE_RADIUS_M, "m", BASE_RADIUS_WHY)
+        check_tooth_ratio(p, self.teeth, self.base_radius)
+        if self.tooth is not None:
+            self._check_tooth(p)
         check_positive(f"{p}.half_backlash", self.half_backlash, "m")
+        check_plausible(f"{p}.half_backlash", self.half_backlash, 0.0, MAX_HALF_BACKLASH_M, "m",
+                        HALF_BACKLASH_WHY)
         check_finite(f"{p}.phase", self.phase)
         if self.carrier is not None:
             check_positive(f"{p}.carrier_radius_m", self.carrier_radius, "m")
+            check_plausible(f"{p}.carrier_radius_m", self.carrier_radius, 0.0, MAX_BASE_RADIUS_M, "m",
+                            BASE_RADIUS_WHY)
             check_finite(f"{p}.pressure_angle_rad", self.pressure_angle, "rad")
             r = _concrete(self.base_radius)
             rc, a = _concrete(self.carrier_radius), _concrete(self.pressure_angle)
@@ -311,6 +324,33 @@ class GearTrain(eqx.Module):
     def coordinate_names(self, grounded: bool):
         """Names of the output coordinates: mesh deflections (m), then shaft twists (rad)."""
         return self.mesh_names + tuple(s.name for s in self.shafts_for(grounded))
+
+    def mesh_labels(self, symbol: str = "q") -> tuple[str, ...]:
+        """Label of ``symbol`` (q deflection, F force, ...) for each mesh, as the CLI's CSV
+        and JSON columns and the plots name it: :func:`mesh_labels` of :attr:`mesh_names`
+        (``q1, q2`` for the paper's meshes m1, m2; ``q_NAME`` for other names)."""
+        return mesh_labels(self.mesh_names, symbol)
+
+    def coordinate_labels(self, grounded: bool) -> tuple[str, ...]:
+        """Labels of the output coordinates (:meth:`coordinate_names`): the meshes'
+        deflections by :meth:`mesh_labels` (q1, q2 or q_NAME), then the shafts by name."""
+        return self.mesh_labels("q") + tuple(s.name for s in self.shafts_for(grounded))
+
+    @property
+    def load_shaft(self) -> str | None:
+        """The shaft that carries the load to ground (the vehicle): the driveline.
+
+        Among the shafts to ground, the one on the [load] body; else the one whose body
+        turns slowest with the motor (the output of a reduction); the first of equals.
+        None when no shaft goes to ground. The transient's driveline twist xi is this
+        shaft's twist (the paper's shaft "driveline", g4 to the vehicle)."""
+        grounds = [s for s in self.shafts if s.bodies[1] == GROUND]
+        if not grounds:
+            return None
+        on_load = [s for s in grounds if s.bodies[0] == self.load_body]
+        if on_load:
+            return on_load[0].name
+        return min(grounds, key=lambda s: abs(self.speed_ratio(s.bodies[0]))).name
 
     def has_ground_shaft(self) -> bool:
         return any(s.bodies[1] == GROUND for s in self.shafts)
@@ -482,6 +522,30 @@ def _mesh_terms(m: Mesh, r, rc_cos):
     return [(a, r[0]), (b, -r[1] if m.internal else r[1]), (m.carrier, -rc_cos)]
 
 
+def mesh_labels(names, symbol: str = "q") -> tuple[str, ...]:
+    """Label of quantity ``symbol`` of each mesh, from the mesh names in order.
+
+    Meshes named ``m1, m2, ...`` in order (the paper's train, docs/model.md 2, and the
+    worked examples) keep the paper's symbols ``q1, q2`` (``F1, F2`` for ``symbol="F"``);
+    any other set of names gives ``q_NAME``, as the shafts are named by theirs
+    (``twist_NAME``). One rule for every CSV and JSON column the command line writes
+    and the plots: ``up_rms_q1_um`` on the paper's train, ``up_rms_q_stage.sp1_um`` on a
+    planetary stage.
+
+    Args:
+        names: the mesh names, in the train's order (:attr:`GearTrain.mesh_names`, or the
+            first entries of :attr:`jaxgear.TimeHistory.names`).
+        symbol: the quantity's symbol ("q", "F", "rel", "rms_q", ...).
+
+    Returns:
+        One label per mesh.
+    """
+    names = tuple(names)
+    if names == tuple(f"m{j}" for j in range(1, len(names) + 1)):
+        return tuple(f"{symbol}{j}" for j in range(1, len(names) + 1))
+    return tuple(f"{symbol}_{n}" for n in names)
+
+
 def rational_gcd(fracs) -> Fraction:
     """GCD of rationals: the largest g with every f / g an integer."""
     den = 1
@@ -542,26 +606,40 @@ def _analyse(train: GearTrain) -> _Structure:
         r = [float(m.teeth[0]), float(m.teeth[1])]
         return _mesh_terms(m, r, (r[0] - r[1]) if m.internal else (r[0] + r[1]))
 
-    kin = []
+    kin, joins = [], []
     for m in train.meshes:
         row = np.zeros(nb)
         for b, v in pseudo(m):
             if b != GROUND:
                 row[idx[b]] += v
         kin.append(row)
+        joins.append(f"mesh.{m.name}")
     for s in train.shafts:
         if s.bodies[1] != GROUND:
             row = np.zeros(nb)
             row[idx[s.bodies[0]]], row[idx[s.bodies[1]]] = 1.0, -1.0
             kin.append(row)
+            joins.append(f"shaft.{s.name}")
     kin = np.array(kin).reshape(-1, nb)
     null = _null_space(kin)
     if null.shape[1] == 0:
-        raise ParameterError(f"{where}: the train cannot turn: its meshes and shafts over-constrain the"
-                             " kinematics (check the tooth counts around each loop)")
+        # the first mesh or shaft (in file order) after which nothing can turn
+        last = next(i for i in range(1, kin.shape[0] + 1) if _null_space(kin[:i]).shape[1] == 0)
+        raise ParameterError(f"{where}: the train cannot turn: with {joins[last - 1]} its meshes and shafts"
+                             " over-constrain the kinematics (check the tooth counts around each loop"
+                             " and the bodies each mesh and shaft joins)")
     if null.shape[1] > 1:
-        raise ParameterError(f"{where}: the train has {null.shape[1]} independent motions; hold a member"
-                             " (name 'ground') or join the free bodies so that one motion remains")
+        apart = _apart_from(train, train.motor_body)
+        free = (f": bodies {', '.join(apart)} do not turn with the motor's body {train.motor_body!r}"
+                " (join them to it by a mesh or shaft)" if apart else
+                ": hold a member (name 'ground'), e.g. a planetary stage's ring or carrier")
+        raise ParameterError(f"{where}: the train has {null.shape[1]} independent motions{free}; one"
+                             " motion must remain")
+    if abs(null[idx[train.motor_body], 0]) < 1e-9 * np.max(np.abs(null[:, 0])):
+        held = [m.name for m in train.meshes if GROUND in m.bodies + (m.carrier,)]
+        raise ParameterError(f"motor.body = {train.motor_body!r}: it cannot turn: the train's one motion"
+                             " leaves the motor's body still"
+                             + (f" (held through {', '.join(held)}, to ground)" if held else ""))
     u = null[:, 0] / null[idx[train.motor_body], 0]
     if train.load_body is not None and abs(u[idx[train.load_body]]) < 1e-12:
         raise ParameterError(f"load.body = {train.load_body!r}: it does not turn with the motor")
@@ -587,6 +665,25 @@ def _analyse(train: GearTrain) -> _Structure:
     rows_grounded = _independent_rows(train, idx, pseudo, grounded=True)
     return _Structure(bodies=tuple(names), speed=speed, orientation=orient, orders=tuple(orders),
                       rows_free=rows_free, rows_grounded=rows_grounded)
+
+
+def _apart_from(train, body: str) -> list:
+    """The bodies no chain of meshes and shafts between bodies joins to ``body``."""
+    links = {b.name: set() for b in train.bodies}
+    for m in train.meshes:
+        members = [b for b in m.bodies + ((m.carrier,) if m.carrier else ()) if b != GROUND]
+        for a in members:
+            links[a] |= set(members) - {a}
+    for s in train.shafts:
+        if s.bodies[1] != GROUND:
+            links[s.bodies[0]].add(s.bodies[1])
+            links[s.bodies[1]].add(s.bodies[0])
+    seen, todo = {body}, [body]
+    while todo:
+        for b in links[todo.pop()] - seen:
+            seen.add(b)
+            todo.append(b)
+    return [b.name for b in train.bodies if b.name not in seen]
 
 
 def _null_space(a, rtol=1e-10):

@@ -26,6 +26,7 @@ from .._errors import (
     check_finite,
     check_interval,
     check_nonnegative,
+    check_plausible,
     check_positive,
 )
 
@@ -43,6 +44,73 @@ MAX_STATIC_DEFLECTION_M = 100e-6
 
 #: Ripple ratios Ta_k / Tbar allowed per harmonic (docs/model.md, "Validity ranges").
 RIPPLE_RANGE = (0.0, 1.0)
+
+#: Largest half backlash b (m) taken for a gear mesh (docs/model.md, "Validity ranges"):
+#: total backlash is 0.05-1 mm even on large-module industrial gears (the paper: 0.338 and
+#: 0.240 mm); 5 mm of half backlash is no gear's, and 40 (um typed as m) is refused.
+MAX_HALF_BACKLASH_M = 5e-3
+
+#: Largest base radius (m) taken for a gear (docs/model.md, "Validity ranges"): a 10 m
+#: gear is larger than the largest girth gears; a radius in mm typed as m (28.775 for
+#: 28.775 mm) is refused.
+MAX_BASE_RADIUS_M = 5.0
+
+#: Mean mesh stiffness range (N/m) (docs/model.md, "Validity ranges"): 0.1 to 1e7 N/um.
+#: Steel gears have 10-30 N/um per mm of face width (the paper: 629-831 N/um), plastic
+#: gears about 1 N/um; below 1e5 N/m (0.1 N/um) is a stiffness in N/um typed as N/m
+#: (668 for 668 N/um), above 1e13 N/m a face hundreds of metres wide.
+KBAR_RANGE = (1e5, 1e13)
+
+#: Largest unloaded transmission error harmonic (m) (docs/model.md, "Validity ranges"):
+#: 1 mm is several times the profile tolerance of the coarsest gear grade; um typed as
+#: m (5 for 5 um) is refused.
+MAX_TRANSMISSION_ERROR_M = 1e-3
+
+#: Smallest polar inertia (kg m^2) taken for a body (docs/model.md, "Validity ranges"): a
+#: steel gear of 1 mm radius has about 6e-12 kg m^2; below 1e-12 no body of a gear train,
+#: and near 1e-300 the inverse inertias of the model overflow.
+MIN_INERTIA_KGM2 = 1e-12
+
+#: Largest torsional stiffness (N m/rad) taken for a shaft (docs/model.md, "Validity
+#: ranges"): a solid steel shaft 1 m across and 0.1 m long has about 8e10 N m/rad; two
+#: bodies joined more stiffly than 1e12 N m/rad are one body (and far stiffer springs
+#: overflow the model's matrices).
+MAX_SHAFT_STIFFNESS = 1e12
+
+#: Largest relative difference between a mesh's base-radius ratio and its tooth ratio
+#: (docs/model.md, "Validity ranges"): gears in mesh share the base pitch
+#: ``2 pi r_b / Z``, so ``r_b2 / r_b1 = Z2 / Z1`` exactly; 1 % leaves room for radii
+#: rounded in a file (the three-stage example's are rounded to 1 um: 2e-5).
+TOOTH_RATIO_TOLERANCE = 0.01
+
+
+#: What the inertia and shaft-stiffness ranges stand for (the end of their messages).
+INERTIA_WHY = "below that of a steel gear of 1 mm radius (6e-12 kg m^2); is the unit kg m^2?"
+SHAFT_STIFFNESS_WHY = ("stiffer than any shaft (a steel shaft 1 m across, 0.1 m long: 8e10 N m/rad);"
+                       " join rigidly connected gears into one body")
+
+#: What the half-backlash and base-radius ranges stand for (the end of their messages).
+HALF_BACKLASH_WHY = ("a half backlash above 5 mm is not a gear backlash (the paper's: 0.169 and"
+                     " 0.12 mm); is the unit m? (um x 1e-6, mm x 1e-3)")
+BASE_RADIUS_WHY = "a gear of more than 10 m; is the unit m? (mm x 1e-3)"
+
+
+def check_tooth_ratio(where: str, teeth, radii, teeth_name: str = "teeth",
+                      radii_name: str = "base_radius_m") -> None:
+    """Refuse a mesh whose base-radius ratio ``r_b / r_a`` differs from its tooth ratio
+    ``Z_b / Z_a`` by more than :data:`TOOTH_RATIO_TOLERANCE` (both share the base pitch).
+    ``where`` prefixes the message; ``teeth_name``/``radii_name`` name the two fields."""
+    r = _concrete(radii)
+    if r is None or r.shape != (2,) or not np.all(np.isfinite(r) & (r > 0)) or min(teeth) <= 0:
+        return
+    rz = teeth[1] / teeth[0]
+    rr = float(r[1] / r[0])
+    if abs(rr / rz - 1.0) > TOOTH_RATIO_TOLERANCE:
+        raise ParameterError(
+            f"{where}: {teeth_name} = {list(teeth)} and {radii_name} = [{float(r[0]):.6g}, {float(r[1]):.6g}] m"
+            f" disagree: the tooth ratio is {rz:.6g}, the base-radius ratio {rr:.6g} (gears in mesh"
+            f" share the base pitch 2 pi r / Z, so they must agree to {TOOTH_RATIO_TOLERANCE:.0%};"
+            " a radius in mm typed as m, or the wrong teeth?)")
 
 
 def base_radius(module_m, teeth, pressure_angle_rad):
@@ -126,11 +194,21 @@ class MeshExcitation(eqx.Module):
     def __check_init__(self):
         p = self.name
         check_positive(f"{p}.kbar", self.kbar, "N/m")
+        check_plausible(f"{p}.kbar", self.kbar, *KBAR_RANGE, "N/m",
+                        "0.1 to 1e7 N/um; steel gears have 10-30 N/um per mm of face width;"
+                        " is the unit N/m? (N/um x 1e6)")
         if self.load is not None:
             check_positive(f"{p}.load", self.load, "N")
         check_positive(f"{p}.dbar", self.dbar, "m")
+        check_plausible(f"{p}.dbar", self.dbar, 0.0, MAX_STATIC_DEFLECTION_M, "m",
+                        "loaded teeth deflect some um (the paper: 4-22 um); is the unit m? (um x 1e-6)")
         for field in ("kappa", "phi", "delta", "psi", "upsilon", "theta"):
             check_finite(f"{p}.{field}", getattr(self, field))
+        ups = _concrete(self.upsilon)
+        if ups is not None:
+            check_plausible(f"{p}.upsilon", ups, -MAX_TRANSMISSION_ERROR_M, MAX_TRANSMISSION_ERROR_M, "m",
+                            "no gear has an unloaded transmission error of a millimetre; is the"
+                            " unit m? (um x 1e-6)")
         if _concrete(self.kappa) is not None:
             _check_same_length(
                 [(f"{p}.kappa", self.kappa), (f"{p}.phi", self.phi)]
@@ -528,15 +606,18 @@ class Drivetrain(eqx.Module):
         self.teeth = tuple(int(z) for z in teeth)
 
     def __check_init__(self):
-        check_positive("I1", self.I1, "kg m^2")
-        check_positive("I23", self.I23, "kg m^2")
-        check_positive("I4", self.I4, "kg m^2")
+        for name in ("I1", "I23", "I4"):
+            check_positive(name, getattr(self, name), "kg m^2")
+            check_plausible(name, getattr(self, name), MIN_INERTIA_KGM2, np.inf, "kg m^2", INERTIA_WHY)
         check_positive("radii", self.radii, "m")
+        check_plausible("radii", self.radii, 0.0, MAX_BASE_RADIUS_M, "m", BASE_RADIUS_WHY)
         hb = _concrete(self.half_backlash)
         if hb is not None and hb.shape == (2,):
-            check_positive("b1", hb[0], "m (half backlash)")
-            check_positive("b2", hb[1], "m (half backlash)")
+            for j in (0, 1):
+                check_positive(f"b{j + 1}", hb[j], "m (half backlash)")
+                check_plausible(f"b{j + 1}", hb[j], 0.0, MAX_HALF_BACKLASH_M, "m", HALF_BACKLASH_WHY)
         check_positive("kt", self.kt, "N m/rad")
+        check_plausible("kt", self.kt, 0.0, MAX_SHAFT_STIFFNESS, "N m/rad", SHAFT_STIFFNESS_WHY)
         check_nonnegative("alpha", self.alpha, "1/s")
         check_nonnegative("beta", self.beta, "s")
         if np.shape(self.radii) != (4,):
@@ -550,6 +631,10 @@ class Drivetrain(eqx.Module):
         if len(self.teeth) != 4 or min(self.teeth) <= 0:
             raise ParameterError(f"teeth = {self.teeth}: need four positive tooth counts")
         r = _concrete(self.radii)
+        for j, (a, b) in enumerate(((0, 1), (2, 3)), start=1):
+            check_tooth_ratio(f"mesh {j}", (self.teeth[a], self.teeth[b]),
+                              None if r is None else r[[a, b]], f"teeth Z{a + 1}, Z{b + 1}",
+                              f"radii r{a + 1}, r{b + 1}")
         if r is not None:
             # meshes named as in its graph (paper_graph: m1, m2), as --set names them
             check_motor_loads(self.motor, (1.0 / r[0], r[1] / (r[0] * r[2])),
