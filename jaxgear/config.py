@@ -106,7 +106,7 @@ def check_source(source) -> None:
     if bad:
         raise ParameterError(f"unknown key source.{sorted(bad)[0]} in [source] (known: {sorted(SOURCE_KEYS)})")
     train = source.get("train")
-    if "train" in source and train not in TRAINS:
+    if "train" in source and not (isinstance(train, str) and train in TRAINS):
         raise ParameterError(f"source.train = {train!r}: not one of the paper's trains"
                              f" ({', '.join(TRAINS)})")
     if "torque_nm" in source:
@@ -118,7 +118,7 @@ def check_source(source) -> None:
             raise ParameterError(f"source.torque_nm = {tq!r} N m: the paper tabulates"
                                  + (f" train {train} at" if train is not None else "")
                                  + f" {' and '.join(f'{q:g}' for q in sorted(set(have)))} N m only")
-    if "damping" in source and source["damping"] not in DAMPING:
+    if "damping" in source and not (isinstance(source["damping"], str) and source["damping"] in DAMPING):
         raise ParameterError(f"source.damping = {source['damping']!r}: choose one of {sorted(DAMPING)}")
     if "fd_hz" in source:
         fd = source["fd_hz"]
@@ -216,8 +216,12 @@ def system_from_dict(d: dict) -> Drivetrain:
         return np.asarray(v, dtype=float)
 
     teeth = d["gears"]["teeth"]
-    if not isinstance(teeth, list) or not all(isinstance(z, int) and not isinstance(z, bool) for z in teeth):
-        raise ParameterError(f"gears.teeth = {teeth!r}: must be a list of four integers")
+    if (not isinstance(teeth, list) or len(teeth) != 4
+            or not all(isinstance(z, int) and not isinstance(z, bool) for z in teeth)):
+        raise ParameterError(f"gears.teeth = {teeth!r}: must be a list of four integers (Z1..Z4)")
+    if np.shape(arr("gears", "base_radius_m")) != (4,):
+        raise ParameterError(f"gears.base_radius_m = {d['gears']['base_radius_m']!r}: must be a list of"
+                             " four base radii r1..r4 (m)")
     meshes = tuple(
         MeshExcitation(
             kbar=num(f"mesh{j}", "kbar"), kappa=arr(f"mesh{j}", "kappa"), phi=arr(f"mesh{j}", "phi"),
@@ -415,6 +419,12 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _is_name(v) -> bool:
+    """A name a message can print on one line: a string with a visible character and no
+    control characters."""
+    return isinstance(v, str) and bool(v.strip()) and v.isprintable()
+
+
 def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
     """``tbl[key]`` checked to be of ``kind`` (errors name ``prefix.key``)."""
     if key not in tbl:
@@ -424,8 +434,9 @@ def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
     v = tbl[key]
     full = f"{prefix}.{key}"
     if kind == "str":
-        if not isinstance(v, str) or not v:
-            raise ParameterError(f"{full} = {v!r}: must be a name (a non-empty string)")
+        if not _is_name(v):
+            raise ParameterError(f"{full} = {v!r}: must be a name (a non-empty string, no line breaks"
+                                 " or other control characters)")
         return v
     if kind == "num":
         if not _is_number(v):
@@ -450,7 +461,7 @@ def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
             raise ParameterError(f"{full} = {v!r}: must be a list of two numbers")
         return np.asarray(v, dtype=float)
     if kind == "bodies":
-        if not isinstance(v, list) or len(v) != 2 or not all(isinstance(x, str) and x for x in v):
+        if not isinstance(v, list) or len(v) != 2 or not all(_is_name(x) for x in v):
             raise ParameterError(f"{full} = {v!r}: must be a list of two body names")
         return tuple(v)
     if kind == "teeth":
@@ -526,8 +537,10 @@ def _tooth_values(t, tp: str):
 def _named_entries(d: dict, kind: str):
     """(table, where, prefix) for each entry of the array of tables ``[[kind]]``."""
     items = d.get(kind, [])
-    if isinstance(items, dict):
-        raise ParameterError(f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
+    if not isinstance(items, list):
+        raise ParameterError(f"{kind} = {items!r}: must be an array of tables: write [[{kind}]] for each"
+                             f" {kind}" if not isinstance(items, dict) else
+                             f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
     out = []
     for i, tbl in enumerate(items, start=1):
         if not isinstance(tbl, dict):
@@ -581,8 +594,9 @@ def graph_from_dict(d: dict) -> GearTrain:
         raise ParameterError("configuration must be a table of tables")
     for key, v in d.items():
         if key == "name":
-            if not isinstance(v, str):
-                raise ParameterError(f"name = {v!r}: must be a string")
+            if not isinstance(v, str) or not (v == "" or v.isprintable()):
+                raise ParameterError(f"name = {v!r}: must be a string (no line breaks or other control"
+                                     " characters)")
         elif key in _ARRAYS_OF_TABLES:
             continue
         elif key in _SINGLE_TABLES:
@@ -656,12 +670,22 @@ def config_from_dict(d: dict):
     return validate(graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d))
 
 
+#: What a file needs, for the message on a file without drivetrain tables.
+_NEEDS = ("a gear train needs [motor], [damping], [[body]] and [[mesh]] or [[shaft]] tables"
+          " (`jaxgear config --example single-stage` writes one), the paper's form [inertia],"
+          " [gears], [backlash], [damping], [driveline], [motor], [mesh1], [mesh2]"
+          " (`jaxgear config --format paper`)")
+
+
 def parse_config(text: str, where: str = "configuration"):
     """Read TOML text (either form): a :class:`GearTrain` or a :class:`Drivetrain`."""
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ParameterError(f"{where} is not valid TOML: {err}") from None
+    if not set(d) - {"name", "source"}:
+        what = "is empty" if not d else f"holds only {', '.join(sorted(d))}"
+        raise ParameterError(f"{where} {what}: no drivetrain; {_NEEDS}")
     return config_from_dict(d)
 
 

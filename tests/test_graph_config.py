@@ -1,8 +1,9 @@
 """Gear-train graphs in TOML, dotted parameter names, the worked examples."""
 
-import importlib.util
 import json
+import math
 import re
+import tomllib
 
 import jax
 import numpy as np
@@ -14,10 +15,6 @@ from jaxgear.cli import main
 from jaxgear.examples import example_names, example_toml, example_train
 from jaxgear.model.graph import GearTrain, paper_graph
 from jaxgear.model.paths import get_value, parameter_names, resolve_name, set_value, short_names
-
-HAVE_PLANETARY = importlib.util.find_spec("jaxgear.model.planetary") is not None
-needs_planetary = pytest.mark.skipif(not HAVE_PLANETARY, reason="jaxgear.model.planetary not written yet")
-
 
 def run(capsys, *argv):
     code = main(list(argv))
@@ -39,16 +36,66 @@ def same_modes(a, b, dof, rtol=1e-9):
     np.testing.assert_allclose(ma.shapes, mb.shapes, rtol=rtol, atol=1e-9)
 
 
-def example_or_skip(name):
-    if name == "planetary" and not HAVE_PLANETARY:
-        pytest.skip("jaxgear.model.planetary not written yet")
-    return example_train(name)
-
-
 # ---- the paper's train in graph form ---------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_text():
     return cfg.paper_graph_toml("A", 200.0)
+
+
+def _rows_hz(inertia, rows, k):
+    """Natural frequencies (Hz) of J phi'' + R^T diag(k) R phi = 0 (numpy)."""
+    lam = np.linalg.eigvals(np.linalg.solve(np.diag(inertia), rows.T @ np.diag(k) @ rows))
+    return np.sort(np.sqrt(lam.real)) / (2 * np.pi)
+
+
+def paper_graph_by_hand():
+    """The paper's train A at 200 N m as a graph, typed from the paper (docs/model.md 1, 7):
+    Table 1 (teeth 20/82/33/81, transverse modules 3.175/3.0 mm, 25 deg; total backlash
+    0.338/0.240 mm), Sec. 2.2 (inertias, steady damping), Table 2 (train A, 200 N m, eps = 0),
+    the mesh loads of the torque balance (T/r1, T r2/(r1 r3)), and kt solved here, by
+    bisection on the 3-DOF matrices written out by hand, for a driveline mode at 45 Hz."""
+    z = (20, 82, 33, 81)
+    mt = (3.175e-3, 3.175e-3, 3.0e-3, 3.0e-3)
+    r = [m * n * math.cos(math.radians(25.0)) / 2 for m, n in zip(mt, z)]
+    inertia = (0.012, 0.129, 0.1)
+    um, n_um = 1e-6, 1e6
+    loads = (200.0 / r[0], 200.0 * r[1] / (r[0] * r[2]))
+    m1 = jg.MeshExcitation(668 * n_um, np.array([12.89, 1.19, 2.84]) * n_um, [0.24, -0.14, 0.77],
+                           10.41 * um, np.array([0.20, 0.02, 0.04]) * um, [-2.90, 3.04, -2.37],
+                           [0.0] * 3, [0.0] * 3, load=loads[0])
+    m2 = jg.MeshExcitation(831 * n_um, np.array([11.43, 4.74, 1.79]) * n_um, [-1.55, -1.33, -0.91],
+                           21.98 * um, np.array([0.30, 0.13, 0.05]) * um, [1.59, 1.81, 2.22],
+                           [0.0] * 3, [0.0] * 3, load=loads[1])
+    rows = np.array([[r[0], -r[1], 0.0], [0.0, r[2], -r[3]], [0.0, 0.0, 1.0]])
+    lo, hi = 1e3, 1e7
+    for _ in range(200):                         # the driveline mode grows with kt
+        kt = math.sqrt(lo * hi)
+        lo, hi = (kt, hi) if _rows_hz(inertia, rows, [668e6, 831e6, kt])[0] < 45.0 else (lo, kt)
+    bodies = [jg.Body("g1", inertia[0]), jg.Body("g23", inertia[1]), jg.Body("g4", inertia[2])]
+    meshes = [jg.Mesh("m1", ("g1", "g23"), z[:2], np.array(r[:2]), 0.338e-3 / 2, m1),
+              jg.Mesh("m2", ("g23", "g4"), z[2:], np.array(r[2:]), 0.240e-3 / 2, m2)]
+    shafts = [jg.Shaft("driveline", ("g4", "ground"), kt)]
+    return jg.GearTrain(bodies, meshes, shafts, jg.Motor(200.0), "g1", "g4", alpha=479.0, beta=1.4e-7)
+
+
+def test_paper_graph_against_the_paper_typed_by_hand(paper_text):
+    """paper_graph of the preset and the graph file `jaxgear config` writes against the train
+    built by hand from the paper's tables: every leaf (inertias, radii, backlash, the Table 2
+    series, loads, kt, damping, motor), the names, the structure (speed ratios, mesh orders)
+    and the modes. kt: the paper's "16.8 kN/rad" read as 168 kN m/rad (docs/model.md 7)."""
+    hand = paper_graph_by_hand()
+    kt = float(hand.shafts[0].stiffness)
+    assert kt == pytest.approx(168e3, rel=0.015)
+    assert hand.speed_ratio("g4") == pytest.approx((20 / 82) * (33 / 81), rel=1e-12)
+    for other in (paper_graph(jg.paper_train("A", 200.0)), cfg.parse_config(paper_text)):
+        assert (other.body_names, other.mesh_names, other.shaft_names) == (
+            hand.body_names, hand.mesh_names, hand.shaft_names)
+        assert [m.bodies for m in other.meshes] == [m.bodies for m in hand.meshes]
+        assert [m.teeth for m in other.meshes] == [m.teeth for m in hand.meshes]
+        assert (other.motor_body, other.load_body, other.structure) == ("g1", "g4", hand.structure)
+        leaves_close(other, hand, rtol=1e-9)        # kt: two solvers of the same 45 Hz
+        for dof in (2, 3):
+            same_modes(other, hand, dof, rtol=1e-8)
 
 
 def test_cli_config_writes_the_graph_form(capsys, paper_text):
@@ -91,7 +138,7 @@ def test_paper_form_still_reads_and_writes(capsys, tmp_path):
 # ---- examples --------------------------------------------------------------------------
 @pytest.mark.parametrize("name", example_names())
 def test_example_builds_runs_modes_and_round_trips(name):
-    train = example_or_skip(name)
+    train = example_train(name)
     m = jg.modes(train)
     assert np.all(np.isfinite(m.frequencies_hz)) and np.all(np.asarray(m.frequencies_hz) > 0)
     if train.has_ground_shaft():
@@ -128,7 +175,6 @@ def test_compliant_countershaft_adds_one_mode():
         set_value(train, "I23", 0.1)
 
 
-@needs_planetary
 def test_planetary_example_expands_the_stage():
     train = example_train("planetary")
     planets = [b for b in train.body_names if b.startswith("stage.p")]
@@ -139,7 +185,6 @@ def test_planetary_example_expands_the_stage():
     assert train.speed_ratio("carrier") == pytest.approx(24 / (24 + 66))
 
 
-@needs_planetary
 def test_planetary_sub_table_unknown_key():
     text = example_toml("planetary").replace("[planetary.ring_mesh]\nkbar", "[planetary.ring_mesh]\nkbr")
     with pytest.raises(jg.ParameterError, match=r"planetary\.stage\.ring_mesh\.kbr"):
@@ -356,10 +401,31 @@ def test_dotted_set_on_the_built_in_paper_train(capsys):
 
 
 def test_fd_and_damping_on_a_graph(capsys, tmp_path, paper_text):
+    """--set fd=30 on a graph file: the shaft to ground gets the kt that the paper's Drivetrain
+    gets (two routes: the graph's ground shaft, the Drivetrain's kt), the hand-built 3-DOF
+    matrices of the written file have their lowest mode at 30 Hz, and kt scales as fd^2 from
+    the paper's 168 kN m/rad at 45 Hz. The file's own [damping] is the default (a file with
+    alpha = 100: zeta = alpha / (2 w) + beta w / 2 with its alpha); --damping names a preset."""
     f = tmp_path / "paper.toml"
-    f.write_text(paper_text)
+    f.write_text(paper_text.replace("alpha = 479.0", "alpha = 100.0"))
+    _, graph, _ = run(capsys, "config", "--config", str(f), "--set", "fd=30")
+    _, paper, _ = run(capsys, "config", "--set", "fd=30")
+    d = tomllib.loads(graph)
+    kt = d["shaft"][0]["stiffness"]
+    assert kt == pytest.approx(tomllib.loads(paper)["shaft"][0]["stiffness"], rel=1e-9)
+    assert kt == pytest.approx(168e3 * (30 / 45) ** 2, rel=0.015)
+    inertia = [b["inertia"] for b in d["body"]]
+    (r1, r2), (r3, r4) = (m["base_radius_m"] for m in d["mesh"])
+    rows = np.array([[r1, -r2, 0.0], [0.0, r3, -r4], [0.0, 0.0, 1.0]])
+    hz = _rows_hz(inertia, rows, [d["mesh"][0]["kbar"], d["mesh"][1]["kbar"], kt])
+    assert hz[0] == pytest.approx(30.0, rel=1e-9)
     _, out, _ = run(capsys, "modes", "--config", str(f), "--model", "3dof", "--json", "--set", "fd=30")
-    assert json.loads(out)["frequencies_hz"][0] == pytest.approx(30.0)
+    np.testing.assert_allclose(json.loads(out)["frequencies_hz"], hz, rtol=1e-9)
+    # the file's damping unless --damping is given
+    _, own, _ = run(capsys, "modes", "--config", str(f), "--model", "3dof", "--json")
+    m = json.loads(own)
+    w = 2 * np.pi * np.asarray(m["frequencies_hz"])
+    np.testing.assert_allclose(m["damping_ratios"], 100.0 / (2 * w) + 1.4e-7 * w / 2, rtol=1e-9)
     _, a, _ = run(capsys, "modes", "--config", str(f), "--json", "--damping", "transient")
     _, b, _ = run(capsys, "modes", "--json", "--damping", "transient")
     np.testing.assert_allclose(json.loads(a)["damping_ratios"], json.loads(b)["damping_ratios"], rtol=1e-12)
