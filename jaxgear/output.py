@@ -85,8 +85,9 @@ def write_all(out_dir, files: dict) -> list[str]:
     A new ``out_dir`` is first written complete as a temporary folder beside it
     (``.NAME.jaxgear-*``) and renamed into place; into an existing ``out_dir`` the files
     are written to a temporary folder inside it, then moved. A failure leaves no
-    half-written set and no temporary folder. Ctrl-C is held back while the files are
-    moved (it takes effect right after), and the command line's interrupt waits on
+    half-written set and no temporary folder. A new folder gets the mode ``mkdir`` gives
+    under the process's umask (0755 under the usual 022). Ctrl-C is held back while the
+    files are moved (it takes effect right after), and the command line's interrupt waits on
     :data:`WRITING`.
     """
     out = Path(out_dir)
@@ -95,6 +96,8 @@ def write_all(out_dir, files: dict) -> list[str]:
             out.parent.mkdir(parents=True, exist_ok=True)
             tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.jaxgear-", dir=out.parent))
             try:
+                # mkdtemp makes it 0700; the folder it becomes gets the mode of any new folder
+                os.chmod(tmp, 0o777 & ~current_umask())
                 for name, data in files.items():
                     (tmp / name).write_bytes(data)
                 os.rename(tmp, out)           # atomic; fails if out appeared meanwhile
@@ -117,6 +120,21 @@ def write_all(out_dir, files: dict) -> list[str]:
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+def current_umask() -> int:
+    """The process's file-mode creation mask: read from /proc on Linux, else set and
+    restored at once (os.umask has no read-only form)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def _sigint_held():
     """Defer SIGINT in the main thread until the block ends (no-op elsewhere)."""
@@ -133,41 +151,52 @@ def _sigint_held():
 def history_columns(history, states=None) -> dict:
     """CSV columns of a :class:`jaxgear.TimeHistory` (SI units).
 
-    Meshes by index j = 1..m (their names in ``history.names``): ``qj_m`` deflection,
-    ``qjdot_m_s``, ``relj_m`` (q_j - e_j), ``Fj_n`` force, ``statej`` (+1 drive, 0
-    backlash, -1 coast; when ``states`` is given). Shafts: ``xi_rad`` / ``xidot_rad_s``
-    and ``T_driveline_nm`` for the paper's driveline, else ``twist_NAME_rad``,
-    ``twistdot_NAME_rad_s`` and ``T_NAME_nm``.
+    Meshes by the labels of :func:`jaxgear.model.graph.mesh_labels` (their names in
+    ``history.names``): meshes named m1, m2, ... keep the paper's ``q1_m`` deflection,
+    ``q1dot_m_s``, ``rel1_m`` (q_j - e_j), ``F1_n`` force, ``state1`` (+1 drive, 0
+    backlash, -1 coast; when ``states`` is given); other names give ``q_NAME_m``,
+    ``qdot_NAME_m_s``, ``rel_NAME_m``, ``F_NAME_n``, ``state_NAME``. Shafts:
+    ``xi_rad`` / ``xidot_rad_s`` and ``T_driveline_nm`` for the paper's driveline, else
+    ``twist_NAME_rad``, ``twistdot_NAME_rad_s`` and ``T_NAME_nm``.
     """
+    from .model.graph import mesh_labels
+
     m = np.shape(history.half_backlash)[0]
     q, qd = np.asarray(history.q), np.asarray(history.qd)
     cols = {"t_s": np.asarray(history.t)}
-    for j in range(m):
-        cols[f"q{j + 1}_m"] = q[:, j]
     names = list(history.names) if history.names else [f"shaft{i + 1}" for i in range(q.shape[1] - m)]
     shafts = names[m:] if history.names else names
+    meshes = names[:m] if history.names else [f"m{j + 1}" for j in range(m)]
+
+    def label(symbol):
+        return mesh_labels(meshes, symbol)
+
+    paper = label("q")[0] == "q1" if m else True
+    rate = [f"{x}dot" for x in label("q")] if paper else list(label("qdot"))
 
     def shaft_key(name, kind):
         if name == "driveline":
             return {"twist": "xi_rad", "rate": "xidot_rad_s"}[kind]
         return {"twist": f"twist_{name}_rad", "rate": f"twistdot_{name}_rad_s"}[kind]
 
+    for j, key in enumerate(label("q")):
+        cols[f"{key}_m"] = q[:, j]
     for i, name in enumerate(shafts):
         cols[shaft_key(name, "twist")] = q[:, m + i]
-    for j in range(m):
-        cols[f"q{j + 1}dot_m_s"] = qd[:, j]
+    for j, key in enumerate(rate):
+        cols[f"{key}_m_s"] = qd[:, j]
     for i, name in enumerate(shafts):
         cols[shaft_key(name, "rate")] = qd[:, m + i]
     rel, force = np.asarray(history.relative), np.asarray(history.force)
-    for j in range(m):
-        cols[f"rel{j + 1}_m"] = rel[:, j]
-    for j in range(m):
-        cols[f"F{j + 1}_n"] = force[:, j]
+    for j, key in enumerate(label("rel")):
+        cols[f"{key}_m"] = rel[:, j]
+    for j, key in enumerate(label("F")):
+        cols[f"{key}_n"] = force[:, j]
     if history.shaft_torque is not None:
         tau = np.asarray(history.shaft_torque)
         for i, name in enumerate(shafts):
             cols[f"T_{name}_nm"] = tau[:, i]
     if states is not None:
-        for j in range(m):
-            cols[f"state{j + 1}"] = np.asarray(states)[:, j]
+        for j, key in enumerate(label("state")):
+            cols[key] = np.asarray(states)[:, j]
     return cols

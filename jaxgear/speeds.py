@@ -165,6 +165,9 @@ def parse_speed(text, option: str = "--rpm") -> float:
     text = "" if text is None else str(text)
     if not text.strip():
         raise ParameterError(f"{option} {text!r}: the speed is empty (rev/min)")
+    if ":" in text or "," in text:
+        raise ParameterError(f"{option} {text!r}: give one speed (rev/min, e.g. 5000), not a range or"
+                             " a list")
     v = number(text, text, "speed", option)
     check_speeds(option, text, (v,))
     return v

@@ -35,34 +35,38 @@ def _console(argv, **kw):
                             stderr=subprocess.PIPE, **kw)
 
 
-def _cpu_seconds(pid):
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _wait_busy(p, cpu_s, timeout=120.0):
-    """Wait until process ``p`` has used ``cpu_s`` of CPU (past the imports: in the model run)."""
+def _wait_ready(p, ready, timeout=300.0):
+    """Wait until process ``p`` has reached the test hook's point (jaxgear.cli.common.reached:
+    the command line appends a line to the file ``ready`` there)."""
     t0 = time.monotonic()
-    while _cpu_seconds(p.pid) < cpu_s:
-        assert p.poll() is None, "the command finished before it could be interrupted"
-        assert time.monotonic() - t0 < timeout
-        time.sleep(0.1)
+    while not (ready.exists() and ready.read_text().strip()):
+        assert p.poll() is None, "the command finished before it reached its test hook"
+        assert time.monotonic() - t0 < timeout, "the command never reached its test hook"
+        time.sleep(0.05)
 
 
 # ---- 1. Ctrl-C --------------------------------------------------------------------------
-@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc for the CPU clock")
-@pytest.mark.parametrize("argv", [
-    # two lanes in two threads (up and down), long enough to be caught in the middle
-    ["sweep", "--rpm", "4000:20000:20", "--direction", "both"],
-    # one thread: a single long XLA call (diffrax)
-    ["simulate", "--rpm", "5000", "--duration", "5"],
+@pytest.mark.parametrize("argv, point", [
+    # two lanes in two threads (up and down): the hook fires after the first compiled chunk,
+    # with the lanes integrating the other 800 speeds
+    (["sweep", "--rpm", "4000:20000:20", "--direction", "both"], "sweep"),
+    # one thread: a single long XLA call (diffrax), the hook just before it starts (compile
+    # and 20 s of simulated time to go: far longer than the latency bound below)
+    (["simulate", "--rpm", "5000", "--duration", "20"], "simulate"),
 ], ids=["sweep-two-threads", "simulate"])
-def test_interrupt_stops_cleanly(tmp_path, argv):
-    """SIGINT in the middle of the run: exit 130, one line on stderr, no traceback, no
-    abort, nothing written, and at once (not at the end of the XLA call)."""
-    out_dir = tmp_path / "out"
-    p = _console(argv + ["--out", str(out_dir)], cwd=tmp_path)
-    _wait_busy(p, 5.0)
+def test_interrupt_stops_cleanly(tmp_path, argv, point):
+    """SIGINT in the middle of the run (at the command's test hook, TEST_READY_ENV, not
+    after a guess of CPU time): exit 130, one line on stderr, no traceback, no abort,
+    nothing written, and at once (not at the end of the XLA call)."""
+    from jaxgear.cli.common import TEST_READY_ENV
+
+    work = tmp_path / "work"
+    work.mkdir()
+    ready = tmp_path / "ready.txt"
+    out_dir = work / "out"
+    p = _console(argv + ["--out", str(out_dir)], cwd=work, env={**os.environ, TEST_READY_ENV: str(ready)})
+    _wait_ready(p, ready)
+    assert ready.read_text().splitlines() == [point]
     p.send_signal(signal.SIGINT)
     t0 = time.monotonic()
     out, err = p.communicate(timeout=60)
@@ -72,7 +76,7 @@ def test_interrupt_stops_cleanly(tmp_path, argv):
     assert err.splitlines() == [f"jaxgear {argv[0]}: interrupted"]
     assert "Traceback" not in err and "terminate" not in err
     assert out == b""
-    assert not out_dir.exists() and [x.name for x in tmp_path.iterdir()] == []
+    assert not out_dir.exists() and [x.name for x in work.iterdir()] == []
     assert latency < 10.0          # the model run would take far longer to end
 
 
@@ -166,16 +170,52 @@ def test_out_on_a_file_is_refused_before_any_work(capsys, tmp_path, no_work, arg
     assert f.read_text() == "keep" and [x.name for x in tmp_path.iterdir()] == ["results.txt"]
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root may write anywhere")
-def test_out_in_a_read_only_folder_is_refused(capsys, tmp_path, no_work):
+def test_out_in_a_read_only_folder_is_refused(capsys, tmp_path, monkeypatch, no_work):
+    """A folder the user may not write to (os.access says so: patched, since root may write
+    anywhere and CI runs as root) is refused up front, naming --out."""
     ro = tmp_path / "ro"
     ro.mkdir()
-    ro.chmod(0o500)
+    real = os.access
+
+    def access(path, mode, *a, **k):
+        if Path(path) == ro and mode & os.W_OK:
+            return False
+        return real(path, mode, *a, **k)
+
+    monkeypatch.setattr(os, "access", access)
+    code, out, err = run(capsys, "modes", "--out", str(ro / "m"))
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert f"--out {ro / 'm'}: {ro} is not writable" in err and not (ro / "m").exists()
+
+
+def test_a_write_that_fails_is_one_line(capsys, tmp_path, monkeypatch):
+    """The check passes but the write fails (a full disk, permissions that os.access does not
+    see): exit 2, one line naming the file and the reason, no traceback, nothing left."""
+    def refuse(self, data):
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(Path, "write_bytes", refuse)
+    code, out, err = run(capsys, "modes", "--out", str(tmp_path / "m"))
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert err.startswith("jaxgear modes: error: --out ") and "Permission denied" in err
+    assert "Traceback" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])
+def test_new_out_folder_follows_the_umask(tmp_path, umask):
+    """A new --out folder gets the mode mkdir gives under the umask (0755 under 022), not
+    the 0700 of a temporary folder; its files likewise (0644 under 022)."""
+    from jaxgear.output import write_all
+
+    old = os.umask(umask)
     try:
-        code, out, err = run(capsys, "modes", "--out", str(ro / "m"))
+        write_all(tmp_path / "new", {"a.csv": b"1\n"})
+        (tmp_path / "by_mkdir").mkdir()
     finally:
-        ro.chmod(0o700)
-    assert code == 2 and "not writable" in err and not (ro / "m").exists()
+        os.umask(old)
+    mode = (tmp_path / "new").stat().st_mode & 0o777
+    assert mode == 0o777 & ~umask == (tmp_path / "by_mkdir").stat().st_mode & 0o777
+    assert (tmp_path / "new" / "a.csv").stat().st_mode & 0o777 == 0o666 & ~umask
 
 
 def test_reproduce_default_out_is_checked(capsys, tmp_path, monkeypatch, no_work):
@@ -283,3 +323,44 @@ def test_linear_sweep_keys_name_their_units(capsys):
     assert code == 0 and "train B, 200 N m" in out.splitlines()[0] and "LTCA" in out.splitlines()[0]
     code, out, _ = run(capsys, "sweep", "--method", "linear", "--rpm", "5000")
     assert "LTCA" not in out and "the paper's tables" in out.splitlines()[0]
+
+
+def test_history_columns_name_the_meshes():
+    """simulate.csv / transient.csv: the paper's q1_m, F1_n ... for meshes m1, m2; a graph's
+    meshes by their names (q_NAME_m, F_NAME_n, ...), as its shafts (twist_NAME_rad)."""
+    from types import SimpleNamespace
+
+    from jaxgear.output import history_columns
+
+    def hist(names):
+        n = len(names)
+        return SimpleNamespace(half_backlash=np.zeros(2), q=np.zeros((3, n)), qd=np.zeros((3, n)),
+                               t=np.arange(3.0), relative=np.zeros((3, 2)), force=np.zeros((3, 2)),
+                               shaft_torque=np.zeros((3, n - 2)), names=names)
+
+    paper = history_columns(hist(("m1", "m2", "driveline")), np.zeros((3, 2)))
+    assert list(paper) == ["t_s", "q1_m", "q2_m", "xi_rad", "q1dot_m_s", "q2dot_m_s", "xidot_rad_s",
+                           "rel1_m", "rel2_m", "F1_n", "F2_n", "T_driveline_nm", "state1", "state2"]
+    graph = history_columns(hist(("sun", "ring", "axle")), np.zeros((3, 2)))
+    assert list(graph) == ["t_s", "q_sun_m", "q_ring_m", "twist_axle_rad", "qdot_sun_m_s", "qdot_ring_m_s",
+                           "twistdot_axle_rad_s", "rel_sun_m", "rel_ring_m", "F_sun_n", "F_ring_n",
+                           "T_axle_nm", "state_sun", "state_ring"]
+
+
+def test_sensitivity_units_of_dotted_names():
+    """The unit column of `jaxgear sensitivity` for dotted names is the parameter's own (as
+    `jaxgear config --names` lists it), not "SI"."""
+    from jaxgear import config as cfg
+    from jaxgear.cli.sensitivity import parameter_unit
+    from jaxgear.examples import example_train
+    from jaxgear.model.paths import parameter_names
+
+    train = example_train("three-stage")
+    names = parameter_names(train)
+    for n in ("body.input.inertia", "mesh.m2.kbar", "shaft.driveline.stiffness", "mesh.m1.phi.1",
+              "motor.ze", "damping.beta"):
+        assert parameter_unit(n, train) == names[n][0]
+        assert names[n][0] in cfg.describe_names(train).split(n, 1)[1].splitlines()[0]
+    assert [parameter_unit(n, train) for n in ("mesh.m2.kbar", "shaft.driveline.damping")] == [
+        "N/m", "N m s/rad"]
+    assert parameter_unit("I1") == "kg m^2" and parameter_unit("b1") == "m"

@@ -19,9 +19,12 @@ import numpy as np
 
 from .. import config as cfg
 from .._errors import ParameterError, SolverError
-from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, TRANSIENT_FIGURES, _common, _emit,
-                     _model_options, backlash_label, build_system, check_out_dir, excitation_label,
-                     join_negative_values, parse_rpm, train_label)
+from ..model.graph import mesh_labels
+from ..speeds import parse_speed
+from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, TRANSIENT_FIGURES, _common,
+                     _emit, _model_options, add_model_option, backlash_label, build_system, check_model_name,
+                     check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
+                     progress_reaching, reached, train_label)
 
 #: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
 EXIT_INTERRUPTED = 130
@@ -89,7 +92,7 @@ def cmd_modes(args) -> int:
     system = build_system(args)
     from ..model.mechanics import is_grounded
 
-    dof = 3 if is_grounded(system, {"3dof": 3, "2dof": 2, None: None}[args.model]) else 2
+    dof = 3 if is_grounded(system, linear_dof(args.model)) else 2
     m = modes(system, dof)
     d = m.to_dict()
     coords = d["coordinates"]
@@ -120,10 +123,12 @@ def cmd_simulate(args) -> int:
     from ..analysis.simulate import simulate
 
     check_out_dir(args.out)
+    rpm = parse_speed(args.rpm)
     system = build_system(args, ripple=args.ripple, ze=args.ze)
     model = make_model(args.model, args.backlash, width=args.width,
                        damping_in_backlash=args.damping_in_backlash)
-    hist = simulate(system, model, args.rpm, args.duration)
+    reached("simulate")                           # test hook (TEST_READY_ENV)
+    hist = simulate(system, model, rpm, args.duration)
     m = steady_metrics(hist)
     payload = {k: m[k] for k in ("rms_um", "mean_force_n", "max_force_ratio", "separated_fraction")}
     payload["motion"] = m["motion"]
@@ -136,7 +141,7 @@ def cmd_simulate(args) -> int:
     what = f"{args.model} model, {backlash_label(model)}, {train_label(args, system)}"
     text = "\n".join([
         f"{what}, {excitation_label(args)}:",
-        f"  at {args.rpm:g} rpm, {args.duration:g} s ({hist.num_steps} steps); metrics over the"
+        f"  at {rpm:g} rpm, {args.duration:g} s ({hist.num_steps} steps); metrics over the"
         f" second half; meshes {', '.join(names)}:",
         row("rms q", "rms_um", ".4f", " um"), row("mean F", "mean_force_n", ".1f", " N"),
         row("max |F|/Fbar", "max_force_ratio", ".3f"), row("separated frac.", "separated_fraction", ".4f"),
@@ -146,9 +151,9 @@ def cmd_simulate(args) -> int:
         from ..plotting import time_history_figure
 
         cols = history_columns(hist, hist.contact_state)
-        fig = time_history_figure(hist, f"{what}, {args.rpm:g} rpm"
+        fig = time_history_figure(hist, f"{what}, {rpm:g} rpm"
                                         + (", LTCA excitation" if args.excitation == "ltca" else ""),
-                                  mesh_frequencies_hz=np.asarray(system.mesh_orders, float) * args.rpm / 60.0)
+                                  mesh_frequencies_hz=np.asarray(system.mesh_orders, float) * rpm / 60.0)
         paths = write_all(args.out, {"simulate.csv": csv_bytes(cols),
                                      "simulate.png": figure_bytes(fig)})
         text += "\nwrote " + ", ".join(paths)
@@ -174,7 +179,8 @@ def cmd_sweep(args) -> int:
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
                              measure_revs=args.measure_revs)
     res = sweep_continuation(system, model, rpm, direction=args.direction, windows=windows,
-                             progress=terminal_progress(f"sweep {args.direction}"))
+                             progress=progress_reaching(terminal_progress(f"sweep {args.direction}"),
+                                                        "sweep"))
     nm = len(system.mesh_orders)
     first = next(iter(res.branches.values()))
     payload = {"rpm": rpm.tolist(), "meshes": list(first.names[:nm]), "shafts": list(first.names[nm:])}
@@ -191,13 +197,16 @@ def cmd_sweep(args) -> int:
              f"  sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
              f" {args.direction}: {res.timing_s['total']:.2f} s (compile {res.timing_s['compile']:.2f} s)",
              f"  windows: {windows.note}"]
+    meshes = list(first.names[:nm])
+    q = mesh_labels(meshes, "q")
     for lab, br in res.branches.items():
         i = int(np.argmax(br.rms[:, 0]))
         sep = br.rpm[br.motion[:, 0] > 0]
-        lines.append(f"  {lab:4s}: peak q1 rms {br.rms[i, 0] * 1e6:.3f} um at {br.rpm[i]:g} rpm;"
-                     f" mesh 1 separates at {sep.size} speeds"
+        lines.append(f"  {lab:4s}: peak {q[0]} rms {br.rms[i, 0] * 1e6:.3f} um at {br.rpm[i]:g} rpm;"
+                     f" mesh {meshes[0]} separates at {sep.size} speeds"
                      + (f" ({sep.min():g}-{sep.max():g} rpm)" if sep.size else "")
-                     + "".join(f"; mesh {j + 1} at {int(np.sum(br.motion[:, j] > 0))}" for j in range(1, nm)))
+                     + "".join(f"; mesh {meshes[j]} at {int(np.sum(br.motion[:, j] > 0))}"
+                               for j in range(1, nm)))
     if args.direction == "both":
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
@@ -208,15 +217,18 @@ def cmd_sweep(args) -> int:
 
         cols = {"rpm": rpm}
         curves = []
+        def col(symbol):         # per mesh: the paper's rms_q1 ..., else rms_q_NAME (mesh_labels)
+            return mesh_labels(meshes, symbol)
+
         for lab, br in res.branches.items():
+            for j, key in enumerate(col("rms_q")):
+                cols[f"{lab}_{key}_um"] = br.rms[:, j] * 1e6
             for j in range(nm):
-                cols[f"{lab}_rms_q{j + 1}_um"] = br.rms[:, j] * 1e6
-            for j in range(nm):
-                cols[f"{lab}_p2p_q{j + 1}_um"] = br.p2p[:, j] * 1e6
-                cols[f"{lab}_max_force_ratio{j + 1}"] = br.max_force_ratio[:, j]
-                cols[f"{lab}_separated_fraction{j + 1}"] = br.separated_fraction[:, j]
-                cols[f"{lab}_motion{j + 1}"] = [MOTION_NAMES[int(c)] for c in br.motion[:, j]]
-                cols[f"{lab}_force_rms{j + 1}_n"] = br.force_rms[:, j]
+                cols[f"{lab}_{col('p2p_q')[j]}_um"] = br.p2p[:, j] * 1e6
+                cols[f"{lab}_{col('max_force_ratio')[j]}"] = br.max_force_ratio[:, j]
+                cols[f"{lab}_{col('separated_fraction')[j]}"] = br.separated_fraction[:, j]
+                cols[f"{lab}_{col('motion')[j]}"] = [MOTION_NAMES[int(c)] for c in br.motion[:, j]]
+                cols[f"{lab}_{col('force_rms')[j]}_n"] = br.force_rms[:, j]
             for i, name in enumerate(br.names[nm:]):
                 cols[f"{lab}_torque_rms_{name}_nm"] = br.torque_rms[:, i]
         from ..plotting import updown_style
@@ -287,9 +299,7 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("modes", help="natural frequencies, mode shapes, damping ratios")
     _common(c)
-    c.add_argument("--model", choices=["2dof", "3dof"], default=None,
-                   help="drive-mode (2dof: balanced load) or general (3dof: shafts to ground) model;"
-                        " default the drive-mode model when the train has a [load] body")
+    add_model_option(c, None, LINEAR_MODEL_HELP)
     c.add_argument("--out", metavar="DIR", help="write mode_shapes.png and modes.json here")
     add_excitation_options(c)
     c.set_defaults(func=cmd_modes)
@@ -297,7 +307,7 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("simulate", help="time history at one speed")
     _common(c)
     _model_options(c, default_model="nti")
-    c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
+    c.add_argument("--rpm", required=True, help="input speed Omega1 (rev/min), one speed")
     c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
     c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
     add_excitation_options(c)
@@ -368,6 +378,7 @@ def _run(args) -> int:
     """Check ``--out`` first (before any work), run the command, map errors to exit codes."""
     try:
         check_out_dir(getattr(args, "out", None))
+        check_model_name(getattr(args, "model", None))
         code = args.func(args)
         sys.stdout.flush()                 # a closed pipe shows here, inside the handlers
         return code
@@ -379,6 +390,15 @@ def _run(args) -> int:
         return EXIT_SOLVER
     except ValueError as err:
         print(f"jaxgear {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        raise                              # stdout closed by its reader: main() answers it
+    except OSError as err:
+        # e.g. a write that the up-front check of --out could not foresee (full disk, permissions)
+        where = getattr(args, "out", None)
+        what = f"--out {where}: " if where is not None else ""
+        name = f"{err.filename}: " if err.filename else ""
+        print(f"jaxgear {args.command}: error: {what}{name}{err.strerror or err}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 

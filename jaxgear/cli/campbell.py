@@ -21,7 +21,7 @@ import types
 import numpy as np
 
 from .._errors import ParameterError
-from .common import check_out_dir, parse_rpm
+from .common import LINEAR_MODEL_HELP, ZE_HELP, add_model_option, check_out_dir, linear_dof, parse_rpm
 
 
 def parse_rpm_span(text: str):
@@ -42,11 +42,9 @@ def add_campbell_command(subparsers, common) -> argparse.ArgumentParser:
     common(c)
     c.add_argument("--rpm", default="1000:20000", metavar="MIN:MAX",
                    help="motor speed range in rev/min (default 1000:20000)")
-    c.add_argument("--model", choices=["2dof", "3dof"], default=None,
-                   help="2dof: drive-mode model (balanced load); 3dof: general model with the"
-                        " driveline; default the train's (2dof when it has a load body)")
+    add_model_option(c, None, LINEAR_MODEL_HELP)
     c.add_argument("--harmonics", type=int, default=3, help="mesh harmonics per mesh (default 3)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze (default the train's, 12)")
+    c.add_argument("--ze", type=float, default=None, help=ZE_HELP)
     c.add_argument("--out", metavar="DIR", help="write campbell.png and campbell.json here")
     c.set_defaults(func=cmd_campbell)
     return c
@@ -76,7 +74,7 @@ def cmd_campbell(args) -> int:
         raise ParameterError(f"--harmonics {args.harmonics}: need 1 or more")
     check_out_dir(args.out)
     system = cli.build_system(args, ze=args.ze)
-    res = campbell(system, lo, hi, dof=args.model, harmonics=args.harmonics)
+    res = campbell(system, lo, hi, dof=linear_dof(args.model), harmonics=args.harmonics)
     d = res.to_dict()
     f = ", ".join(f"{x:.2f}" for x in res.frequencies_hz)
     orders = ", ".join(f"{o.label} = {o.order:.4g}" for o in res.orders)

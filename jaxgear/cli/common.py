@@ -22,6 +22,16 @@ EXIT_BAD_INPUT = 2
 EXIT_SOLVER = 3
 
 
+class _DampingPreset(argparse.Action):
+    """``--damping NAME``, remembering that it was given (``args.damping_given``): a command
+    may default ``damping`` to a preset for the paper's tables (transient: its Sec. 4 set),
+    while a ``--config`` file keeps its own [damping] unless the option is on the line."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        namespace.damping_given = True
+
+
 def _common(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("drivetrain")
     g.add_argument("--train", choices=["A", "B", "C"], default=None,
@@ -32,14 +42,17 @@ def _common(parser: argparse.ArgumentParser) -> None:
                    help="TOML drivetrain file instead of --train/--torque: the paper's form or a"
                         " gear-train graph ([[body]], [[mesh]], [[shaft]], [[planetary]]), e.g. from"
                         " `jaxgear config` or `jaxgear config --example NAME`")
-    g.add_argument("--damping", choices=sorted(DAMPING), default=None,
-                   help="Rayleigh damping set: steady (alpha 479, beta 1.4e-7) or transient"
-                        " (alpha 10, beta 28e-7); default steady, or the file's")
+    g.add_argument("--damping", choices=sorted(DAMPING), default=None, action=_DampingPreset,
+                   help="Rayleigh damping preset: steady (alpha 479, beta 1.4e-7) or transient"
+                        " (alpha 10, beta 28e-7), replacing the train's; default: a --config"
+                        " file's own [damping], else the paper's steady set (transient: its"
+                        " transient set)")
     g.add_argument("--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
                    help="override one parameter, SI units (repeatable): a short name (I1, k1, kt,"
                         " ripple, ...) or a dotted name (body.g1.inertia, mesh.m1.kappa.1,"
                         " shaft.driveline.stiffness; `jaxgear config --names` lists them)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.set_defaults(damping_given=False)
 
 
 def build_system(args, *, ripple=None, ze=None):
@@ -59,7 +72,7 @@ def _build_tables_system(args, *, ripple=None, ze=None):
         if args.train is not None or args.torque is not None:
             raise ParameterError("--config replaces --train/--torque: give one or the other")
         system = cfg.read_config(args.config)
-        if args.damping is not None:
+        if damping_asked(args):                 # a preset only when asked: else the file's own
             system = _with_damping(system, args.damping)
     else:
         system = paper_train(args.train or "A", 200.0 if args.torque is None else args.torque,
@@ -77,6 +90,14 @@ def _build_tables_system(args, *, ripple=None, ze=None):
         own = any(getattr(m, "tooth", None) is not None for m in getattr(system, "meshes", ()))
         system = system if paper is None or own else paper
     return system
+
+
+def damping_asked(args) -> bool:
+    """Whether ``--damping`` was on the command line (not a command's default preset, such as
+    transient's): only then does a preset replace a ``--config`` file's own [damping]."""
+    if getattr(args, "damping", None) is None:
+        return False
+    return getattr(args, "damping_given", True)
 
 
 def _with_damping(system, name):
@@ -101,16 +122,97 @@ def _emit(args, payload: dict, text: str) -> None:
         print(text)
 
 
+#: ``help`` of ``--ripple`` and ``--ze``: a file's values are the default, as for every parameter.
+RIPPLE_HELP = "ripple ratio That = Ta/Tbar, dimensionless (default: the train's; 0 for the paper's train)"
+ZE_HELP = ("ripple order Ze, ripple cycles per motor revolution (default: the train's; 12 for the"
+           " paper's train)")
+
+#: The model names of every command's ``--model``: NTI (time-invariant mesh stiffness) and NTV
+#: (time-varying) are the drive-mode model (balanced load, docs/model.md 5), 3dof the general
+#: one (shafts to ground carry the load, docs/model.md 3). The linear analyses (modes,
+#: campbell, sweep --method linear) use the mean stiffness, so nti and ntv linearise alike.
+MODEL_NAMES = ("nti", "ntv", "3dof")
+#: Names older versions took, and the name that replaces each.
+RENAMED_MODELS = {"2dof": "nti", "drive": "nti", "general": "3dof"}
+MODEL_METAVAR = "{nti,ntv,3dof}"
+#: ``help`` of ``--model`` on the linear analyses (modes, campbell).
+LINEAR_MODEL_HELP = ("nti or ntv: the drive-mode linearisation (balanced load on the [load] body; both"
+                     " take the mean mesh stiffness); 3dof: the general one (shafts to ground carry the"
+                     " load); default: the drive-mode model when the train has a [load] body")
+
+
+def check_model_name(value, option: str = "--model"):
+    """``value`` if it is one of :data:`MODEL_NAMES` (or None); else ParameterError saying
+    which name to use (``--model 2dof`` -> nti)."""
+    if value is None or value in MODEL_NAMES:
+        return value
+    new = RENAMED_MODELS.get(str(value).strip().lower())
+    if new is not None:
+        what = ("the drive-mode model is nti (or ntv, time-varying stiffness)" if new == "nti"
+                else "the general model is 3dof")
+        raise ParameterError(f"{option} {value}: an old name; {what} on every command: use {option} {new}")
+    raise ParameterError(f"{option} {value!r}: choose nti, ntv (drive-mode model) or 3dof (general model)")
+
+
+def linear_dof(model):
+    """The load model of a linear analysis for a ``--model`` name: 2 (drive-mode) for nti/ntv,
+    3 (general) for 3dof, None (the train's: drive-mode when it has a load body) for None."""
+    return {None: None, "nti": 2, "ntv": 2, "3dof": 3}[check_model_name(model)]
+
+
+def add_model_option(c, default=None, help=None):
+    """``--model nti|ntv|3dof``, checked by :func:`check_model_name` (one line naming the option)."""
+    c.add_argument("--model", default=default, metavar=MODEL_METAVAR,
+                   help=help or ("nti or ntv: the drive-mode model (balanced load), time-invariant or"
+                                 " time-varying mesh stiffness; 3dof: the general model (shafts to"
+                                 f" ground carry the load); default {default}"))
+
+
 def _model_options(c, default_model):
     """Options shared by the commands that integrate a model at a speed."""
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
-    c.add_argument("--model", choices=["nti", "ntv", "3dof"], default=default_model)
+    c.add_argument("--ripple", type=float, default=None, help=RIPPLE_HELP)
+    c.add_argument("--ze", type=float, default=None, help=ZE_HELP)
+    add_model_option(c, default_model)
     c.add_argument("--backlash", choices=["exact", "smooth"], default="exact")
     c.add_argument("--width", type=float, default=None,
                    help="smoothing width of --backlash smooth (m, default 0.25e-6)")
     c.add_argument("--damping-in-backlash", action="store_true",
                    help="keep the mesh damper on inside the backlash (default: contact only)")
+
+
+# ---- test hook ---------------------------------------------------------------------------
+#: Test hook, for the test suite only: when this environment variable names a file, a
+#: command appends one line ``POINT`` to it when its run reaches a known point
+#: (:func:`reached`): ``simulate`` just before the integration starts, ``sweep`` after its
+#: first compiled chunk of speeds (both lanes running). A test then sends SIGINT at a
+#: known point of the run instead of racing a clock. Nothing else changes; unset (the
+#: default) it costs one environment lookup.
+TEST_READY_ENV = "JAXGEAR_TEST_READY"
+
+
+def reached(point: str) -> None:
+    """Record that the run reached ``point`` (see :data:`TEST_READY_ENV`); no-op when unset."""
+    path = os.environ.get(TEST_READY_ENV)
+    if path:
+        with open(path, "a") as f:
+            f.write(point + "\n")
+
+
+def progress_reaching(progress, point: str):
+    """``progress`` (a callback ``(done, total)`` or None) that also calls :func:`reached`
+    with ``point`` after its first report, when the test hook is set."""
+    if not os.environ.get(TEST_READY_ENV):
+        return progress
+    fired = []
+
+    def report(done, total):
+        if progress is not None:
+            progress(done, total)
+        if not fired:
+            fired.append(True)
+            reached(point)
+
+    return report
 
 
 # ---- output folders ------------------------------------------------------------------
@@ -148,7 +250,9 @@ def join_negative_values(argv, options=RPM_OPTIONS) -> list:
     """``["--rpm", "-4000:-2000:100"]`` to ``["--rpm=-4000:-2000:100"]``.
 
     argparse takes a value that starts with "-" and is not a plain negative number
-    for an option; joined, it reaches :func:`parse_rpm`, which says what is wrong.
+    for an option; joined, it reaches :func:`parse_rpm`, which says what is wrong (one
+    line naming the option, not argparse's usage). A value starting with "--" stays an
+    option (``--rpm --json`` is a missing value).
     """
     argv = list(argv)
     out, i = [], 0
@@ -164,7 +268,8 @@ def join_negative_values(argv, options=RPM_OPTIONS) -> list:
 
 
 def _looks_negative(value: str) -> bool:
-    return len(value) > 1 and value[0] == "-" and (value[1].isdigit() or value[1] in ".:,")
+    """A value that argparse would take for an option: "-4000", "-inf", "-x", "-" (not "--...")."""
+    return value.startswith("-") and not value.startswith("--")
 
 
 # ---- labels for titles and headers ---------------------------------------------------------
@@ -189,7 +294,10 @@ def backlash_label(model) -> str:
 
 
 def excitation_label(args) -> str:
-    """``"excitation: the paper's tables"`` or ``"excitation: LTCA (tooth contact model, tangent)"``."""
+    """What gives the mesh excitations: ``"excitation: the paper's tables"``, ``"excitation:
+    the file's mesh series"`` (``--config``) or ``"excitation: LTCA (tooth contact model, tangent)"``."""
     if getattr(args, "excitation", "tables") == "ltca":
         return f"excitation: LTCA (tooth contact model, {getattr(args, 'ltca_definition', None) or 'tangent'})"
+    if getattr(args, "config", None) is not None:
+        return "excitation: the file's mesh series"
     return "excitation: the paper's tables"

@@ -23,6 +23,7 @@ import sys
 import numpy as np
 
 from .._errors import ParameterError
+from .common import RIPPLE_HELP, ZE_HELP, add_model_option
 
 #: The finite-difference reference of a parameter is negligible, and the AD/FD comparison
 #: absolute, where its elasticity is below this: ``|p dJ/dp| <= FD_NEGLIGIBLE |J|``
@@ -43,12 +44,12 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
                     " states) and its derivatives by automatic differentiation, with the"
                     " elasticities d ln J / d ln p. SI units.")
     common(c)
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
+    c.add_argument("--ripple", type=float, default=None, help=RIPPLE_HELP)
+    c.add_argument("--ze", type=float, default=None, help=ZE_HELP)
     c.add_argument("--rpm", default="5000:9000:100",
                    help="speeds in rev/min, each > 0: start:stop:step (stop included, on the grid"
                         " start + k step) or a comma list")
-    c.add_argument("--at", type=float, default=None,
+    c.add_argument("--at", default=None,
                    help="for --objective rms: the speed (rev/min) on the --rpm sweep's branch")
     c.add_argument("--objective", default="band-rms", help=OBJECTIVE_HELP)
     c.add_argument("--wrt", default="I1,I23,I4,ze,ripple",
@@ -61,7 +62,7 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--branch", choices=["up", "down", "both", "equilibrium"], default="up",
                    help="start states: continuation sweep up (lower branch), down (upper), both,"
                         " or every speed from the static equilibrium (default up)")
-    c.add_argument("--model", choices=["nti", "ntv", "3dof"], default="nti")
+    add_model_option(c, "nti")
     c.add_argument("--backlash", choices=["smooth", "exact"], default="smooth",
                    help="smooth (default for gradients) or exact (forward mode, only where no"
                         " mesh separates)")
@@ -88,6 +89,8 @@ def _build(args):
     from ..analysis.design import check_names, get_params
     from ..model.equations import make_model
     from ..analysis.sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
+    from ..speeds import parse_speed
+
     rpm = cli.parse_rpm(args.rpm)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     design = None
@@ -128,7 +131,7 @@ def _build(args):
     if "kt" in names and not model.grounded:
         raise ParameterError("--wrt kt: kt enters the 3-DOF model only; add --model 3dof")
     spc = GRADIENT_STEPS_PER_CYCLE if args.steps_per_cycle is None else args.steps_per_cycle
-    at = args.at
+    at = None if args.at is None else parse_speed(args.at, "--at")
     if args.objective == "rms" and at is None:
         if rpm.size != 1:
             raise ParameterError(f"--objective rms is at one speed: give --at RPM or a single --rpm"
@@ -167,7 +170,7 @@ def run_sensitivity(args) -> dict:
         "elasticity": elasticities(value, grad, system, design=design),
         "unit": objective.unit,
         "kind": args.objective,
-        "parameter_units": {n: parameter_unit(n) for n in names},
+        "parameter_units": {n: parameter_unit(n, system) for n in names},
         "values": {n: float(np.asarray(get_param(system, n) if design is None else design.get(system, n)))
                    for n in names},
         "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size),
@@ -187,15 +190,24 @@ def run_sensitivity(args) -> dict:
     return payload
 
 
-def parameter_unit(name: str) -> str:
-    """SI unit of a ``--wrt`` parameter ("-" if none, "SI" for a dotted graph name)."""
+def parameter_unit(name: str, system=None) -> str:
+    """SI unit of a ``--wrt`` parameter ("-" if none): the design table's, the
+    modifications' (m), or a dotted graph name's on ``system`` (the unit
+    ``jaxgear config --names`` lists, :func:`jaxgear.model.paths.parameter_names`)."""
     from ..analysis.design import PARAMETERS, is_modification
 
     if name in PARAMETERS:
         return PARAMETERS[name].unit
     if is_modification(name):
         return "m"
-    return "SI"
+    if system is not None:
+        from ..model.paths import parameter_names, resolve_name
+
+        try:
+            return parameter_names(system)[resolve_name(system, name)][0]
+        except (ParameterError, KeyError, TypeError):
+            pass
+    return "SI"                 # a name no table knows (none of the design's names)
 
 
 def fd_negligible(value: float, fd: float, p: float) -> bool:
@@ -232,7 +244,7 @@ def text_report(p: dict) -> str:
              f"over {p['rpm']['min']:g}-{p['rpm']['max']:g} rpm ({p['rpm']['count']} speeds)")
     w = max([13] + [len(n) for n in p["gradient"]])
     units = p.get("parameter_units", {})
-    uw = max([6] + [len(units.get(n, "SI")) for n in p["gradient"]])
+    uw = max([6] + [len(units.get(n, "-")) for n in p["gradient"]])
     dj = f"dJ/dp ({unit}/unit)"
     fd = "finite_difference" in p
     lines = [f"{p['kind']} {where}, {p['branch']} branch, {p['model']}, {p['mode']} mode:"
@@ -241,7 +253,7 @@ def text_report(p: dict) -> str:
              f"  {'parameter':{w}s} {'unit':{uw}s} {'value':>13s} {dj:>17s} {'d ln J/d ln p':>14s}"
              + ("  FD difference" if fd else "")]
     for n, g in p["gradient"].items():
-        row = (f"  {n:{w}s} {units.get(n, 'SI'):{uw}s} {p['values'][n]:13.6g} {g:17.6g}"
+        row = (f"  {n:{w}s} {units.get(n, '-'):{uw}s} {p['values'][n]:13.6g} {g:17.6g}"
                f" {p['elasticity'][n]:14.5f}")
         if fd:
             kind = p["fd_difference_kind"][n]

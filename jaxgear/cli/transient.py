@@ -18,6 +18,7 @@ import json
 import numpy as np
 
 from .._errors import ParameterError
+from .common import RIPPLE_HELP, ZE_HELP
 
 FIGURES = ("fig13", "fig14", "fig15")
 
@@ -36,15 +37,16 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
     c = subparsers.add_parser(
         "transient", help="drive-regen torque reversal with vibro-impacts (3-DOF, Sec. 4)",
         description="Torque reversal of Eq. (10) on the 3-DOF model, from a steady motion at"
-                    " constant speed. Transient damping (alpha 10, beta 28e-7) by default, as in"
-                    " the paper's Sec. 4.")
+                    " constant speed. The paper's tables take its transient damping (alpha 10,"
+                    " beta 28e-7, Sec. 4) by default; a --config file its own [damping];"
+                    " --damping names a preset for either.")
     common(c)
     c.add_argument("--regen-torque", type=float, default=None,
                    help="mean torque after t* (N m; default minus --torque). Regen-to-drive:"
                         " --torque -200 --regen-torque 200")
-    c.add_argument("--ripple", type=float, default=None, help="ripple ratio That = Ta/Tbar, dimensionless (default 0)")
-    c.add_argument("--ze", type=float, default=None, help="ripple order Ze, ripple cycles per motor revolution (default 12)")
-    c.add_argument("--rpm", type=float, required=True, help="input speed Omega1 (rev/min)")
+    c.add_argument("--ripple", type=float, default=None, help=RIPPLE_HELP)
+    c.add_argument("--ze", type=float, default=None, help=ZE_HELP)
+    c.add_argument("--rpm", required=True, help="input speed Omega1 (rev/min), one speed")
     c.add_argument("--tstar", type=float, default=0.05, help="reversal instant t* (s, default 0.05)")
     c.add_argument("--ramp", type=float, default=0.0, help="reversal duration (s, default 0: a step)")
     c.add_argument("--back", type=float, default=None, metavar="S",
@@ -57,6 +59,7 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
                    help="settling time before the record (s, default 0.3)")
     c.add_argument("--out", metavar="DIR",
                    help="write transient.csv and transient_{displacements,forces,spectrograms}.png")
+    # the paper's tables take Sec. 4's set; a --config file keeps its own (common.damping_asked)
     c.set_defaults(func=cmd_transient, damping="transient")
     return c
 
@@ -87,8 +90,9 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def metrics_text(m: dict, names=None) -> str:
-    """Plain-text table of :func:`jaxgear._transient.reversal_metrics`."""
+def metrics_text(m: dict, names=None, driveline: str | None = None) -> str:
+    """Plain-text table of :func:`jaxgear.analysis.transient.reversal_metrics`; ``driveline``
+    names the load shaft whose twist gives the dominant frequency."""
     rows = [("impacts after t*", "impacts", "d"),
             ("double-sided cycles", "drive_side_returns", "d"),
             ("peak |F| / Fbar", "peak_force_ratio", ".2f"),
@@ -101,7 +105,8 @@ def metrics_text(m: dict, names=None) -> str:
         lines.append(f"  {label:26s} " + " ".join(f"{_fmt(v, spec):>9s}" for v in m[key]))
     lines.append(f"  {'motion before / after':26s} " + " ".join(
         f"{(a or '-'):>4s}/{b:<4s}" for a, b in zip(m["motion_before"], m["motion_after"])))
-    lines.append(f"  driveline (first shaft) dominant frequency after t*: {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
+    lines.append(f"  driveline{f' ({driveline})' if driveline else ''} dominant frequency after t*:"
+                 f" {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
     return "\n".join(lines)
 
 
@@ -130,18 +135,21 @@ def cmd_transient(args) -> int:
     from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics
     from .common import check_out_dir
 
+    from ..speeds import parse_speed
+
     check_out_dir(args.out)
+    rpm = parse_speed(args.rpm)
     system, scen = _system_and_scenario(args)
     model = make_model("3dof")
     kw = {} if args.settle is None else {"settle": args.settle}
-    res = run_transient(system, model, args.rpm, scen, args.duration, start=args.start, **kw)
+    res = run_transient(system, model, rpm, scen, args.duration, start=args.start, **kw)
     m = transient_metrics(res)
     payload = {k: m[k] for k in JSON_KEYS}
     if "reversals" in m:
         payload["reversals"] = [{k: r[k] for k in JSON_KEYS} for r in m["reversals"]]
     tq = " -> ".join(f"{t:g}" for t in scen.torques)
     alpha, beta = float(np.asarray(system.alpha)), float(np.asarray(system.beta))
-    text = [f"general-model transient at {args.rpm:g} rpm, {tq} N m, t* = "
+    text = [f"general-model transient at {rpm:g} rpm, {tq} N m, t* = "
             + ", ".join(f"{t:g}" for t in scen.times) + f" s, ramp {scen.ramp:g} s;"
             f" start {res.start.branch} ({', '.join(res.start.motion)}), alpha {alpha:g}, beta {beta:g}"
             f" ({res.history.num_steps} steps)"]
@@ -149,14 +157,14 @@ def cmd_transient(args) -> int:
     for i, r in enumerate(blocks):
         if len(blocks) > 1:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
-        text.append(metrics_text(r, res.history.names[:len(r["impacts"])]))
+        text.append(metrics_text(r, res.history.names[:len(r["impacts"])], res.driveline))
     from .common import with_ltca_report
 
     payload = with_ltca_report(args, payload)
     if args.out:
         from ..output import csv_bytes, figure_bytes, write_all
 
-        title = f"{args.rpm:g} rpm, {tq} N m"
+        title = f"{rpm:g} rpm, {tq} N m"
         files = {"transient.csv": csv_bytes(history_columns(res))}
         files.update({f"transient_{k}.png": figure_bytes(f) for k, f in result_figures(res, title).items()})
         files["transient.json"] = json.dumps(payload, indent=1).encode()
