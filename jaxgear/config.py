@@ -29,13 +29,13 @@ import math
 import tomllib
 from pathlib import Path
 
+import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
 from ._errors import ParameterError, check_nonnegative, check_positive
 from .model.graph import GROUND, Body, GearTrain, Mesh, Shaft, paper_graph
 from .model.params import Drivetrain, MeshExcitation, Motor, validate
-from .model.presets import with_driveline_frequency
 
 #: Schema: table -> key -> (unit, comment).  Lists are per harmonic (mesh tables,
 #: ripple) or per gear (teeth, radii).
@@ -985,14 +985,22 @@ def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
             d[table][key][index] = value
     out = system_from_dict(d)
     if fd is not None:
-        out = with_driveline_frequency(out, fd)
+        # the graph's route, with its checks of fd: the same kt as with_driveline_frequency
+        kt = with_ground_shaft_frequency(paper_graph(out), fd).shafts[0].stiffness
+        out = eqx.tree_at(lambda s: s.kt, out, kt)
     return validate(out)
+
+
+#: Lowest driveline mode frequency ``fd`` (Hz) taken (docs/model.md, "Validity ranges"):
+#: a period of 1000 s is no drivetrain's, and far below it the stiffness underflows.
+MIN_FD_HZ = 1e-3
 
 
 def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60, rtol=1e-12) -> GearTrain:
     """``train`` with the stiffness of its one shaft to ground set so that the lowest
     mode of the general model is at ``fd_hz`` (Hz); fixed point ``k <- k (fd / f1)^2``."""
-    from .model.mechanics import lowest_mode_stiffness
+    from .model.mechanics import lowest_mode_stiffness, natural_frequencies_hz
+    from .model.params import MAX_SHAFT_STIFFNESS
     from .model.paths import get_value, set_value
 
     if not np.isfinite(fd_hz) or fd_hz <= 0:
@@ -1002,13 +1010,29 @@ def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60
         raise ParameterError(f"fd = {fd_hz} Hz: needs exactly one shaft to ground, this train has"
                              f" {len(grounds)}; set shaft.NAME.stiffness instead")
     name = f"shaft.{grounds[0].name}.stiffness"
+    # the highest the lowest mode reaches: with the stiffest shaft accepted (the gear modes
+    # bound it); the fixed point below cannot reach fd beyond it
+    top = float(np.asarray(natural_frequencies_hz(set_value(train, name, MAX_SHAFT_STIFFNESS), 3))[0])
+    if not fd_hz < top:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: above {top:.6g} Hz, the lowest mode of the general"
+                             f" model with {name} at its largest, {MAX_SHAFT_STIFFNESS:g} N m/rad (the"
+                             " gear modes bound the driveline mode)")
+    if fd_hz < MIN_FD_HZ:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: below {MIN_FD_HZ:g} Hz (a driveline mode of a period"
+                             " over a quarter of an hour); is the unit Hz?")
     k = float(np.asarray(get_value(train, name)))
-    new = lowest_mode_stiffness(lambda v: set_value(train, name, v), k, fd_hz,
-                                iterations=iterations, rtol=rtol)
-    if new is None:
-        raise ParameterError(f"fd = {fd_hz} Hz: {name} did not converge; the lowest"
+    try:
+        new = lowest_mode_stiffness(lambda v: set_value(train, name, v), k, fd_hz,
+                                    iterations=iterations, rtol=rtol)
+    except (ZeroDivisionError, FloatingPointError, OverflowError, np.linalg.LinAlgError):
+        new = None
+    if new is None or not np.isfinite(new) or new <= 0:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: {name} did not converge; the lowest"
                              " mode may not be the driveline's")
-    return set_value(train, name, new)
+    try:
+        return set_value(train, name, new)
+    except ParameterError as err:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: {err}") from None
 
 
 def describe_short_names() -> str:
