@@ -467,3 +467,42 @@ def test_rpm_values_that_look_like_options(capsys, text):
     --rpm), not argparse's usage text."""
     code, out, err = _run(capsys, "campbell", "--rpm", text)
     _check_refusal("campbell", code, out, err, {"--rpm"})
+
+
+# ---- what the fuzzing found, pinned ----------------------------------------------------------
+def _edit(text, old, new):
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+PAPER_GRAPH = cfg.paper_graph_toml("A", 200.0)
+FOUND = [
+    # [[body]] given as a number: TypeError ('int' object is not iterable)
+    ("body as a number", 'body = 1\n[motor]\nbody = "g1"\ntorque = 200.0\n[damping]\nalpha = 1.0\nbeta = 0.0\n',
+     [], "body = 1: must be an array of tables"),
+    # a list where [source] expects a damping name: TypeError (unhashable type: 'list')
+    ("source.damping list", _edit(PAPER_GRAPH, 'damping = "steady"', 'damping = ["steady"]'), [],
+     "source.damping = ['steady']"),
+    # a name with a line break: a two-line message
+    ("name with a line break", _edit(PAPER_GRAPH, 'name = "driveline"', 'name = "drive\\nline"'), [],
+     "shaft[1].name = 'drive\\nline': must be a name"),
+    # the motor's gear meshing with ground: NaN speed ratios ('cannot convert NaN to integer ratio')
+    ("motor body held", _edit(PAPER_GRAPH, 'bodies = ["g1", "g23"]', 'bodies = ["g1", "ground"]'), [],
+     "motor.body = 'g1': it cannot turn"),
+    # fd far above the gear modes / near zero: ZeroDivisionError in the fixed point
+    ("fd huge", PAPER_GRAPH, ["--set", "fd=1.1454159802388476e+16"], "fd = 1.1454159802388476e+16 Hz: above"),
+    ("fd tiny", PAPER_GRAPH, ["--set", "fd=1e-300"], "fd = 1e-300 Hz: below 0.001 Hz"),
+    # a denormal inertia, a huge shaft stiffness: infinite / NaN frequencies with exit 0
+    ("inertia denormal", PAPER_GRAPH, ["--set", "I1=5e-324"], "body.g1.inertia = 5e-324 kg m^2: below"),
+    ("stiffness 1e300", PAPER_GRAPH, ["--set", "kt=1e300", "--model", "3dof"],
+     "shaft.driveline.stiffness = 1e+300 N m/rad: above"),
+]
+
+
+@pytest.mark.parametrize("what, text, argv, start", FOUND, ids=[f[0] for f in FOUND])
+def test_what_the_fuzzing_found(capsys, tmp_path, what, text, argv, start):
+    f = tmp_path / "found.toml"
+    f.write_text(text)
+    code, out, err = _run(capsys, "modes", "--json", "--config", str(f), *argv)
+    _check_refusal("modes", code, out, err, set())
+    assert err.startswith(f"jaxgear modes: error: {start}"), err
