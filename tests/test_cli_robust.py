@@ -47,37 +47,44 @@ def _wait_ready(p, ready, timeout=300.0):
 
 # ---- 1. Ctrl-C --------------------------------------------------------------------------
 @pytest.mark.parametrize("argv, point", [
-    # two lanes in two threads (up and down): the hook fires after the first compiled chunk,
-    # with the lanes integrating the other 800 speeds
+    # two lanes in two threads (up and down): the hook fires in a lane after the first
+    # compiled chunk, the other lane integrating on
     (["sweep", "--rpm", "4000:20000:20", "--direction", "both"], "sweep"),
-    # one thread: a single long XLA call (diffrax), the hook just before it starts (compile
-    # and 20 s of simulated time to go: far longer than the latency bound below)
+    # one thread: the hook just before the integration (a single long XLA call)
     (["simulate", "--rpm", "5000", "--duration", "20"], "simulate"),
 ], ids=["sweep-two-threads", "simulate"])
 def test_interrupt_stops_cleanly(tmp_path, argv, point):
-    """SIGINT in the middle of the run (at the command's test hook, TEST_READY_ENV, not
-    after a guess of CPU time): exit 130, one line on stderr, no traceback, no abort,
-    nothing written, and at once (not at the end of the XLA call)."""
-    from jaxgear.cli.common import TEST_READY_ENV
+    """SIGINT in the middle of the run, at the command's test hook (TEST_READY_ENV; not after
+    a guess of CPU time), which holds the run there for 120 s with SIGINT blocked in the
+    thread running the command, as a long XLA call does: exit 130, one line on stderr, no
+    traceback, no abort, nothing written, and at once (not at the end of the hold: the
+    main thread answers Ctrl-C while the command's thread cannot)."""
+    from jaxgear.cli.common import TEST_HOLD_ENV, TEST_READY_ENV
 
     work = tmp_path / "work"
     work.mkdir()
     ready = tmp_path / "ready.txt"
     out_dir = work / "out"
-    p = _console(argv + ["--out", str(out_dir)], cwd=work, env={**os.environ, TEST_READY_ENV: str(ready)})
-    _wait_ready(p, ready)
-    assert ready.read_text().splitlines() == [point]
-    p.send_signal(signal.SIGINT)
-    t0 = time.monotonic()
-    out, err = p.communicate(timeout=60)
-    latency = time.monotonic() - t0
+    env = {**os.environ, TEST_READY_ENV: str(ready), TEST_HOLD_ENV: "120"}
+    p = _console(argv + ["--out", str(out_dir)], cwd=work, env=env)
+    try:
+        _wait_ready(p, ready)
+        assert ready.read_text().splitlines() == [point]
+        p.send_signal(signal.SIGINT)
+        t0 = time.monotonic()
+        out, err = p.communicate(timeout=60)
+        latency = time.monotonic() - t0
+    finally:
+        if p.poll() is None:       # a failed run: do not leave it holding or computing
+            p.kill()
+            p.communicate()
     err = err.decode()
     assert p.returncode == 130, err
     assert err.splitlines() == [f"jaxgear {argv[0]}: interrupted"]
     assert "Traceback" not in err and "terminate" not in err
     assert out == b""
     assert not out_dir.exists() and [x.name for x in work.iterdir()] == []
-    assert latency < 10.0          # the model run would take far longer to end
+    assert latency < 10.0          # the hold (a busy XLA call) lasts 120 s
 
 
 def test_interrupt_in_process_returns_130(capsys, monkeypatch):

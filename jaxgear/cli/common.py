@@ -185,17 +185,33 @@ def _model_options(c, default_model):
 #: command appends one line ``POINT`` to it when its run reaches a known point
 #: (:func:`reached`): ``simulate`` just before the integration starts, ``sweep`` after its
 #: first compiled chunk of speeds (both lanes running). A test then sends SIGINT at a
-#: known point of the run instead of racing a clock. Nothing else changes; unset (the
-#: default) it costs one environment lookup.
+#: known point of the run instead of racing a clock. Unset (the default) it costs one
+#: environment lookup and changes nothing.
 TEST_READY_ENV = "JAXGEAR_TEST_READY"
+#: With the hook set, hold the run this many seconds at the point, SIGINT blocked in the
+#: thread that runs the command, as in a long XLA call (which returns to Python only when
+#: done): Ctrl-C must still be answered at once, by the main thread (:func:`jaxgear.cli.main`).
+TEST_HOLD_ENV = "JAXGEAR_TEST_HOLD_S"
 
 
 def reached(point: str) -> None:
-    """Record that the run reached ``point`` (see :data:`TEST_READY_ENV`); no-op when unset."""
+    """Record that the run reached ``point``, then hold it (see :data:`TEST_READY_ENV`,
+    :data:`TEST_HOLD_ENV`); no-op when the hook is unset."""
     path = os.environ.get(TEST_READY_ENV)
-    if path:
-        with open(path, "a") as f:
-            f.write(point + "\n")
+    if not path:
+        return
+    with open(path, "a") as f:
+        f.write(point + "\n")
+    hold = float(os.environ.get(TEST_HOLD_ENV) or 0.0)
+    if hold > 0:
+        import signal
+        import time
+
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            time.sleep(hold)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def progress_reaching(progress, point: str):
