@@ -474,9 +474,6 @@ def test_the_driveline_is_the_load_shaft():
     n = prepare(model, train)[1].n
     got = {}
 
-    class Done(Exception):
-        pass
-
     def fake_concat(histories, mean_force):
         got["n"] = len(histories)
         return "history"
