@@ -29,13 +29,13 @@ import math
 import tomllib
 from pathlib import Path
 
+import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
 from ._errors import ParameterError, check_nonnegative, check_positive
 from .model.graph import GROUND, Body, GearTrain, Mesh, Shaft, paper_graph
 from .model.params import Drivetrain, MeshExcitation, Motor, validate
-from .model.presets import with_driveline_frequency
 
 #: Schema: table -> key -> (unit, comment).  Lists are per harmonic (mesh tables,
 #: ripple) or per gear (teeth, radii).
@@ -106,7 +106,7 @@ def check_source(source) -> None:
     if bad:
         raise ParameterError(f"unknown key source.{sorted(bad)[0]} in [source] (known: {sorted(SOURCE_KEYS)})")
     train = source.get("train")
-    if "train" in source and train not in TRAINS:
+    if "train" in source and not (isinstance(train, str) and train in TRAINS):
         raise ParameterError(f"source.train = {train!r}: not one of the paper's trains"
                              f" ({', '.join(TRAINS)})")
     if "torque_nm" in source:
@@ -118,7 +118,7 @@ def check_source(source) -> None:
             raise ParameterError(f"source.torque_nm = {tq!r} N m: the paper tabulates"
                                  + (f" train {train} at" if train is not None else "")
                                  + f" {' and '.join(f'{q:g}' for q in sorted(set(have)))} N m only")
-    if "damping" in source and source["damping"] not in DAMPING:
+    if "damping" in source and not (isinstance(source["damping"], str) and source["damping"] in DAMPING):
         raise ParameterError(f"source.damping = {source['damping']!r}: choose one of {sorted(DAMPING)}")
     if "fd_hz" in source:
         fd = source["fd_hz"]
@@ -216,8 +216,12 @@ def system_from_dict(d: dict) -> Drivetrain:
         return np.asarray(v, dtype=float)
 
     teeth = d["gears"]["teeth"]
-    if not isinstance(teeth, list) or not all(isinstance(z, int) and not isinstance(z, bool) for z in teeth):
-        raise ParameterError(f"gears.teeth = {teeth!r}: must be a list of four integers")
+    if (not isinstance(teeth, list) or len(teeth) != 4
+            or not all(isinstance(z, int) and not isinstance(z, bool) for z in teeth)):
+        raise ParameterError(f"gears.teeth = {teeth!r}: must be a list of four integers (Z1..Z4)")
+    if np.shape(arr("gears", "base_radius_m")) != (4,):
+        raise ParameterError(f"gears.base_radius_m = {d['gears']['base_radius_m']!r}: must be a list of"
+                             " four base radii r1..r4 (m)")
     meshes = tuple(
         MeshExcitation(
             kbar=num(f"mesh{j}", "kbar"), kappa=arr(f"mesh{j}", "kappa"), phi=arr(f"mesh{j}", "phi"),
@@ -415,6 +419,12 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _is_name(v) -> bool:
+    """A name a message can print on one line: a string with a visible character and no
+    control characters."""
+    return isinstance(v, str) and bool(v.strip()) and v.isprintable()
+
+
 def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
     """``tbl[key]`` checked to be of ``kind`` (errors name ``prefix.key``)."""
     if key not in tbl:
@@ -424,8 +434,9 @@ def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
     v = tbl[key]
     full = f"{prefix}.{key}"
     if kind == "str":
-        if not isinstance(v, str) or not v:
-            raise ParameterError(f"{full} = {v!r}: must be a name (a non-empty string)")
+        if not _is_name(v):
+            raise ParameterError(f"{full} = {v!r}: must be a name (a non-empty string, no line breaks"
+                                 " or other control characters)")
         return v
     if kind == "num":
         if not _is_number(v):
@@ -450,7 +461,7 @@ def _value(tbl: dict, key: str, kind: str, prefix: str, default=_MISSING):
             raise ParameterError(f"{full} = {v!r}: must be a list of two numbers")
         return np.asarray(v, dtype=float)
     if kind == "bodies":
-        if not isinstance(v, list) or len(v) != 2 or not all(isinstance(x, str) and x for x in v):
+        if not isinstance(v, list) or len(v) != 2 or not all(_is_name(x) for x in v):
             raise ParameterError(f"{full} = {v!r}: must be a list of two body names")
         return tuple(v)
     if kind == "teeth":
@@ -526,8 +537,10 @@ def _tooth_values(t, tp: str):
 def _named_entries(d: dict, kind: str):
     """(table, where, prefix) for each entry of the array of tables ``[[kind]]``."""
     items = d.get(kind, [])
-    if isinstance(items, dict):
-        raise ParameterError(f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
+    if not isinstance(items, list):
+        raise ParameterError(f"{kind} = {items!r}: must be an array of tables: write [[{kind}]] for each"
+                             f" {kind}" if not isinstance(items, dict) else
+                             f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
     out = []
     for i, tbl in enumerate(items, start=1):
         if not isinstance(tbl, dict):
@@ -581,8 +594,9 @@ def graph_from_dict(d: dict) -> GearTrain:
         raise ParameterError("configuration must be a table of tables")
     for key, v in d.items():
         if key == "name":
-            if not isinstance(v, str):
-                raise ParameterError(f"name = {v!r}: must be a string")
+            if not isinstance(v, str) or not (v == "" or v.isprintable()):
+                raise ParameterError(f"name = {v!r}: must be a string (no line breaks or other control"
+                                     " characters)")
         elif key in _ARRAYS_OF_TABLES:
             continue
         elif key in _SINGLE_TABLES:
@@ -656,12 +670,22 @@ def config_from_dict(d: dict):
     return validate(graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d))
 
 
+#: What a file needs, for the message on a file without drivetrain tables.
+_NEEDS = ("a gear train needs [motor], [damping], [[body]] and [[mesh]] or [[shaft]] tables"
+          " (`jaxgear config --example single-stage` writes one), the paper's form [inertia],"
+          " [gears], [backlash], [damping], [driveline], [motor], [mesh1], [mesh2]"
+          " (`jaxgear config --format paper`)")
+
+
 def parse_config(text: str, where: str = "configuration"):
     """Read TOML text (either form): a :class:`GearTrain` or a :class:`Drivetrain`."""
     try:
         d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ParameterError(f"{where} is not valid TOML: {err}") from None
+    if not set(d) - {"name", "source"}:
+        what = "is empty" if not d else f"holds only {', '.join(sorted(d))}"
+        raise ParameterError(f"{where} {what}: no drivetrain; {_NEEDS}")
     return config_from_dict(d)
 
 
@@ -961,14 +985,22 @@ def _apply_short(system: Drivetrain, parsed) -> Drivetrain:
             d[table][key][index] = value
     out = system_from_dict(d)
     if fd is not None:
-        out = with_driveline_frequency(out, fd)
+        # the graph's route, with its checks of fd: the same kt as with_driveline_frequency
+        kt = with_ground_shaft_frequency(paper_graph(out), fd).shafts[0].stiffness
+        out = eqx.tree_at(lambda s: s.kt, out, kt)
     return validate(out)
+
+
+#: Lowest driveline mode frequency ``fd`` (Hz) taken (docs/model.md, "Validity ranges"):
+#: a period of 1000 s is no drivetrain's, and far below it the stiffness underflows.
+MIN_FD_HZ = 1e-3
 
 
 def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60, rtol=1e-12) -> GearTrain:
     """``train`` with the stiffness of its one shaft to ground set so that the lowest
     mode of the general model is at ``fd_hz`` (Hz); fixed point ``k <- k (fd / f1)^2``."""
-    from .model.mechanics import lowest_mode_stiffness
+    from .model.mechanics import lowest_mode_stiffness, natural_frequencies_hz
+    from .model.params import MAX_SHAFT_STIFFNESS
     from .model.paths import get_value, set_value
 
     if not np.isfinite(fd_hz) or fd_hz <= 0:
@@ -978,13 +1010,29 @@ def with_ground_shaft_frequency(train: GearTrain, fd_hz: float, *, iterations=60
         raise ParameterError(f"fd = {fd_hz} Hz: needs exactly one shaft to ground, this train has"
                              f" {len(grounds)}; set shaft.NAME.stiffness instead")
     name = f"shaft.{grounds[0].name}.stiffness"
+    # the highest the lowest mode reaches: with the stiffest shaft accepted (the gear modes
+    # bound it); the fixed point below cannot reach fd beyond it
+    top = float(np.asarray(natural_frequencies_hz(set_value(train, name, MAX_SHAFT_STIFFNESS), 3))[0])
+    if not fd_hz < top:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: above {top:.6g} Hz, the lowest mode of the general"
+                             f" model with {name} at its largest, {MAX_SHAFT_STIFFNESS:g} N m/rad (the"
+                             " gear modes bound the driveline mode)")
+    if fd_hz < MIN_FD_HZ:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: below {MIN_FD_HZ:g} Hz (a driveline mode of a period"
+                             " over a quarter of an hour); is the unit Hz?")
     k = float(np.asarray(get_value(train, name)))
-    new = lowest_mode_stiffness(lambda v: set_value(train, name, v), k, fd_hz,
-                                iterations=iterations, rtol=rtol)
-    if new is None:
-        raise ParameterError(f"fd = {fd_hz} Hz: {name} did not converge; the lowest"
+    try:
+        new = lowest_mode_stiffness(lambda v: set_value(train, name, v), k, fd_hz,
+                                    iterations=iterations, rtol=rtol)
+    except (ZeroDivisionError, FloatingPointError, OverflowError, np.linalg.LinAlgError):
+        new = None
+    if new is None or not np.isfinite(new) or new <= 0:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: {name} did not converge; the lowest"
                              " mode may not be the driveline's")
-    return set_value(train, name, new)
+    try:
+        return set_value(train, name, new)
+    except ParameterError as err:
+        raise ParameterError(f"fd = {fd_hz!r} Hz: {err}") from None
 
 
 def describe_short_names() -> str:
