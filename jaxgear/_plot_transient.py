@@ -79,8 +79,10 @@ def displacement_figure(result, title: str = ""):
         _legend(ax[j])
     if shafts:
         names = result.history.names
-        label = "xi" if len(names) == 3 and names[2] == "driveline" else f"twist of {names[m]}" if names else "xi"
-        ax[m].plot(t, q[:, m] * 1e3, lw=0.7, color="C2")
+        k = getattr(result, "driveline_index", None)
+        k = m if k is None else k                   # the load shaft's twist, xi on the paper's train
+        label = "xi" if len(names) == 3 and names[2] == "driveline" else f"twist of {names[k]}" if names else "xi"
+        ax[m].plot(t, q[:, k] * 1e3, lw=0.7, color="C2")
         _mark_reversals(ax[m], result)
         ax[m].set_ylabel(f"{label} (mrad)")
         ax[m].set_title(panel_letter(m, n), loc="left", fontsize=9)

@@ -253,3 +253,14 @@ def test_single_stage_campbell_has_no_big_empty_area():
     assert 12 * 20000 / 60 <= top <= 1.02 * max(1.25 * fn, 12 * 20000 / 60)
     assert fn / top >= 0.25
     assert len(ax.texts) == len(res.orders) + 1              # every line and the mode labelled
+
+
+def test_crossings_table_columns_align_with_grouped_labels():
+    """Grouped mesh labels (the planetary's six meshes of one order) are longer than the
+    order column once was: every row keeps the columns aligned."""
+    from jaxgear.cli.campbell import crossings_table
+    from jaxgear.examples import example_train
+
+    text = crossings_table(jg.campbell(example_train("planetary"), 1000.0, 20000.0))
+    rows = text.splitlines()
+    assert any("&" in r for r in rows) and len({len(r) for r in rows}) == 1, text

@@ -509,3 +509,22 @@ def test_graph_meshes_are_labelled_by_their_names():
     assert [a.get_ylabel() for a in _panels(fig)] == ["F1 (kN)", "F2 (kN)"]
     fig = O.branch_figure(br)
     assert [a.get_ylabel() for a in _panels(fig)] == ["q1 rms (um)", "q2 rms (um)"]
+
+
+def test_displacement_figure_draws_the_load_shafts_twist():
+    """The driveline panel shows the shaft that carries the load (the transient's
+    ``driveline``), not the first shaft of the file: the compliant countershaft lists its
+    countershaft first."""
+    from jaxgear import _plot_transient as T
+    from jaxgear.analysis.transient import driveline_column
+
+    r = _transient_n(2, ("m1", "m2"))
+    h = r.history
+    counter, drive = 1e-4 * np.sin(2 * np.pi * 300.0 * h.t), h.q[:, 2]
+    h.q, h.names = np.c_[h.q[:, :2], counter, drive], ("m1", "m2", "countershaft", "driveline")
+    r.driveline = "driveline"
+    r.driveline_index = driveline_column(h, "driveline")
+    fig = T.displacement_figure(r)
+    ax = _panels(fig)[2]
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), drive * 1e3)
+    assert ax.get_ylabel() == "twist of driveline (mrad)"

@@ -52,9 +52,10 @@ def add_campbell_command(subparsers, common) -> argparse.ArgumentParser:
 
 def crossings_table(result) -> str:
     """Plain-text table of the crossings: rpm, order, mode, Hz."""
-    lines = [f"  {'rpm':>9s}  {'order':<12s} {'per rev':>8s}  {'mode':>4s}  {'f_n (Hz)':>9s}"]
+    w = max([12] + [len(c.label) for c in result.crossings])     # grouped meshes' labels are long
+    lines = [f"  {'rpm':>9s}  {'order':<{w}s} {'per rev':>8s}  {'mode':>4s}  {'f_n (Hz)':>9s}"]
     for c in result.crossings:
-        lines.append(f"  {c.rpm:9.1f}  {c.label:<12s} {c.order:8.4g}  {c.mode:4d}  {c.frequency_hz:9.2f}")
+        lines.append(f"  {c.rpm:9.1f}  {c.label:<{w}s} {c.order:8.4g}  {c.mode:4d}  {c.frequency_hz:9.2f}")
     if not result.crossings:
         lines.append("  (no crossing in the speed range)")
     return "\n".join(lines)

@@ -267,27 +267,10 @@ def text_report(p: dict) -> str:
 
 
 def sensitivity_figure(p: dict):
-    """Bar chart of the elasticities d ln J / d ln p of a :func:`run_sensitivity` payload,
-    with the finite-difference values as markers when they were computed."""
-    import matplotlib.pyplot as plt
+    """The bar chart of a :func:`run_sensitivity` payload (:func:`jaxgear.plotting.sensitivity_figure`)."""
+    from ..plotting import sensitivity_figure as figure
 
-    names = list(p["gradient"])
-    el = np.array([p["elasticity"][n] for n in names])
-    fig, ax = plt.subplots(figsize=(max(4.0, 0.8 * len(names) + 2.0), 3.6), constrained_layout=True)
-    x = np.arange(len(names))
-    ax.bar(x, el, color=np.where(el >= 0, "C3", "C0"), width=0.6, label="automatic differentiation")
-    if "finite_difference" in p:
-        fd = [p["values"][n] * p["finite_difference"][n] / p["objective"] for n in names]
-        ax.plot(x, fd, "k_", ms=18, mew=2, label="central differences")
-        ax.legend(fontsize=8)
-    ax.axhline(0.0, color="k", lw=0.7)
-    ax.set_xticks(x, names)
-    ax.set_ylabel("d ln J / d ln p")
-    where = (f"at {p['rpm']['at']:g} rpm" if "at" in p["rpm"] else
-             f"{p['rpm']['min']:g}-{p['rpm']['max']:g} rpm")
-    branch = "both branches" if p["branch"] == "both" else f"{p['branch']} branch"
-    ax.set_title(f"{p['kind']} {where}, {branch}", fontsize=10)
-    return fig
+    return figure(p)
 
 
 def cmd_sensitivity(args) -> int:
