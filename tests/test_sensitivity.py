@@ -273,9 +273,15 @@ def test_tooth_modifications_through_the_contact_model(capsys):
     (["--excitation", "ltca", "--wrt", "lead_crown3"], "'lead_crown3' is unknown"),
     (["--excitation", "ltca", "--wrt", "tip_relief1", "--check-fd"], "cannot go negative"),
 ])
-def test_contact_model_parameters_bad_input(argv, match):
+def test_contact_model_parameters_bad_input(argv, match, monkeypatch):
+    """Refused before any run: the start states' sweep is never reached."""
+    from jaxgear.analysis import sensitivity as S
     from jaxgear.cli import app as cli
 
+    def no_work(*a, **k):
+        raise AssertionError("the command started its work before refusing its input")
+
+    monkeypatch.setattr(S, "make_objective", no_work)
     args = cli._parser().parse_args(["sensitivity", "--train", "A", "--ripple", "0.3",
                                      "--rpm", "6000,7000"] + argv)
     with pytest.raises(jg.ParameterError, match=match):

@@ -597,10 +597,14 @@ def finite_difference_steps(system: Drivetrain, names, rel_step: float = 1e-4, *
     return out
 
 
-def _central_differences(batched, objective, system, names, steps, rel_step, design):
-    """``(f(p + h e_n) - f(p - h e_n)) / 2h`` per name, all 2 n designs in one ``batched`` call.
+def check_finite_difference_steps(system, names, steps: dict | None = None, *, rel_step: float = 1e-4,
+                                  design=None):
+    """The steps and base values of :func:`finite_differences` for ``names``, checked before
+    any run: a modification of the contact model must exceed its step (it cannot go
+    negative). Returns (steps, values), each {name: float} (SI).
 
-    A modification of the contact model must exceed its step (it cannot go negative).
+    Raises:
+        ParameterError: naming the modification, its value and its step (m).
     """
     from ..analysis.design import is_modification
 
@@ -611,6 +615,16 @@ def _central_differences(batched, objective, system, names, steps, rel_step, des
         if is_modification(n) and p0[n] <= steps[n]:
             raise ParameterError(f"{n} = {p0[n]:g} m: a central difference needs the modification"
                                  f" above its step {steps[n]:g} m (it cannot go negative)")
+    return steps, p0
+
+
+def _central_differences(batched, objective, system, names, steps, rel_step, design):
+    """``(f(p + h e_n) - f(p - h e_n)) / 2h`` per name, all 2 n designs in one ``batched`` call.
+
+    A modification of the contact model must exceed its step (it cannot go negative).
+    """
+    names = _names(design, names)
+    steps, p0 = check_finite_difference_steps(system, names, steps, rel_step=rel_step, design=design)
     rows = [{m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names}
             for n in names for sgn in (1.0, -1.0)]
     batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}

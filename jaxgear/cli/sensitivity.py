@@ -139,6 +139,10 @@ def _build(args):
         at = float(rpm[0])
     if at is not None and args.objective != "rms":
         raise ParameterError(f"--at {at!r}: only --objective rms is at one speed")
+    if args.check_fd:                   # a step a modification cannot take: refused before any run
+        from ..analysis.sensitivity import check_finite_difference_steps
+
+        check_finite_difference_steps(system, names, design=design)
     windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
     from ..analysis.sweep import terminal_progress
 
