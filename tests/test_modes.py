@@ -32,15 +32,16 @@ def test_3dof_transient_driveline_mode_and_damping():
     s = jg.paper_train("A", 200.0, damping="transient")
     m = jg.modes(s, 3)
     f = np.asarray(m.frequencies_hz)
-    assert f[0] == pytest.approx(45.0, rel=1e-9)
     # Sec. 4: "damping ratios for all three modes within 1-2%"
     z = np.asarray(m.damping_ratios)
     assert np.all((z > 0.01) & (z < 0.02)), z
     # closed form of Rayleigh damping: zeta = alpha / (2 w) + beta w / 2
     w = 2 * np.pi * f
     np.testing.assert_allclose(z, 10.0 / (2 * w) + 28e-7 * w / 2, rtol=1e-10)
-    # docs/model.md 7: kt near 168 kN m/rad, not the printed 16.8
-    assert float(s.kt) == pytest.approx(168e3, rel=0.03)
+    # the driveline mode is the preset's input (kt is solved so that fd = 45 Hz): check the
+    # stiffness that comes out against the paper's, 168 kN m/rad (printed "16.8 kN/rad", a
+    # decade off: docs/model.md 7); these inertias give 170.0 kN m/rad
+    assert float(s.kt) == pytest.approx(168e3, rel=0.015)
 
 
 def test_printed_kt_gives_14hz():
