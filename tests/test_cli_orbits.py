@@ -1,10 +1,11 @@
-"""``jaxgear orbits``: JSON structure, folds where the branch turns back, stability against the
-multipliers, --out files, and bad input (a message naming the option; nothing written).
+"""``jaxgear orbits``: JSON structure, folds where the branch turns back, stability against an
+independent march, --out files, and bad input (a message naming the option; nothing written).
 
 The case: train A, 200 N m, That = 0.3, Ze = 12, the motor ripple alone (--excitation ripple,
 a period of one ripple cycle) with the smooth backlash law, 6900-7200 rpm: the lower branch of
 the Fig. 2 jump region up to its fold near 7109 rpm, then the unstable middle branch back down
-out of the band (a few seconds per run, mostly compiling).
+out of the band. The command runs once for the module (``shared``: text, JSON file, --out
+files, fold gradient and fold curve), and once by harmonic balance.
 """
 
 import contextlib
@@ -14,14 +15,17 @@ import json
 import sys
 import types
 
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
+import jaxgear as jg
 from jaxgear.cli import main
 
 CASE = ("orbits", "--train", "A", "--torque", "200", "--ripple", "0.3", "--ze", "12",
         "--excitation", "ripple", "--backlash", "smooth")
 BAND = ("--rpm", "6900:7200")
+NUMERICS = ("--fold-gradient", "I1,ripple", "--fold-curve", "ripple:0.26:0.3:0.02")
 
 
 def run(capsys, *argv):
@@ -30,18 +34,71 @@ def run(capsys, *argv):
     return code, out, err
 
 
-@pytest.fixture(scope="module")
-def base():
-    """The JSON of the base case (one run for the module)."""
+def _run_spied(argv):
+    """(exit code, stdout, stderr, {problem, response}) of one in-process run, with the
+    library's frequency_response spied on: the tests march its orbits and replay its response."""
+    from jaxgear.analysis import response as resp
+
+    seen, real = {}, resp.frequency_response
+
+    def spy(problem, *args, **kwargs):
+        seen["problem"] = problem
+        seen["response"] = real(problem, *args, **kwargs)
+        return seen["response"]
+
     buf, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
-        code = main(list(CASE + BAND + ("--json",)))
-    assert code == 0, err.getvalue()
-    return json.loads(buf.getvalue())
+    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
+        mp.setattr(resp, "frequency_response", spy)
+        code = main(list(argv))
+    return code, buf.getvalue(), err.getvalue(), seen
+
+
+@pytest.fixture(scope="module")
+def shared(tmp_path_factory):
+    """The base case, once for the module: the text summary on stdout, the payload in
+    --out's orbits.json (the --json structure), the files, --fold-gradient and --fold-curve."""
+    out_dir = tmp_path_factory.mktemp("orbits") / "out"
+    code, out, err, seen = _run_spied(CASE + BAND + NUMERICS + ("--sweep-points", "4", "--out", str(out_dir)))
+    assert code == 0, err
+    return types.SimpleNamespace(text=out, out_dir=out_dir, json=json.loads((out_dir / "orbits.json").read_text()),
+                                 **seen)
+
+
+@pytest.fixture(scope="module")
+def base(shared):
+    return shared.json
+
+
+def _march_ratio(problem, branch, i, periods=20):
+    """|y(periods tau) - y_i(0)| / |kick| for the orbit i of ``branch`` kicked by 1 % of its q1
+    rms along every coordinate, marched with diffrax's adaptive Tsit5 (jg.simulate, rtol 1e-10):
+    not the RK4 map the orbits solve. Below 1 the kick decayed, above 1 it grew."""
+    rpm = float(branch.values[i])
+    system, _, period = problem.at(jnp.asarray(rpm))
+    tau = float(period)
+    y0 = np.asarray(branch.states[i])
+    n = y0.size // 2
+    kick = np.zeros_like(y0)
+    kick[:n] = 0.01 * float(branch.rms[i, 0])
+    h = jg.simulate(system, problem.model, rpm, periods * tau * (1 + 1e-9), y0=y0 + kick, sample_rate_hz=4 / tau,
+                    rtol=1e-10, atol=1e-10)
+    return float(np.max(np.abs(np.asarray(h.final_state)[:n] - y0[:n])) / np.max(np.abs(kick)))
+
+
+def _check_stability_by_marching(shared, payload):
+    """The branch's first point (stable, the lower branch at 6900 rpm) and last point (unstable,
+    the middle branch back at 6900 rpm), the farthest from the fold: a kick decays on the first
+    and grows on the last over 20 ripple periods, as the JSON's flags say."""
+    branch = shared.response.branches[0]
+    stable = np.asarray(payload["branch"]["stable"])
+    np.testing.assert_array_equal(branch.stable, stable)          # the JSON reports this branch
+    first, last = _march_ratio(shared.problem, branch, 0), _march_ratio(shared.problem, branch, -1)
+    assert stable[0] and first < 0.3, first
+    assert not stable[-1] and last > 3.0, last
 
 
 def test_json_structure(base):
-    assert set(base) == {"branch", "branches", "bifurcations", "notes", "timing_s"}
+    assert set(base) == {"branch", "branches", "bifurcations", "notes", "fold_gradient", "fold_curve", "timing_s"}
     assert base["branches"] == [base["branch"]] and base["branch"]["end"] == "range"   # one branch crosses
     assert base["notes"] == [] and all(b["branch"] == "from start" for b in base["bifurcations"])
     br = base["branch"]
@@ -80,43 +137,38 @@ def test_folds_lie_where_the_branch_turns_back(base):
     assert folds[0]["rpm"] == pytest.approx(7109.1, abs=2.0)      # the upper jump of the S-curve
 
 
-def test_stable_flags_agree_with_the_multipliers(base):
-    mu = np.asarray(base["branch"]["multipliers"])
-    mod = np.hypot(mu[..., 0], mu[..., 1]).max(axis=1)
+def test_stable_flags_agree_with_an_independent_march(shared, base):
+    _check_stability_by_marching(shared, base)
+    # stability is lost at the fold, and only there: the lower branch, then the middle one
     stable = np.asarray(base["branch"]["stable"])
-    np.testing.assert_array_equal(stable, mod < 1.0)
-    assert stable.any() and (~stable).any()          # the lower branch, then the middle one
-    i = int(np.argmax(~stable))                      # stability is lost at the fold
+    i = int(np.argmax(~stable))
     rpm = np.asarray(base["branch"]["rpm"])
     fold = [b["rpm"] for b in base["bifurcations"] if b["type"] == "fold"][0]
-    assert stable[:i].all() and abs(rpm[i] - fold) < abs(rpm[i] - rpm[0])
+    assert stable[:i].all() and not stable[i:].any() and abs(rpm[i] - fold) < abs(rpm[i] - rpm[0])
 
 
-def test_text_summary(capsys):
-    code, out, _ = run(capsys, *CASE, *BAND)
-    assert code == 0
+def test_text_summary(shared):
+    out = shared.text
     assert "fold 1 at 7109" in out and " stable, " in out and " unstable" in out
     assert "shooting" in out and "motor ripple only" in out and "time " in out
+    assert "fold gradients" in out and "fold curve over ripple" in out
+    assert "wrote " in out and "orbits.json" in out
 
 
-def test_out_writes_the_files(capsys, tmp_path, base):
-    out_dir = tmp_path / "orbits"
-    code, out, _ = run(capsys, *CASE, *BAND, "--sweep-points", "4", "--json", "--out", str(out_dir))
-    assert code == 0
+def test_out_writes_the_files(shared):
+    out_dir, printed = shared.out_dir, shared.json
     names = sorted(p.name for p in out_dir.iterdir())
-    assert names == ["branch.csv", "branch.png", "multipliers.png", "orbits.json"]
-    printed = json.loads(out)
-    assert json.loads((out_dir / "orbits.json").read_text()) == printed
-    assert printed["branch"]["rpm"] == pytest.approx(base["branch"]["rpm"])
+    assert names == ["branch.csv", "branch.png", "fold_curve.png", "multipliers.png", "orbits.json"]
     rows = list(csv.DictReader(io.StringIO((out_dir / "branch.csv").read_text())))
     assert list(rows[0]) == ["branch", "rpm", "rms_m1_um", "rms_m2_um", "stable", "mu_max"]
     assert {r["branch"] for r in rows} == {"1"}
     assert len(rows) == len(printed["branch"]["rpm"])
+    np.testing.assert_allclose([float(r["rpm"]) for r in rows], printed["branch"]["rpm"], rtol=1e-9)
     assert [r["stable"] == "1" for r in rows] == printed["branch"]["stable"]
     mu = np.asarray(printed["branch"]["multipliers"])
     np.testing.assert_allclose([float(r["mu_max"]) for r in rows],
                                np.hypot(mu[..., 0], mu[..., 1]).max(axis=1), rtol=1e-8)
-    for png in ("branch.png", "multipliers.png"):
+    for png in ("branch.png", "multipliers.png", "fold_curve.png"):
         assert (out_dir / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -200,13 +252,20 @@ def fake_folds(monkeypatch):
     return calls
 
 
-def test_fold_gradient_and_curve_plumbing(capsys, tmp_path, fake_folds):
+def test_fold_gradient_and_curve_plumbing(capsys, tmp_path, monkeypatch, fake_folds, shared):
+    """The command's plumbing with stand-in numerics: the folds module faked, and the shared
+    run's response replayed instead of a second continuation."""
+    from jaxgear.analysis import response as resp
+
+    monkeypatch.setattr(resp, "frequency_response", lambda problem, *a, **k: shared.response)
     out_dir = tmp_path / "fc"
     code, out, err = run(capsys, *CASE, *BAND, "--fold-gradient", "I1,I23,ze,ripple,torque",
                          "--fold-curve", "ripple:0.2:0.3", "--sweep-points", "0", "--json",
                          "--out", str(out_dir))
     assert code == 0, err
     d = json.loads(out)
+    assert json.loads((out_dir / "orbits.json").read_text()) == d      # --json prints what --out writes
+    assert d["branch"] == shared.json["branch"]
     assert list(d) == ["branch", "branches", "bifurcations", "notes", "fold_gradient", "fold_curve", "timing_s"]
     folds = [b for b in d["bifurcations"] if b["type"] == "fold"]
     assert len(d["fold_gradient"]) == len(folds) == 1
@@ -238,13 +297,11 @@ def test_fold_curve_values_with_a_step():
     assert v.size == 13 and v[-1] == 0.3
 
 
-def test_fold_gradient_and_curve_numerics(capsys):
-    """With the real jaxgear.analysis.folds (skipped until it exists)."""
-    pytest.importorskip("jaxgear.analysis.folds")
-    code, out, err = run(capsys, *CASE, *BAND, "--fold-gradient", "I1,ripple",
-                         "--fold-curve", "ripple:0.26:0.3:0.02", "--json")
-    assert code == 0, err
-    d = json.loads(out)
+def test_fold_gradient_and_curve_numerics(base):
+    """With the real jaxgear.analysis.folds."""
+    import jaxgear.analysis.folds  # noqa: F401  (it exists: a missing module is an error, not a skip)
+
+    d = base
     (g,) = d["fold_gradient"]
     assert set(g["gradient"]) == {"I1", "ripple"}
     assert all(np.isfinite(v) for v in g["gradient"].values())
@@ -261,31 +318,28 @@ def test_fold_gradient_and_curve_numerics(capsys):
 
 @pytest.fixture(scope="module")
 def hbm():
-    """The JSON of the base case by harmonic balance (one run for the module)."""
-    buf, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(err):
-        code = main(list(CASE + BAND + ("--method", "hbm", "--json")))
-    assert code == 0, err.getvalue()
-    return json.loads(buf.getvalue())
+    """The base case by harmonic balance, once for the module: (JSON, {problem, response})."""
+    code, out, err, seen = _run_spied(CASE + BAND + ("--method", "hbm", "--json"))
+    assert code == 0, err
+    return types.SimpleNamespace(json=json.loads(out), **seen)
 
 
 def test_harmonic_balance_finds_the_same_fold(hbm, base):
-    d = hbm
+    d = hbm.json
     assert set(d["branch"]) == {"label", "end", "rpm", "rms_um", "stable", "multipliers"}
     folds = [b["rpm"] for b in d["bifurcations"] if b["type"] == "fold"]
     ref = [b["rpm"] for b in base["bifurcations"] if b["type"] == "fold"]
     assert len(folds) == len(ref) == 1
     assert folds[0] == pytest.approx(ref[0], abs=1.0)       # shooting vs harmonic balance
     assert d["branch"]["rms_um"][0][0] == pytest.approx(base["branch"]["rms_um"][0][0], rel=1e-3)
-    mu = np.asarray(d["branch"]["multipliers"])
-    np.testing.assert_array_equal(d["branch"]["stable"], np.hypot(mu[..., 0], mu[..., 1]).max(axis=1) < 1)
+    _check_stability_by_marching(hbm, d)                     # its flags against a diffrax march
 
 
 def test_harmonic_balance_middle_branch_is_unstable(hbm):
-    rpm = np.asarray(hbm["branch"]["rpm"])
-    fold = [b["rpm"] for b in hbm["bifurcations"] if b["type"] == "fold"][0]
+    rpm = np.asarray(hbm.json["branch"]["rpm"])
+    fold = [b["rpm"] for b in hbm.json["bifurcations"] if b["type"] == "fold"][0]
     after = np.arange(rpm.size) > int(np.argmax(rpm))         # past the turning point
-    assert not np.any(np.asarray(hbm["branch"]["stable"])[after]), fold
+    assert not np.any(np.asarray(hbm.json["branch"]["stable"])[after]), fold
 
 
 def test_progress_on_a_terminal_only():
