@@ -78,7 +78,7 @@ from ..model.graph import as_train
 from ..model.linear_form import mass_matrices
 from .periodic import (AbstractPeriodicProblem, SPEED, as_arrays, check_parameter, check_value,
                        period_revolutions)
-from .sweep import BLOCKS_PER_REV, rk4_steps
+from .sweep import rk4_steps
 
 #: Unit of the unknowns: coefficients are stored in micrometres (microradians).
 LENGTH_SCALE = 1e-6
@@ -206,12 +206,15 @@ class HarmonicBalance(AbstractPeriodicProblem):
         w_ref: reference frequency of the residual scaling (rad/s, static).
         steps_per_cycle: RK4 steps per period of the fastest excitation in
             :meth:`from_state` and :func:`march` (static).
+        rpm_min: the lowest speed (rev/min) those steps are for: raised there for stiff
+            modes as the sweeps raise theirs (static; None: not raised).
     """
 
     harmonics: tuple = eqx.field(static=True)
     samples: int = eqx.field(static=True)
     w_ref: float = eqx.field(static=True)
     steps_per_cycle: int = eqx.field(static=True, default=16)
+    rpm_min: float | None = eqx.field(static=True, default=None)
 
     # -- sizes and layout --
     @property
@@ -220,10 +223,11 @@ class HarmonicBalance(AbstractPeriodicProblem):
 
     @property
     def march_steps(self) -> int:
-        """RK4 steps per fundamental period (static): as the sweep's step, at least ``samples``."""
-        train = as_train(self.system)
-        order = max(max(train.mesh_orders), self.ze0)
-        per_rev = BLOCKS_PER_REV * int(math.ceil(self.steps_per_cycle * order / BLOCKS_PER_REV))
+        """RK4 steps per fundamental period (static): as the sweep's step (raised for stiff modes
+        at ``rpm_min``, :func:`jaxgear.analysis.shooting.steps_per_revolution`), at least ``samples``."""
+        from .shooting import steps_per_revolution
+
+        per_rev = steps_per_revolution(self.system, self.steps_per_cycle, self.ze0, self.rpm_min)
         return max(int(math.ceil(per_rev * self.revs)), self.samples)
 
     def coefficients(self, u):
@@ -358,7 +362,8 @@ def _reference_frequency(model, system) -> float:
 def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=None,
                      harmonics=None, ripple_harmonics: int = DEFAULT_RIPPLE_HARMONICS,
                      order: int = DEFAULT_ORDER, samples: int | None = None,
-                     steps_per_cycle: int = 16, skip_silent: bool = True) -> HarmonicBalance:
+                     steps_per_cycle: int = 16, skip_silent: bool = True,
+                     rpm_min: float | None = None) -> HarmonicBalance:
     """The harmonic-balance problem of ``system`` under ``model``.
 
     Args:
@@ -370,6 +375,9 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
             Fewer than 2 max K + 1 alias the highest harmonic and are refused.
         steps_per_cycle: RK4 steps per period of the fastest excitation in
             :meth:`HarmonicBalance.from_state`.
+        rpm_min: the lowest speed (rev/min) of the range: those steps are raised there
+            where a stiff mode needs it (as :func:`jaxgear.analysis.shooting.shooting`;
+            default ``rpm`` when the parameter is not the speed).
     """
     check_parameter(system, parameter)
     if parameter != SPEED:
@@ -388,11 +396,20 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
     if isinstance(steps_per_cycle, bool) or not isinstance(steps_per_cycle, (int, np.integer)) \
             or steps_per_cycle < 4:
         raise ParameterError(f"steps_per_cycle = {steps_per_cycle!r}: need an integer >= 4")
+    if rpm_min is None and parameter != SPEED:
+        rpm_min = rpm
+    if rpm_min is not None:
+        from .shooting import steps_per_revolution
+
+        rpm_min = check_value(SPEED, rpm_min)
+        if steps_per_revolution(system, int(steps_per_cycle), None, rpm_min) == \
+                steps_per_revolution(system, int(steps_per_cycle)):
+            rpm_min = None                 # not raised: one compiled program whatever the speed
     return HarmonicBalance(model=model, system=as_arrays(system), parameter=parameter, rpm=rpm,
                            revs=period_revolutions(system), ze0=float(as_train(system).motor.ze),
                            harmonics=harmonics, samples=int(samples),
                            w_ref=_reference_frequency(model, system),
-                           steps_per_cycle=int(steps_per_cycle))
+                           steps_per_cycle=int(steps_per_cycle), rpm_min=rpm_min)
 
 
 # ---- marching (initial guesses, independent check) -----------------------------------------

@@ -125,7 +125,10 @@ def middle_orbit(problem: AbstractPeriodicProblem, value, lo, hi, *, tol: float 
     train = excitation_only(problem.system, "ripple")
     if not excited_orders(train, problem.model):
         return None
-    ripple = shooting(train, problem.model, parameter=problem.parameter, rpm=problem.rpm)
+    # the steps of ``problem``'s own rule (more steps per cycle, or raised for stiff modes)
+    ripple = shooting(train, problem.model, parameter=problem.parameter, rpm=problem.rpm,
+                      steps_per_cycle=getattr(problem, "steps_per_cycle", 16),
+                      rpm_min=getattr(problem, "rpm_min", None))
     march = max(2, math.ceil(5.0 / ripple.revs))
     first = periodic_orbit(ripple, lo, march=march, tol=tol)
     branch = continue_orbits(ripple, lo, hi, orbit=first, tol=tol, detect=False,

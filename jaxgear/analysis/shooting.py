@@ -34,11 +34,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError
+from .._errors import ParameterError, check_speed
 from ..model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, prepare
 from ..model.linear_form import apply_q
 from ..model.graph import as_train
-from .periodic import AbstractPeriodicProblem, as_arrays, check_parameter, period_revolutions
+from .periodic import AbstractPeriodicProblem, as_arrays, check_parameter, check_value, period_revolutions
 from .sweep import rk4_steps
 
 LENGTH_SCALE = 1e-6      # m per unit of the scaled deflection unknowns
@@ -52,11 +52,16 @@ class Shooting(AbstractPeriodicProblem):
         segments: number of shooting segments M.
         steps: RK4 steps per period (a multiple of ``segments``).
         located: end steps at contact changes (exact backlash; :func:`rk4_located_steps`).
+        steps_per_cycle, rpm_min: the rule ``steps`` came from (:func:`default_steps`);
+            problems derived from this one (the ripple-only problem of
+            :func:`jaxgear.analysis.response.middle_orbit`) use the same.
     """
 
     segments: int = eqx.field(static=True)
     steps: int = eqx.field(static=True)
     located: bool = eqx.field(static=True, default=False)
+    steps_per_cycle: int = eqx.field(static=True, default=16)
+    rpm_min: float | None = eqx.field(static=True, default=None)
 
     @property
     def size(self) -> int:
@@ -238,11 +243,14 @@ def shooting_like(problem) -> Shooting:
     train, model and parameter (for marching and the monodromy of another method's orbits)."""
     if isinstance(problem, Shooting):
         return problem
-    steps = default_steps(problem.system, problem.revs, ze=problem.ze0)
+    spc = getattr(problem, "steps_per_cycle", 16)
+    rpm_min = getattr(problem, "rpm_min", None)
+    steps = default_steps(problem.system, problem.revs, spc, ze=problem.ze0, rpm_min=rpm_min)
     return Shooting(model=problem.model, system=problem.system, parameter=problem.parameter,
                     rpm=problem.rpm, revs=problem.revs, ze0=problem.ze0,
                     segments=default_segments(problem.revs, steps), steps=steps,
-                    located=isinstance(problem.model.backlash, ExactBacklash))
+                    located=isinstance(problem.model.backlash, ExactBacklash),
+                    steps_per_cycle=int(spc), rpm_min=rpm_min)
 
 
 def period_map(problem, y, lam):
@@ -265,18 +273,44 @@ def monodromy_from_blocks(jy):
     return out
 
 
-def default_steps(system, revs: float, steps_per_cycle: int = 16, ze: float | None = None) -> int:
-    """RK4 steps per period: ``steps_per_cycle`` per cycle of the fastest excitation (as the sweeps).
-    ``ze``: the ripple order to use (default the system's; give it where the system is traced)."""
-    from .sweep import BLOCKS_PER_REV
+def steps_per_revolution(system, steps_per_cycle: int = 16, ze: float | None = None,
+                         rpm_min: float | None = None) -> int:
+    """RK4 steps per input revolution, as the sweeps take them.
+
+    ``steps_per_cycle`` per cycle of the fastest excitation (the highest mesh order or
+    Ze), rounded up to whole sweep blocks; with ``rpm_min`` (rev/min, the lowest speed the
+    steps will be used at) raised by the sweeps' own rule,
+    :func:`jaxgear.analysis.sweep.choose_windows`: the highest natural frequency f_max
+    takes at most :data:`jaxgear.analysis.sweep.MAX_STEP_ANGLE` (2.5) rad per step,
+    ``2 pi f_max h <= 2.5`` (RK4's stability limit; stiff planet modes need it, where 16
+    steps per mesh cycle make the RK4 map diverge). ``ze``: the ripple order to use
+    (default the system's; give it where the system is traced).
+    """
+    from .sweep import BLOCKS_PER_REV, choose_windows
 
     train = as_train(system)
     ze = float(np.asarray(train.motor.ze)) if ze is None else float(ze)
     order = max(max(train.mesh_orders), ze)
     per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
+    if rpm_min is not None:
+        per_rev = max(per_rev, choose_windows(system, [float(rpm_min)],
+                                              steps_per_cycle=int(steps_per_cycle)).steps_per_rev)
+    return int(per_rev)
+
+
+def default_steps(system, revs: float, steps_per_cycle: int = 16, ze: float | None = None,
+                  rpm_min: float | None = None) -> int:
+    """RK4 steps per period: ``steps_per_cycle`` per cycle of the fastest excitation (as the sweeps),
+    raised where a stiff mode needs it at ``rpm_min`` (:func:`steps_per_revolution`).
+    ``ze``: the ripple order to use (default the system's; give it where the system is traced)."""
+    train = as_train(system)
+    ze_ = float(np.asarray(train.motor.ze)) if ze is None else float(ze)
+    order = max(max(train.mesh_orders), ze_)
+    per_rev = steps_per_revolution(system, steps_per_cycle, ze, rpm_min)
+    raised = per_rev > steps_per_revolution(system, steps_per_cycle, ze)
     steps = per_rev * revs
     if abs(steps - round(steps)) > 1e-9 * steps:       # a short period: steps per cycle of Ze
-        steps = math.ceil(steps_per_cycle * order * revs)
+        steps = math.ceil((per_rev if raised else steps_per_cycle * order) * revs)
     return int(round(steps))
 
 
@@ -288,7 +322,8 @@ def default_segments(revs: float, steps: int) -> int:
 
 
 def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None, segments=None,
-             steps_per_cycle: int = 16, steps=None, located: bool | None = None) -> Shooting:
+             steps_per_cycle: int = 16, steps=None, located: bool | None = None,
+             rpm_min: float | None = None) -> Shooting:
     """The multiple-shooting problem of ``system`` under ``model``.
 
     Args:
@@ -299,18 +334,33 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
         rpm: the input speed (rev/min) when ``parameter`` is not the speed.
         segments: shooting segments (default about two per revolution of the period).
         steps_per_cycle: RK4 steps per cycle of the fastest excitation (16, as the sweeps).
-        steps: RK4 steps per period (overrides ``steps_per_cycle``).
+        steps: RK4 steps per period (overrides ``steps_per_cycle`` and ``rpm_min``).
         located: end steps at contact changes (default: with the exact law; see
             :func:`rk4_located_steps`).
+        rpm_min: the lowest speed (rev/min) the problem will be solved at: the steps are
+            raised as the sweeps raise theirs where the highest natural frequency would
+            take more than 2.5 rad per RK4 step there (:func:`steps_per_revolution`; the
+            planet modes of a planetary stage). Default: ``rpm`` when the parameter is not
+            the speed; continuing in speed, give the low end of the range (``jaxgear
+            orbits`` does), else the steps are not raised.
     """
     parameter = check_parameter(system, parameter)
     if parameter != "rpm" and rpm is None:
         raise ParameterError(f"parameter = {parameter!r}: give the speed rpm at which it varies")
+    if rpm_min is None and parameter != "rpm":
+        rpm_min = rpm
+    if rpm_min is not None:
+        rpm_min = check_value("rpm_min", rpm_min)
+        check_speed("rpm_min", rpm_min)
     revs = period_revolutions(system, model)
     if steps is None:
         if steps_per_cycle < 4:
             raise ParameterError(f"steps_per_cycle = {steps_per_cycle}: need at least 4")
-        steps = default_steps(system, revs, steps_per_cycle)
+        steps = default_steps(system, revs, steps_per_cycle, rpm_min=rpm_min)
+        if rpm_min is not None and steps == default_steps(system, revs, steps_per_cycle):
+            rpm_min = None                 # not raised: one compiled program whatever the speed
+    else:
+        rpm_min = None
     if segments is None:
         segments = default_segments(revs, int(steps))
     if int(segments) < 1 or int(steps) % int(segments):
@@ -319,7 +369,8 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
                     rpm=None if rpm is None else float(rpm), revs=revs,
                     ze0=float(np.asarray(as_train(system).motor.ze)), segments=int(segments),
                     steps=int(steps),
-                    located=isinstance(model.backlash, ExactBacklash) if located is None else bool(located))
+                    located=isinstance(model.backlash, ExactBacklash) if located is None else bool(located),
+                    steps_per_cycle=int(steps_per_cycle), rpm_min=rpm_min)
 
 
-__all__ = ["Shooting", "shooting", "shooting_like", "period_map", "monodromy_at", "rk4_located_steps", "monodromy_from_blocks", "default_steps", "default_segments"]
+__all__ = ["Shooting", "shooting", "shooting_like", "period_map", "monodromy_at", "rk4_located_steps", "monodromy_from_blocks", "default_steps", "default_segments", "steps_per_revolution"]

@@ -108,7 +108,9 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
                    help="d(fold speed)/d(NAME) of every fold (rpm per SI unit), e.g. I1,I23,ze,ripple")
     c.add_argument("--steps-per-cycle", type=int, default=16,
                    help="RK4 steps per cycle of the fastest excitation (shooting; the start march of"
-                        " hbm); default 16, as the sweeps")
+                        " hbm); default 16, as the sweeps, and raised as the sweeps raise it where the"
+                        " highest mode (a planet mode) would take more than 2.5 rad per step at the"
+                        " lowest speed")
     c.add_argument("--max-points", type=int, default=400,
                    help="most points on the branch before the continuation gives up (default 400)")
     c.add_argument("--no-middle", dest="middle", action="store_false",
@@ -337,7 +339,8 @@ def cmd_orbits(args) -> int:
                              + (f" (--ripple {args.ripple:g})" if args.ripple is not None else " (no --ripple)")
                              + ": the train has no periodic excitation left, so its steady state is the"
                                " static equilibrium; give --ripple or another --excitation")
-    problem = _problem(args, train, model, parameter, speed)
+    problem = _problem(args, train, model, parameter, speed,
+                       min(start, stop) if name == SPEED else speed)
 
     # -- the numerics
     t0, c0 = time.perf_counter(), compile_seconds(all_threads=True)
@@ -382,15 +385,18 @@ def cmd_orbits(args) -> int:
     return 0
 
 
-def _problem(args, train, model, parameter, speed):
+def _problem(args, train, model, parameter, speed, rpm_min):
+    """The periodic problem; its RK4 steps raised as the sweeps raise theirs where a stiff mode
+    (a planet mode) needs it at ``rpm_min``, the lowest speed of the run."""
     if args.method == "hbm":
         from ..analysis.hbm import harmonic_balance
 
         return harmonic_balance(train, model, parameter=parameter, rpm=speed,
-                                steps_per_cycle=args.steps_per_cycle)
+                                steps_per_cycle=args.steps_per_cycle, rpm_min=rpm_min)
     from ..analysis.shooting import shooting
 
-    return shooting(train, model, parameter=parameter, rpm=speed, steps_per_cycle=args.steps_per_cycle)
+    return shooting(train, model, parameter=parameter, rpm=speed, steps_per_cycle=args.steps_per_cycle,
+                    rpm_min=rpm_min)
 
 
 class _Curve:
@@ -460,8 +466,10 @@ def _what(args, system, model, problem):
     ripple = float(np.ravel(np.asarray(system.motor.effective_ripple))[0])
     ze = float(np.asarray(system.motor.ze))
     if args.method == "shooting":
+        raised = (f", raised for the highest mode at {problem.rpm_min:g} rpm as the sweeps"
+                  if problem.rpm_min is not None else "")
         how = (f"shooting ({problem.segments} segments, {problem.steps} RK4 steps per period of"
-               f" {problem.revs:.4g} rev)")
+               f" {problem.revs:.4g} rev{raised})")
     else:
         how = f"harmonic balance ({len(problem.harmonics)} harmonics, period {problem.revs:.4g} rev)"
     return (f"{how}, {model.name} model, {backlash_label(model)}, {train_label(args, system)},"
