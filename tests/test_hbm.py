@@ -44,10 +44,14 @@ def test_base_indices_and_default_set():
 
 
 def test_linear_limit_equals_frequency_domain():
-    """Small ripple, 4000 rpm, every mesh in contact: NTI is linear; HBM = linear response."""
+    """Small ripple, 4000 rpm, every mesh in contact: NTI is linear; HBM = linear response.
+    A linear train answers at its forcing harmonics only, so the balance on the forcing set
+    (ripple 1, mesh-table harmonics 1-3: no combination tones) must give it exactly."""
     system = jg.paper_train("A", 200.0, ripple=0.02)
     model = jg.make_model("nti", "exact")
-    p = hbm.harmonic_balance(system, model)
+    forcing = hbm.combination_harmonics(system, ripple_harmonics=1, order=0)
+    assert forcing == (165, 246, 330, 410, 495, 820, 1230)
+    p = hbm.harmonic_balance(system, model, harmonics=forcing)
     lam = 4000.0
     u0 = p.from_state(jg.static_equilibrium(model, system), lam)
     u, info = hbm.solve_hbm(p, lam, u0)
@@ -74,11 +78,20 @@ def fig2():
     model = jg.make_model("nti", "exact")
     p = hbm.harmonic_balance(system, model, ripple_harmonics=2, order=2)
     lam = 6500.0
-    y_low, _ = hbm.march(p, jg.static_equilibrium(model, system), lam, 3)
+    # every march is two periods (one compiled program): the lower branch is settled after one
+    # (|mu| < 1e-10 over 20.5 rev)
+    y_low, _ = hbm.march(p, jg.static_equilibrium(model, system), lam, 2)
     y_up = np.asarray(jg.static_equilibrium(model, system))
     for rpm in np.arange(7800.0, lam - 1, -100.0):
         y_up, _ = hbm.march(p, y_up, rpm, 2)
     return system, model, lam, y_low, y_up
+
+
+#: Regression values of this commit, not physics: q1, q2 rms (m) of the
+#: balanced Fig. 2 orbits at 6500 rpm, set (2, 2). They pin today's numbers at 1e-6 relative
+#: beside the 1% comparison with marching, so that a change of several times cannot pass.
+FIG2_RMS_PINS = {"lower": [3.200028551791363e-06, 1.871523254046607e-06],
+                 "upper": [1.7696509962255205e-05, 6.7914193615658436e-06]}
 
 
 @pytest.mark.parametrize("branch", ["lower", "upper"])
@@ -86,13 +99,14 @@ def test_fig2_against_marching(fig2, branch):
     system, model, lam, y_low, y_up = fig2
     p = hbm.harmonic_balance(system, model, ripple_harmonics=2, order=2)
     y0 = y_low if branch == "lower" else y_up
-    y1, marched = hbm.march(p, y0, lam, 1)                  # rms over one whole period
+    y1, marched = hbm.march(p, y0, lam, 2)                  # rms over the second whole period
     assert np.max(np.abs(y1 - y0)) < 1e-6 * np.max(np.abs(y0[:2]))   # steady: periodic
     u, info = hbm.solve_hbm(p, lam, p.from_state(y0, lam))
     assert info.residual_norms[-1] <= 1e-9 and info.iterations <= 10
     rms = np.asarray(p.rms(u, lam))
     np.testing.assert_allclose(rms[0], marched[0], rtol=0.01)
     np.testing.assert_allclose(np.asarray(p.state(u, lam))[:2], y0[:2], rtol=0, atol=0.02 * marched[0] * 3)
+    np.testing.assert_allclose(rms[:2], FIG2_RMS_PINS[branch], rtol=1e-6)      # regression pin
     sep = _min_relative(p, u, lam) < np.asarray(system.half_backlash)
     if branch == "lower":
         assert not sep.any()
@@ -115,6 +129,11 @@ def test_fig2_upper_branch_harmonic_convergence(fig2):
     assert abs(first / last - 1) > 0.01
 
 
+#: Regression values of this commit (not physics): the rms (m, rad) of the single-stage orbits
+#: at 4900 rpm, in contact and impacting, pinned at 1e-6 beside the 1% comparison with marching.
+SINGLE_MESH_RMS_PINS = {False: [2.6172681103539103e-06], True: [1.0969999232182489e-05]}
+
+
 def test_single_mesh_te_against_marching():
     """Single-stage example (one mesh, no ripple): TE excitation from its own tables under
     NTV near the mesh resonance (1655 Hz at 4965 rpm), and with an added unloaded TE large
@@ -126,11 +145,11 @@ def test_single_mesh_te_against_marching():
     for system, opens in ((base, False), (big, True)):
         p = hbm.harmonic_balance(system, model, order=4, steps_per_cycle=64)
         assert p.harmonics == (5, 10, 15, 20)            # mesh order 20 over the fundamental 4
-        y, _ = hbm.march(p, jg.static_equilibrium(model, system), lam, 40)
-        y, marched = hbm.march(p, y, lam, 1)
+        y, marched = hbm.march(p, jg.static_equilibrium(model, system), lam, 41)   # rms over the 41st
         u, info = hbm.solve_hbm(p, lam, p.from_state(y, lam))
         np.testing.assert_allclose(np.asarray(p.rms(u, lam)), marched, rtol=0.01)
         assert (_min_relative(p, u, lam)[0] < float(system.meshes[0].half_backlash)) == opens
+        np.testing.assert_allclose(np.asarray(p.rms(u, lam)), SINGLE_MESH_RMS_PINS[opens], rtol=1e-6)
 
 
 def test_solver_error_when_not_converged():
