@@ -1,18 +1,45 @@
 """Periodic orbits, Floquet stability, continuation, bifurcations and fold gradients
-(jaxgear.analysis.shooting / continuation / folds), against independent methods: time
-marching with the sweeps' RK4, up and down sweeps of the same model, harmonic balance,
-and central differences of the fold speed itself."""
+(jaxgear.analysis.shooting / continuation / folds), against independent methods: diffrax's
+adaptive Tsit5 (jg.simulate, not the RK4 map the shooting residual is built from), up and
+down sweeps of the same model, and central differences of the fold speed itself. The Fig. 2
+case with the full TE tables (20.5-revolution orbits) is in tests/test_orbits_full_te.py."""
 
+import json
+
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
-import jax.numpy as jnp
 import jaxgear as jg
 from jaxgear._errors import ParameterError, SolverError
 from jaxgear.analysis import continuation as C
 from jaxgear.analysis.design import get_param, set_param
 from jaxgear.examples import example_train
 
+
+def march_errors(problem, orbit, periods, y0=None):
+    """The orbit against diffrax's adaptive Tsit5 (jg.simulate, rtol = atol = 1e-10), an
+    integrator independent of the RK4 map the shooting residual is built from, marched
+    ``periods`` fundamental periods from y0 at t = 0 (default the orbit's own state).
+
+    Returns (rms error, end error): the largest relative difference of the rms over the last
+    period (sampled at the shooting's step times) and of the coordinates at its end (phase 0),
+    each coordinate against its own rms. What is left after settling is the RK4 error of the
+    shooting's steps (fourth order: test_adaptive_march_differs_by_the_rk4_error)."""
+    from jaxgear.model.equations import coordinates, excitation, prepare
+
+    lam = jnp.asarray(float(orbit.value))
+    system, w1, period = problem.at(lam)
+    tau = float(period)
+    y0 = orbit.state if y0 is None else y0
+    h = jg.simulate(system, problem.model, float(orbit.value), periods * tau * (1 + 1e-9),
+                    y0=np.asarray(y0, float), sample_rate_hz=problem.steps / tau, rtol=1e-10, atol=1e-10)
+    z = np.asarray(h.q)[-problem.steps:]
+    rms = np.sqrt(np.mean((z - z.mean(0)) ** 2, axis=0))
+    train, form = prepare(problem.model, system)
+    z0 = np.asarray(coordinates(form, jnp.asarray(orbit.state), excitation(problem.model, train, 0.0, w1)))
+    return (float(np.max(np.abs(rms / orbit.rms - 1))),
+            float(np.max(np.abs(z[-1] - z0) / orbit.rms)))
 
 
 @pytest.fixture(scope="module")
@@ -54,29 +81,6 @@ def test_period_is_the_fundamental_of_the_excitations_that_are_on():
         jg.period_revolutions(jg.excitation_only(jg.paper_train("A", 200.0), "ripple"), nti)
 
 
-def test_shooting_orbit_is_the_marched_steady_state_and_newton_is_quadratic():
-    """Full TE tables, 6500 rpm, lower branch: the orbit is a fixed point of the period map,
-    its rms is the sweep's, and Newton from a perturbed start converges quadratically."""
-    system = jg.paper_train("A", 200.0, ripple=0.3, ze=12.0)
-    model = jg.make_model("nti", "exact")
-    problem = jg.shooting(system, model)
-    assert (problem.revs, problem.segments) == (20.5, 41)
-    orbit = jg.periodic_orbit(problem, 6500.0)
-    # fixed point of one period of the RK4 map, from its own t = 0 state
-    y1 = jg.march(problem, orbit.state, 6500.0, 1)
-    assert np.max(np.abs(y1[:2] - orbit.state[:2])) < 1e-12
-    sweep = jg.sweep_continuation(system, model, np.array([6300.0, 6400.0, 6500.0]), direction="up")
-    assert orbit.rms[0] == pytest.approx(sweep["up"].rms[-1, 0], rel=0.01)
-    assert orbit.stable and np.max(np.abs(orbit.multipliers)) < 1e-10   # very damped over 20.5 rev
-    # Newton from a 2 % perturbation: quadratic convergence (r_{k+1} <= C r_k^2)
-    again = jg.periodic_orbit(problem, 6500.0, u0=orbit.u * 1.02)
-    r = again.residuals
-    assert again.iterations <= 4 and r[-1] < 1e-9
-    for k in range(len(r) - 2):
-        if r[k + 1] > 1e-11:
-            assert r[k + 1] < 10.0 * r[k] ** 2 + 1e-11, r
-
-
 def test_fig2_branch_has_two_folds_bracketing_the_sweep_jumps(fig2_ripple, fig2_sweep):
     _, _, _, branch = fig2_ripple
     folds = branch.folds()
@@ -91,11 +95,23 @@ def test_fig2_branch_has_two_folds_bracketing_the_sweep_jumps(fig2_ripple, fig2_
     for f in folds:                               # refined to the crossing: a multiplier at +1
         assert np.min(np.abs(f.multipliers - 1.0)) < 1e-6
         assert abs(f.test) < 1e-9
-    # the branch between them is unstable, the rest stable
-    mid = (branch.values > lower + 5) & (branch.values < upper - 5)
-    turned = np.cumsum(np.r_[0, np.abs(np.diff(np.sign(np.diff(branch.values))))]) > 0
-    assert np.any(~branch.stable) and np.all(np.abs(branch.multipliers[~branch.stable]).max(1) > 1)
-    assert mid.any()
+    # the branch between them (along the arc) is unstable, the rest stable: stability changes at
+    # the folds and only there (the points next to a fold may sit at |mu| = 1 within round-off)
+    i_a, i_b = sorted(f.index for f in folds)          # fold k lies between points index, index + 1
+    k = np.arange(len(branch.values))
+    between = (k > i_a + 1) & (k < i_b)
+    outside = (k < i_a) | (k > i_b + 1)
+    assert between.sum() >= 5 and outside.sum() >= 5
+    assert not branch.stable[between].any(), np.where(between & branch.stable)
+    assert branch.stable[outside].all(), np.where(outside & ~branch.stable)
+    # ... and the speed turns there: up to the first fold, back down between them, up again after
+    d = np.diff(branch.values)
+    assert np.all(d[:i_a] > 0) and np.all(d[i_a + 1:i_b] < 0) and np.all(d[i_b + 1:] > 0)
+    # a fold (saddle-node) loses stability through +1: on the middle branch exactly one
+    # multiplier lies outside the unit circle, and it is real and positive
+    mu = branch.multipliers[between]
+    assert np.all(np.sum(np.abs(mu) > 1, axis=1) == 1)
+    assert np.all(np.abs(mu[:, 0].imag) < 1e-9 * np.abs(mu[:, 0])) and np.all(mu[:, 0].real > 1)
     # at 6500 rpm: two stable orbits = the sweep's lower and upper branch, one unstable between
     at = _stable_at(branch, 6500.0)
     assert len(at["stable"]) == 2 and len(at["unstable"]) == 1
@@ -104,7 +120,6 @@ def test_fig2_branch_has_two_folds_bracketing_the_sweep_jumps(fig2_ripple, fig2_
     assert lo_s == pytest.approx(up.rms[i, 0], rel=0.01)
     assert hi_s == pytest.approx(down.rms[i, 0], rel=0.01)
     assert lo_s < at["unstable"][0] < hi_s
-    del turned
 
 
 def test_orbits_the_sweep_reached_are_stable(fig2_ripple, fig2_sweep):
@@ -158,10 +173,12 @@ def test_coexistence_map_over_ripple_has_a_cusp(fig2_ripple):
     k = list(curve.values).index(0.3)
     np.testing.assert_allclose(curve.gradients[k], g, rtol=1e-6)
     # independent: 0.01 below the cusp a continuation has no fold, 0.01 above it two
+    # (over 1000 rpm about the cusp: the two folds there lie within tens of rpm of it)
+    lo, hi = curve.cusp_at - 500.0, curve.cusp_at + 500.0
     for offset, count in ((-0.01, 0), (0.01, 2)):
         p = jg.shooting(set_param(system, "ripple", curve.cusp + offset), model)
-        b = jg.continue_orbits(p, 5000.0, 8500.0, orbit=jg.periodic_orbit(p, 5000.0, march=60))
-        assert len(b.folds()) == count, (curve.cusp, offset)
+        b = jg.continue_orbits(p, lo, hi, orbit=jg.periodic_orbit(p, lo, march=60))
+        assert len(b.folds()) == count, (curve.cusp, curve.cusp_at, offset)
 
 
 def test_single_mesh_fold_under_te_excitation():
@@ -183,44 +200,122 @@ def test_single_mesh_fold_under_te_excitation():
 
 def test_period_doubling_and_branch_switching_match_a_marched_period_two_orbit():
     """Single-stage NTV with 10 um TE: a period doubling near the principal parametric
-    resonance; the switched branch is the period-2 motion that time marching settles on."""
+    resonance (9765 rpm, met coming down from 12000 rpm); the switched branch is the period-2
+    motion that time marching (adaptive Tsit5, not the shooting's RK4 map) settles on."""
     system = set_param(example_train("single-stage"), "mesh.m1.upsilon.1", 10e-6)
     model = jg.make_model("ntv", "exact")
     problem = jg.shooting(system, model)
-    branch = jg.continue_orbits(problem, 5000.0, 12000.0,
-                                orbit=jg.periodic_orbit(problem, 5000.0, march=200))
-    pd = [b for b in branch.bifurcations if b.kind == "period-doubling"][-1:]
-    assert pd and np.min(np.abs(pd[0].multipliers + 1.0)) < 1e-6
-    doubled = jg.switch_branch(problem, pd[0], 5000.0, 12000.0, max_points=400)
+    branch = jg.continue_orbits(problem, 12000.0, 9000.0,
+                                orbit=jg.periodic_orbit(problem, 12000.0, march=200))
+    pd = [b for b in branch.bifurcations if b.kind == "period-doubling"]
+    assert len(pd) == 1 and np.min(np.abs(pd[0].multipliers + 1.0)) < 1e-6
+    # the orbit loses stability there, through -1: stable above, unstable below
+    above, below = branch.values > pd[0].value + 1.0, branch.values < pd[0].value - 1.0
+    assert branch.stable[above].all() and not branch.stable[below].any() and below.any()
+    assert np.all(branch.multipliers[below, 0].real < -1)
+    # the doubled branch, followed down to where it has a stable orbit away from the doubling
+    doubled = jg.switch_branch(problem, pd[0], 9400.0, 12000.0)
     assert doubled.parameter == "rpm"
     k = np.where(doubled.stable & (np.abs(doubled.values - pd[0].value) > 100))[0]
     assert k.size
     k = k[0]
     rpm = float(doubled.values[k])
-    # march from the base orbit there, perturbed, for many periods: it settles on period 2
     near = branch.u[np.argmin(np.abs(branch.values - rpm))]
     base = jg.periodic_orbit(problem, rpm, u0=near)
     assert not base.stable                          # past the period doubling
-    y = jg.march(problem, base.state + 1e-7, rpm, 400)
-    y2 = jg.march(problem, y, rpm, 1)
-    y3 = jg.march(problem, y2, rpm, 1)
-    assert np.max(np.abs(y3 - y)) < 1e-9 * (1 + np.max(np.abs(y)))        # period 2 ...
-    assert np.max(np.abs(y2 - y)) > 1e-4 * np.max(np.abs(y[:1]))          # ... not period 1
+    # march from the base orbit, perturbed, for 400 periods: it settles on period 2 ...
+    tau = float(problem.at(jnp.asarray(rpm))[2])
+    h = jg.simulate(system, model, rpm, 402 * tau * (1 + 1e-9), y0=base.state + 1e-7,
+                    sample_rate_hz=problem.steps / tau, rtol=1e-10, atol=1e-10)
+    z = np.concatenate([np.asarray(h.q), np.asarray(h.qd)], axis=1)
+    z400, z401, z402 = (z[j * problem.steps] for j in (400, 401, 402))
+    size = np.max(np.abs(z400))
+    assert np.max(np.abs(z402 - z400)) < 1e-6 * size                        # period 2 ...
+    assert np.max(np.abs(z401 - z400)) > 1e-2 * size                        # ... not period 1
+    # ... whose rms is the switched branch's to the RK4 error of the shooting's steps
+    last = np.asarray(h.q)[-2 * problem.steps:]
+    rms = np.sqrt(np.mean((last - last.mean(0)) ** 2, axis=0))
+    assert rms[0] == pytest.approx(doubled.rms[k, 0], rel=1e-3)
+    # and Newton on the doubled period from the marched state lands on the branch's orbit
     big = problem.doubled()
-    rms = jg.periodic_orbit(big, rpm, y0=y, march=0).rms
-    assert rms[0] == pytest.approx(doubled.rms[k, 0], rel=1e-4)
+    again = jg.periodic_orbit(big, rpm, y0=np.asarray(h.final_state), march=0)
+    assert again.rms[0] == pytest.approx(doubled.rms[k, 0], rel=1e-4)
 
 
-def test_planetary_and_compliant_trains_orbits_equal_marching():
-    # the planet modes reach 12 kHz: 64 steps per mesh cycle keep RK4 inside its stability limit
-    for name, spc in (("planetary", 64), ("compliant-countershaft", 16)):
-        system = set_param(example_train(name), "ripple", 0.2)
-        model = jg.make_model("nti", "exact")
-        problem = jg.shooting(system, model, steps_per_cycle=spc)
-        orbit = jg.periodic_orbit(problem, 6000.0, march=3)
-        y1 = jg.march(problem, orbit.state, 6000.0, 1)
-        assert np.max(np.abs(y1 - orbit.state)) < 1e-9 * (1 + np.max(np.abs(orbit.state))), name
-        assert orbit.stable
+def test_adaptive_march_differs_by_the_rk4_error(fig2_ripple):
+    """The ripple-only orbits at 6500 rpm (the lower one, and the upper one with tooth
+    separation) against adaptive Tsit5 started on them over 15-30 ripple periods: they differ by
+    the RK4 error of the shooting's steps, a few 1e-4 of the rms at 16 steps per cycle and
+    sixteen times less at 32 (fourth order), the tolerance the other tests use."""
+    system, model, problem, branch = fig2_ripple
+    fine = jg.shooting(system, model, steps_per_cycle=32)
+    picks = branch.at(6500.0, stable=True)
+    assert len(picks) == 2
+    for i in picks:
+        orbit = jg.periodic_orbit(problem, 6500.0, u0=branch.u[i])
+        orbit_fine = jg.periodic_orbit(fine, 6500.0, u0=orbit.u)
+        # 30 and 15 periods: the same sample count, one compiled march for both
+        e16, e32 = march_errors(problem, orbit, 30), march_errors(fine, orbit_fine, 15)
+        assert max(e16) < 2e-3, e16
+        assert e16[0] > 8 * e32[0] and e16[1] > 8 * e32[1], (e16, e32)
+
+
+def test_compliant_countershaft_orbit_equals_an_adaptive_march():
+    """A graph train with a shaft coordinate, the compliant countershaft, under the ripple alone
+    (a period of one ripple cycle; the planetary stage is the next test)."""
+    system = jg.excitation_only(set_param(example_train("compliant-countershaft"), "ripple", 0.2), "ripple")
+    model = jg.make_model("nti", "exact")
+    problem = jg.shooting(system, model, rpm_min=6000.0)
+    assert problem.n == 3 and problem.rpm_min is None          # not stiff: 16 steps per cycle
+    orbit = jg.periodic_orbit(problem, 6000.0, march=3)
+    # Newton converged: a fixed point of one period of the RK4 map it solves
+    y1 = jg.march(problem, orbit.state, 6000.0, 1)
+    assert np.max(np.abs(y1 - orbit.state)) < 1e-9 * (1 + np.max(np.abs(orbit.state)))
+    assert orbit.stable
+    # independent: adaptive Tsit5 over 30 ripple periods (25 ms, several decay times) from the orbit
+    errors = march_errors(problem, orbit, 30)
+    assert max(errors) < 2e-3, errors
+
+
+def test_planetary_orbits_converge_with_the_command_defaults(monkeypatch, capsys):
+    """`jaxgear orbits` on the shipped planetary example (a planetary stage: six planet meshes)
+    with its defaults (16 steps per cycle): at 5000 rpm the planet modes (12.2 kHz) took 2.9 rad
+    per RK4 step, beyond RK4's stability limit, and Newton diverged (exit 3, residual 1e6; 6e230
+    over 1500-2500 rpm). The steps are raised by the sweeps' rule (2 pi f_max h <= 2.5 at the
+    lowest speed); the branch converges, and its orbits at both ends equal adaptive Tsit5."""
+    import types
+    from importlib.resources import files
+
+    from jaxgear.analysis import response as resp
+    from jaxgear.cli import main
+
+    path = files("jaxgear.examples") / "planetary.toml"
+    seen, real = {}, resp.frequency_response
+
+    def spy(problem, *args, **kwargs):
+        seen["problem"], seen["response"] = problem, real(problem, *args, **kwargs)
+        return seen["response"]
+
+    monkeypatch.setattr(resp, "frequency_response", spy)
+    code = main(["orbits", "--config", str(path), "--ripple", "0.05", "--rpm", "5000:6500",
+                 "--excitation", "ripple", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["branch"]["end"] == "range" and min(d["branch"]["rpm"]) == pytest.approx(5000.0)
+    problem, branch = seen["problem"], seen["response"].branches[0]
+    f_max = float(np.max(jg.modes(problem.system).frequencies_hz))
+    for rpm_min in (5000.0, 1500.0):           # the rule, at this range's low end and a lower one
+        steps = problem.steps if rpm_min == 5000.0 else jg.shooting(problem.system, problem.model,
+                                                                       rpm_min=rpm_min).steps
+        h = 60.0 * problem.revs / (rpm_min * steps)
+        assert 2 * np.pi * f_max * h <= 2.5, (rpm_min, steps)
+    assert np.all(branch.residuals < 1e-9) and problem.rpm_min == 5000.0
+    for i in (0, -1):
+        assert branch.stable[i]
+        orbit = types.SimpleNamespace(value=branch.values[i], state=branch.states[i], rms=branch.rms[i])
+        errors = march_errors(problem, orbit, 20)
+        assert max(errors) < 2e-3, (branch.values[i], errors)
 
 
 def test_bad_input_names_the_field():
@@ -250,55 +345,6 @@ def test_bad_input_names_the_field():
         jg.periodic_orbit(problem, 6000.0, u0=orbit.u * np.nan)
 
 
-@pytest.fixture(scope="module")
-def fig2_full_6500(fig2_ripple):
-    """The three orbits at 6500 rpm with the full TE tables (period 20.5 rev), by homotopy in the
-    mesh excitation from the ripple-only orbits: the two stable ones here, from the ripple-only
-    states repeated at every segment start (0.5 rev = 6 ripple periods), the unstable one by
-    jg.middle_orbit (interpolated samples, the library's homotopy)."""
-    system_r, model, problem_r, branch = fig2_ripple
-    full = jg.paper_train("A", 200.0, ripple=0.3, ze=12.0)
-    problem = jg.shooting(full, model)
-    orbits = []
-    for i in range(len(branch.values) - 1):
-        v = branch.values
-        if (v[i] - 6500.0) * (v[i + 1] - 6500.0) <= 0 and branch.stable[i] and branch.stable[i + 1]:
-            start = jg.periodic_orbit(problem_r, 6500.0, u0=branch.u[i])
-            u = np.tile(start.state / np.asarray(problem._scale()), problem.segments)
-            for s in (0.0, 0.5, 1.0):
-                orbit = jg.periodic_orbit(problem.with_system(jg.scale_excitation(full, mesh=s)), 6500.0, u0=u)
-                u = orbit.u
-            orbits.append(orbit)
-    assert len(orbits) == 2
-    orbits.append(jg.middle_orbit(problem, 6500.0, 5000.0, 8500.0))
-    return full, model, problem, sorted(orbits, key=lambda o: o.rms[0])
-
-
-def test_full_te_orbits_at_6500_rpm_equal_the_sweep_branches(fig2_full_6500):
-    full, model, problem, orbits = fig2_full_6500
-    lower, middle, upper = orbits
-    sweep = jg.sweep_continuation(full, model, np.arange(5000.0, 8501.0, 50.0))
-    i = sweep["up"].at(6500.0)
-    assert lower.stable and upper.stable and not middle.stable
-    assert np.max(np.abs(middle.multipliers)) > 1.0
-    assert lower.rms[0] == pytest.approx(sweep["up"].rms[i, 0], rel=0.01)
-    assert upper.rms[0] == pytest.approx(sweep["down"].rms[i, 0], rel=0.01)
-    assert lower.rms[0] < middle.rms[0] < upper.rms[0]
-
-
-def test_harmonic_balance_agrees_with_shooting_on_all_three_orbits(fig2_full_6500):
-    full, model, problem, orbits = fig2_full_6500
-    hb = jg.harmonic_balance(full, model)                      # default combination-tone set
-    for orbit in orbits:
-        _, y = problem.samples(jnp.asarray(orbit.u), jnp.asarray(6500.0))
-        u, info = jg.solve_hbm(hb, 6500.0, hb.from_samples(y))
-        rms = np.asarray(hb.rms(u, jnp.asarray(6500.0)))
-        assert rms[0] == pytest.approx(orbit.rms[0], rel=0.01), (orbit.rms, rms)
-        assert rms[1] == pytest.approx(orbit.rms[1], rel=0.01)
-        mu = np.abs(np.linalg.eigvals(np.asarray(hb.monodromy(u, jnp.asarray(6500.0)))))
-        assert (mu.max() < 1) == orbit.stable
-
-
 def test_test_functions_keep_their_sign_without_overflow():
     """The bounded period-doubling and Neimark-Sacker test functions vanish and change sign
     where the plain products do, stay finite for large multipliers, and are skipped beyond
@@ -320,86 +366,6 @@ def test_test_functions_keep_their_sign_without_overflow():
     assert np.all(np.isnan(C._tests(np.r_[0.0, 1.0], huge)[1:])) and C._tests(np.r_[0.0, 1.0], huge)[0] == 1.0
     with pytest.raises(ParameterError, match="on_stall"):
         jg.continue_orbits(None, 6000.0, 6100.0, on_stall="stop")
-
-
-@pytest.fixture(scope="module")
-def fig2_full_ends(fig2_full_6500):
-    """The lower and upper branches with the full TE tables, continued from their orbits at
-    6500 rpm away from each other until they end (on_stall='end'), and a 20 rpm up/down sweep."""
-    full, model, problem, (lower, middle, upper) = fig2_full_6500
-    up = jg.continue_orbits(problem, 6500.0, 7300.0, orbit=lower, on_stall="end", stall_points=30)
-    down = jg.continue_orbits(problem, 6500.0, 5000.0, orbit=upper, on_stall="end", stall_points=30)
-    band = (down.bifurcations[-1].value, up.bifurcations[-1].value)
-    mid = jg.continue_orbits(problem, 6500.0, 7300.0, orbit=middle, on_stall="end", stall_points=30, bounds=band)
-    sweep = jg.sweep_continuation(full, model, np.arange(5000.0, 8501.0, 20.0))
-    return up, down, mid, sweep
-
-
-def test_full_te_branches_end_at_limits_that_bracket_the_sweep_jumps(fig2_full_ends):
-    """With the TE tables the 20.5-rev lower and upper branches do not fold: each stays stable
-    to a speed where it turns vertical (a canard-like family, docs/model.md 10). Those limits
-    sit at the sweep's jumps: each jump comes at most two 20 rpm grid steps after the branch it
-    leaves has ended, never before."""
-    up, down, mid, sweep = fig2_full_ends
-    grid = 20.0
-    for branch in (up, down):
-        assert branch.end == "limit" and branch.bifurcations[-1].kind == "limit"
-        assert np.all(branch.stable)                       # stable to the end: no fold, no doubling
-        assert not [b for b in branch.bifurcations if b.kind != "limit"]
-        # vertical: over the last 30 points the speed moves < 0.1 rpm while the orbit moves
-        # more than 100 times faster per rpm than over the first 10 points
-        v, u = branch.values, branch.u
-        rate_end = np.sqrt(np.mean((u[-1] - u[-30]) ** 2)) / max(np.ptp(v[-30:]), 1e-12)
-        rate_start = np.sqrt(np.mean((u[10] - u[0]) ** 2)) / abs(v[10] - v[0])
-        assert np.ptp(v[-30:]) < 0.1 and rate_end > 100 * rate_start
-        assert branch.residuals.max() < 1e-9 and branch.iterations.max() <= 4
-    limit_up, limit_down = up.bifurcations[-1].value, down.bifurcations[-1].value
-    s_up, s_down = sweep["up"], sweep["down"]
-    jump_up = s_up.rpm[1:][np.diff(s_up.rms[:, 0]) > 2e-6][0]
-    jump_down = s_down.rpm[:-1][np.diff(s_down.rms[:, 0]) > 2e-6][-1]
-    # a sweep leaves a branch only after the branch ends (it may lag: each speed settles for a
-    # few revolutions, and past the end the old motion decays over the slow 20.5-rev beat)
-    assert jump_up - grid <= limit_up <= jump_up, (limit_up, jump_up)
-    assert jump_down <= limit_down <= jump_down + 2 * grid, (limit_down, jump_down)
-    # the limits are not the ripple-only folds (7114 and 5966 rpm): the TE tables move them
-    assert 7040 < limit_up < 7080 and 5980 < limit_down < 6010
-
-
-def test_full_te_middle_branch_is_unstable_between_the_limits(fig2_full_6500, fig2_full_ends):
-    """The middle orbit at 6500 rpm continued up stays unstable, without a fold, until it leaves
-    the band between the limits; its q1 rms lies between the two stable branches' there."""
-    _, _, problem, (lower, middle, upper) = fig2_full_6500
-    up, down, mid, sweep = fig2_full_ends
-    assert mid.end == "range" and mid.values[-1] > up.bifurcations[-1].value
-    assert not np.any(mid.stable) and np.all(np.abs(mid.multipliers).max(1) > 1e3)
-    assert not mid.folds()
-    # PD and NS tests are skipped at |mu| > 1e12: nothing is claimed on this branch
-    assert all(b.kind == "limit" for b in mid.bifurcations)
-    for rpm in (6800.0, 7000.0):
-        i = mid.at(rpm)[0]
-        j, k = up.at(rpm)[0], sweep["down"].at(rpm)
-        assert up.rms[j, 0] < mid.rms[i, 0] < sweep["down"].rms[k, 0]
-
-
-def test_past_the_upper_branch_end_the_sweep_state_is_a_transient(fig2_full_6500, fig2_full_ends):
-    """Below the upper branch's limit the down sweep still shows the upper branch (on a 20 rpm
-    grid it drops 15-35 rpm lower), but marching its state there falls onto the lower orbit
-    within two periods (41 rev); above the limit the marched state stays on the upper orbit
-    the sweep shows."""
-    full, model, problem, _ = fig2_full_6500
-    up, down, mid, sweep = fig2_full_ends
-    limit = down.bifurcations[-1].value
-    br = sweep["down"]
-    for rpm, stays in ((np.max(br.rpm[br.rpm < limit - 5.0]), False), (np.min(br.rpm[br.rpm > limit]), True)):
-        i = int(np.argmin(np.abs(br.rpm - rpm)))
-        assert br.rms[i, 0] > 15e-6                                 # the sweep is on the upper branch
-        y = jg.march(problem, br.state[i], float(rpm), 2)
-        orbit = jg.periodic_orbit(problem, float(rpm), y0=y, march=1)
-        assert orbit.stable
-        if stays:
-            assert orbit.rms[0] == pytest.approx(br.rms[i, 0], rel=0.01), (rpm, orbit.rms, br.rms[i])
-        else:
-            assert orbit.rms[0] < 0.3 * br.rms[i, 0], (rpm, orbit.rms, br.rms[i])
 
 
 def test_neimark_sacker_is_detected_and_refined_on_a_map_with_a_known_one():

@@ -63,20 +63,19 @@ def fig2_full():
 
 @pytest.fixture(scope="module")
 def fig2_full_6500(ripple_branch, fig2_full):
-    """The three orbits at 6500 rpm with the full TE tables, by homotopy in the mesh excitation
-    from the ripple-only orbits: the two stable ones here, from the ripple-only states repeated
-    at every segment start (0.5 rev = 6 ripple periods), the unstable one by jg.middle_orbit
-    (interpolated samples, the library's homotopy). Sorted by q1 rms: lower, middle, upper."""
+    """The three orbits at 6500 rpm with the full TE tables, from the ripple-only orbits: the two
+    stable ones by Newton on the full problem from the ripple-only states repeated at every
+    segment start (0.5 rev = 6 ripple periods; 1 and 3 iterations: the weak mesh excitation
+    moves them little, a homotopy in it lands on the same orbits), the unstable one by
+    jg.middle_orbit (interpolated samples, the library's homotopy in the mesh excitation).
+    Sorted by q1 rms: lower, middle, upper."""
     problem_r, branch = ripple_branch
     full, model, problem, _ = fig2_full
     orbits = []
     for i in branch.at(6500.0, stable=True):
         start = jg.periodic_orbit(problem_r, 6500.0, u0=branch.u[i])
         u = np.tile(start.state / np.asarray(problem._scale()), problem.segments)
-        for s in (0.0, 0.5, 1.0):
-            orbit = jg.periodic_orbit(problem.with_system(jg.scale_excitation(full, mesh=s)), 6500.0, u0=u)
-            u = orbit.u
-        orbits.append(orbit)
+        orbits.append(jg.periodic_orbit(problem, 6500.0, u0=u))
     assert len(orbits) == 2
     orbits.append(jg.middle_orbit(problem, 6500.0, 5800.0, 7300.0))
     return sorted(orbits, key=lambda o: o.rms[0])
