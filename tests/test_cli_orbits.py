@@ -69,32 +69,44 @@ def base(shared):
     return shared.json
 
 
-def _march_ratio(problem, branch, i, periods=20):
-    """|y(periods tau) - y_i(0)| / |kick| for the orbit i of ``branch`` kicked by 1 % of its q1
-    rms along every coordinate, marched with diffrax's adaptive Tsit5 (jg.simulate, rtol 1e-10):
-    not the RK4 map the orbits solve. Below 1 the kick decayed, above 1 it grew."""
+def _multipliers_by_marching(problem, branch, i):
+    """Floquet multipliers of orbit i of ``branch`` over one ripple period from differences of
+    diffrax's adaptive Tsit5 (jg.simulate, rtol 1e-11) started on it and on 2 n nudged states:
+    neither the RK4 map the orbits solve nor its forward-mode derivatives. (Harmonic balance
+    balances over the 20.5-revolution period of every order, 246 ripple periods.)"""
     rpm = float(branch.values[i])
-    system, _, period = problem.at(jnp.asarray(rpm))
-    tau = float(period)
+    system, _, _ = problem.at(jnp.asarray(rpm))
+    tau = 60.0 * jg.period_revolutions(system, problem.model) / rpm
     y0 = np.asarray(branch.states[i])
     n = y0.size // 2
-    kick = np.zeros_like(y0)
-    kick[:n] = 0.01 * float(branch.rms[i, 0])
-    h = jg.simulate(system, problem.model, rpm, periods * tau * (1 + 1e-9), y0=y0 + kick, sample_rate_hz=4 / tau,
-                    rtol=1e-10, atol=1e-10)
-    return float(np.max(np.abs(np.asarray(h.final_state)[:n] - y0[:n])) / np.max(np.abs(kick)))
+    nudge = np.r_[np.full(n, 1e-12), np.full(n, 1e-8)]          # 1e-6 of 1 um and of 1e-2 m/s
+
+    def end(y):
+        h = jg.simulate(system, problem.model, rpm, tau * (1 + 1e-9), y0=y, sample_rate_hz=4 / tau,
+                        rtol=1e-11, atol=1e-11)
+        return np.asarray(h.final_state)
+
+    base = end(y0)
+    jac = np.stack([(end(y0 + nudge[j] * np.eye(2 * n)[j]) - base) / nudge[j] for j in range(2 * n)], axis=1)
+    return np.linalg.eigvals(jac)
 
 
-def _check_stability_by_marching(shared, payload):
-    """The branch's first point (stable, the lower branch at 6900 rpm) and last point (unstable,
-    the middle branch back at 6900 rpm), the farthest from the fold: a kick decays on the first
-    and grows on the last over 20 ripple periods, as the JSON's flags say."""
+def _check_stability_by_marching(shared, payload, periods_per_orbit=1):
+    """Every fourth point of the branch, away from the fold (where |mu| -> 1): the largest
+    multiplier of the marched period map against the reported one (to 2 %: the RK4 error of the
+    shooting's steps), and the JSON's stability flag against it. ``periods_per_orbit``: ripple
+    periods in the problem's period (its multipliers are the marched ones to that power)."""
     branch = shared.response.branches[0]
     stable = np.asarray(payload["branch"]["stable"])
     np.testing.assert_array_equal(branch.stable, stable)          # the JSON reports this branch
-    first, last = _march_ratio(shared.problem, branch, 0), _march_ratio(shared.problem, branch, -1)
-    assert stable[0] and first < 0.3, first
-    assert not stable[-1] and last > 3.0, last
+    fold = [b.value for b in branch.bifurcations if b.kind == "fold"][0]
+    picks = [i for i in range(0, len(stable), 4) if abs(branch.values[i] - fold) > 5.0]
+    assert len(picks) >= 4 and stable[picks].any() and not stable[picks].all()
+    for i in picks:
+        marched = float(np.max(np.abs(_multipliers_by_marching(shared.problem, branch, i))))
+        reported = float(np.max(np.abs(branch.multipliers[i]))) ** (1.0 / periods_per_orbit)
+        assert reported == pytest.approx(marched, rel=0.02), (branch.values[i], reported, marched)
+        assert stable[i] == (marched < 1.0), (branch.values[i], marched)
 
 
 def test_json_structure(base):
@@ -332,7 +344,7 @@ def test_harmonic_balance_finds_the_same_fold(hbm, base):
     assert len(folds) == len(ref) == 1
     assert folds[0] == pytest.approx(ref[0], abs=1.0)       # shooting vs harmonic balance
     assert d["branch"]["rms_um"][0][0] == pytest.approx(base["branch"]["rms_um"][0][0], rel=1e-3)
-    _check_stability_by_marching(hbm, d)                     # its flags against a diffrax march
+    _check_stability_by_marching(hbm, d, periods_per_orbit=246)      # its flags against a diffrax march
 
 
 def test_harmonic_balance_middle_branch_is_unstable(hbm):

@@ -172,10 +172,12 @@ def test_fig13_mesh2_double_sided_cycles(fig13):
 
 def test_fig13_driveline_mode_and_force_spikes(fig13, system):
     """xi after t* oscillates at the driveline mode fd of the linearised 3-DOF model
-    (45 Hz), and the impact force spikes exceed the steady mesh force several times."""
+    (45 Hz), and the impact force spikes exceed the steady mesh force several times. The
+    45 Hz is the preset's input (kt is solved for it): the check on the input is kt against
+    the paper's 168 kN m/rad (docs/model.md 7)."""
     _, m = fig13
     fd = float(jg.modes(system, 3).frequencies_hz[0])
-    assert fd == pytest.approx(45.0, rel=1e-6)
+    assert float(system.kt) == pytest.approx(168e3, rel=0.015)
     assert m["xi_dominant_hz"] == pytest.approx(fd, abs=1.0)
     assert min(m["peak_force_ratio"]) > 2.0
 
