@@ -257,7 +257,8 @@ def test_adaptive_march_differs_by_the_rk4_error(fig2_ripple):
         # 30 and 15 periods: the same sample count, one compiled march for both
         e16, e32 = march_errors(problem, orbit, 30), march_errors(fine, orbit_fine, 15)
         assert max(e16) < 2e-3, e16
-        assert e16[0] > 8 * e32[0] and e16[1] > 8 * e32[1], (e16, e32)
+        # fourth order: 16x (measured 16-21x; a 2 % misplaced contact crossing gives 8x)
+        assert e16[0] > 12 * e32[0] and e16[1] > 12 * e32[1], (e16, e32)
 
 
 def test_compliant_countershaft_orbit_equals_an_adaptive_march():

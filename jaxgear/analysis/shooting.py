@@ -20,8 +20,13 @@ wherever a stage crosses a contact boundary (the contact damper switches on ther
 breaks a branch into pieces. With the exact law the steps are event located
 (:func:`rk4_located_steps`): a step that changes a contact is split at the located crossing,
 so the map is continuous, smooth away from grazing, and ``jacfwd`` gives its exact
-derivative; Newton converges quadratically (``tests/test_orbits.py``). The smoothed law uses
-plain steps. The sweeps keep plain RK4; orbits and sweeps agree within the RK4 error.
+derivative; Newton converges quadratically (``tests/test_orbits_full_te.py``). The smoothed law
+uses plain steps. The sweeps keep plain RK4; orbits and sweeps agree within the RK4 error (and
+with adaptive diffrax to about 2e-4 at 16 steps per cycle, falling 16x at 32: fourth order).
+
+Stiff modes: the steps are raised by the sweeps' rule where the highest natural frequency
+would take more than 2.5 rad per step at the lowest speed (``rpm_min``,
+:func:`steps_per_revolution`).
 """
 
 from __future__ import annotations
