@@ -33,12 +33,26 @@ class SolverError(RuntimeError):
     """A time integration did not finish (max steps, non-finite state)."""
 
 
+def _traced(value) -> bool:
+    """Whether any leaf of ``value`` is a JAX tracer (checked without converting it:
+    a refused conversion builds an error message from the whole trace's stack)."""
+    from jax.core import Tracer
+    from jax.tree_util import tree_leaves
+
+    return any(isinstance(leaf, Tracer) for leaf in tree_leaves(value))
+
+
 def _concrete(value):
     """Return ``value`` as a numpy array, or ``None`` when it is a JAX tracer.
 
     Validation runs only on concrete values: inside ``jit``/``vmap``/``grad`` the
     leaves are tracers and were validated when the object was first built.
+    Tracers are recognised before any conversion is tried: a refused conversion builds
+    an error message from the whole trace's stack, which cost seconds per traced
+    function (a train rebuilt under ``jit`` runs every check of every body and mesh).
     """
+    if _traced(value):
+        return None
     try:
         return np.asarray(value, dtype=float)
     except Exception:  # jax tracers refuse conversion

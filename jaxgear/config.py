@@ -33,7 +33,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ._errors import ParameterError, check_nonnegative, check_positive
+from ._errors import ParameterError, _traced, check_nonnegative, check_positive
 from .model.graph import GROUND, Body, GearTrain, Mesh, Shaft, paper_graph
 from .model.params import Drivetrain, MeshExcitation, Motor, validate
 
@@ -851,6 +851,8 @@ def graph_as_paper(train):
         return train
     if not isinstance(train, GearTrain):
         return None
+    if _traced([[m.phase for m in train.meshes], [b.mass for b in train.bodies]]):
+        return None           # under jit: not a concrete file-built train
     try:
         ok = (train.body_names == ("g1", "g23", "g4") and train.mesh_names == ("m1", "m2")
               and train.shaft_names == ("driveline",) and train.motor_body == "g1"

@@ -72,7 +72,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError
+from .._errors import ParameterError, SolverError, _traced
 from ..model.equations import GearTrainModel, coordinates, dynamics, excitation, prepare
 from ..model.graph import as_train
 from ..model.linear_form import mass_matrices
@@ -109,6 +109,8 @@ def base_indices(system) -> tuple[int, tuple[int, ...]]:
 
 
 def _silent(arr) -> bool:
+    if _traced(arr):
+        return False
     try:
         return not np.any(np.asarray(arr, float) != 0.0)
     except Exception:       # traced: not silent

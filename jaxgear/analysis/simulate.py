@@ -21,7 +21,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_positive, check_speed
+from .._errors import ParameterError, SolverError, _traced, check_positive, check_speed
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import (GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare,
                                static_equilibrium)
@@ -269,6 +269,8 @@ def check_record_size(duration, rpm, sample_rate_hz, n_coordinates: int, n_meshe
 
 def _jump_times(system, t0: float, t1: float):
     """Times where the motor torque is not smooth (start/end of the reversal), or None."""
+    if _traced((system.motor.t_star, system.motor.ramp)):
+        return None
     try:
         ts = float(np.asarray(system.motor.t_star))
         ramp = float(np.asarray(system.motor.ramp))
