@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, check_speed
-from ..model.equations import GearTrainModel, prepare
+from ..model.equations import GearTrainModel, coordinate_count
 from ..model.excitation import rpm_to_rad_s
 from ..model.graph import as_train
 
@@ -197,7 +197,7 @@ class AbstractPeriodicProblem(eqx.Module):
     @property
     def n(self) -> int:
         """Integrated coordinates n (the state has 2 n entries)."""
-        return prepare(self.model, self.system)[1].n
+        return coordinate_count(self.model, self.system)
 
     @property
     @abc.abstractmethod

@@ -118,9 +118,28 @@ def prepare(model: GearTrainModel, system) -> tuple[GearTrain, LinearForm]:
     return train, linear_form(train, model.grounded)
 
 
+#: n by the structure of (model, system): n depends on the bodies, meshes and shafts (the
+#: static part of the pytree), never on the numbers.
+_COUNTS: dict = {}
+
+
 def coordinate_count(model: GearTrainModel, system) -> int:
-    """Number of integrated coordinates n; the state has 2 n entries."""
-    return prepare(model, system)[1].n
+    """Number of integrated coordinates n; the state has 2 n entries.
+
+    Computed once per structure of (model, system) and remembered: inside a traced
+    function the numbers are tracers, and building the linear form again only to read
+    its size added the whole form to every trace that asked for n.
+    """
+    key = jax.tree_util.tree_structure((model, system))
+    try:
+        n = _COUNTS.get(key)
+    except TypeError:                       # an unhashable static field: no memory
+        return prepare(model, system)[1].n
+    if n is None:
+        n = jax.eval_shape(lambda s: prepare(model, s)[1], system).n
+        if len(_COUNTS) < 1024:
+            _COUNTS[key] = n
+    return n
 
 
 class Excitation(eqx.Module):
