@@ -118,6 +118,21 @@ def test_set_params_on_the_drivetrain_checks_ranges(train_a200):
         jg.set_params(train_a200, {"ripple": 50.0})
 
 
+def test_a_dotted_name_on_the_drivetrain_is_refused_not_misread(train_a200, capsys):
+    """A graph's dotted name on the paper's built-in train (which has short names): reading
+    it returned the crown's value and setting it ended in a KeyError; both refuse it, and
+    ``sensitivity --wrt`` says so before any run, in one line. On the same train as a graph
+    the name reads the mesh's kbar (the paper's 668 N/um)."""
+    for fn in (lambda: jg.get_params(train_a200, ["mesh.m1.kbar"]),
+               lambda: jg.set_params(train_a200, {"mesh.m1.kbar": 7e8})):
+        with pytest.raises(ParameterError, match=r"'mesh\.m1\.kbar': a dotted name addresses a graph"):
+            fn()
+    assert float(jg.get_params(paper_graph(train_a200), ["mesh.m1.kbar"])["mesh.m1.kbar"]) == pytest.approx(668e6)
+    code, out, err = _cli(capsys, "sensitivity", "--train", "A", "--rpm", "5000,9000",
+                          "--wrt", "I1,mesh.m1.kbar")
+    assert (code, out) == (2, "") and err.count("\n") == 1 and "takes I1, I23" in err
+
+
 def test_a_tree_at_edit_is_caught_by_the_next_set(train_a200):
     """eqx.tree_at skips the checks; the next checked edit validates the whole train."""
     g = _motor_edit(paper_graph(train_a200), torque=1e9)

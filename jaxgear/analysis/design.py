@@ -286,6 +286,16 @@ def _graph(system):
     return isinstance(system, GearTrain)
 
 
+def _check_flat_name(name: str) -> None:
+    """Refuse a dotted graph name on the paper's Drivetrain (it has its own short names):
+    read, it fell through to the crown's value; set, it ended in a KeyError."""
+    check_names([name])
+    if _is_path(name):
+        raise ParameterError(f"parameter {name!r}: a dotted name addresses a graph train (a --config"
+                             f" file, jaxgear.GearTrain); the paper's built-in train takes"
+                             f" {', '.join(PARAMETERS)}")
+
+
 def check_names(names) -> list[str]:
     """``names`` as a list, each a known parameter; else :class:`ParameterError`.
 
@@ -313,7 +323,7 @@ def get_param(system: Drivetrain, name: str):
         from ..model.paths import get_value
 
         return jnp.asarray(get_value(system, name), float)
-    check_names([name])
+    _check_flat_name(name)
     if name in _LEAVES:
         return jnp.asarray(_LEAVES[name](system), float)
     if name == "ripple":
@@ -348,7 +358,7 @@ def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
         from ..model.paths import set_value
 
         return set_value(system, name, value)
-    check_names([name])
+    _check_flat_name(name)
     p = PARAMETERS[name]
     v = _concrete(value)
     if v is not None:
