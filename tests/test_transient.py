@@ -79,6 +79,10 @@ def test_dominant_frequency_and_spectrogram():
     t = np.arange(0, 0.4, dt)
     x = 1e-3 * np.exp(-t / 0.2) * np.sin(2 * np.pi * 45 * t) + 1e-5 * np.sin(2 * np.pi * 1500 * t) - 0.01 * t
     assert tr.dominant_frequency(x, dt) == pytest.approx(45.0, abs=0.3)
+    # no oscillation resolved: an overdamped decay, and 1.2 cycles of 3 Hz, in 0.4 s
+    assert np.isnan(tr.dominant_frequency(1e-3 * np.exp(-t / 0.05) - 0.01 * t, dt))
+    assert np.isnan(tr.dominant_frequency(np.sin(2 * np.pi * 3.0 * t), dt))
+    assert tr.dominant_frequency(np.sin(2 * np.pi * 6.0 * t), dt) == pytest.approx(6.0, abs=0.3)
     tc, fr, amp = tr.spectrogram(2e-6 * np.sin(2 * np.pi * 1000 * t), dt, window_s=0.02)
     k = int(np.argmax(amp[:, 0]))
     assert fr[k] == pytest.approx(1000.0, abs=50.0)

@@ -582,7 +582,9 @@ def flank_switches(states, flank: int) -> int:
 def dominant_frequency(x, dt: float, *, pad: int = 8) -> float:
     """Frequency (Hz) of the largest peak of the Hann-windowed amplitude spectrum of x
     (mean and linear trend removed, zero-padded ``pad`` times, parabolic peak
-    interpolation)."""
+    interpolation); NaN when that peak lies below two cycles of the record (f < 2 / T):
+    no oscillation is resolved there (an overdamped decay after the reversal put its
+    peak at 0.96 Hz in a 0.4 s record, whose resolution is 2.5 Hz)."""
     x = np.asarray(x, float)
     if x.size < 8:
         return float("nan")
@@ -595,7 +597,8 @@ def dominant_frequency(x, dt: float, *, pad: int = 8) -> float:
         a, b_, c = np.log(amp[k - 1:k + 2] + 1e-300)
         den = a - 2 * b_ + c
         k = k + (0.5 * (a - c) / den if den != 0 else 0.0)
-    return float(k / (nfft * dt))
+    f = float(k / (nfft * dt))
+    return f if f >= 2.0 / (x.size * dt) else float("nan")
 
 
 def spectrogram(x, dt: float, *, window_s: float, overlap: float = 0.75):
@@ -642,7 +645,7 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
 
     and ``xi_dominant_hz``: :func:`dominant_frequency` of xi over ``[t_star, t_end)``
     (Hz; the driveline mode fd, 45 Hz in the paper, when it dominates), None for a
-    2-DOF history.
+    2-DOF history or where no oscillation is resolved (under two cycles after t*).
 
     Args:
         window: seconds (default a quarter of ``t_end - t_star``).
@@ -701,7 +704,8 @@ def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign
     q = np.asarray(history.q)
     col = driveline_column(history, driveline)
     if col is not None:            # the load shaft's twist (the paper's driveline xi)
-        out["xi_dominant_hz"] = dominant_frequency(q[after, col], float(t[1] - t[0]))
+        f = dominant_frequency(q[after, col], float(t[1] - t[0]))
+        out["xi_dominant_hz"] = f if np.isfinite(f) else None     # None: none resolved
     else:
         out["xi_dominant_hz"] = None
     return out

@@ -105,8 +105,9 @@ def metrics_text(m: dict, names=None, driveline: str | None = None) -> str:
         lines.append(f"  {label:26s} " + " ".join(f"{_fmt(v, spec):>9s}" for v in m[key]))
     lines.append(f"  {'motion before / after':26s} " + " ".join(
         f"{(a or '-'):>4s}/{b:<4s}" for a, b in zip(m["motion_before"], m["motion_after"])))
-    lines.append(f"  driveline{f' ({driveline})' if driveline else ''} dominant frequency after t*:"
-                 f" {_fmt(m['xi_dominant_hz'], '.2f')} Hz")
+    f = m["xi_dominant_hz"]
+    lines.append(f"  driveline{f' ({driveline})' if driveline else ''} dominant frequency after t*: "
+                 + (f"{f:.2f} Hz" if f is not None else "none resolved (under two cycles after t*)"))
     return "\n".join(lines)
 
 
