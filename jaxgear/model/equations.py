@@ -133,7 +133,7 @@ def coordinate_count(model: GearTrainModel, system) -> int:
     key = jax.tree_util.tree_structure((model, system))
     try:
         n = _COUNTS.get(key)
-    except TypeError:                       # an unhashable static field: no memory
+    except (TypeError, ValueError):         # an unhashable static field: no memory
         return prepare(model, system)[1].n
     if n is None:
         n = jax.eval_shape(lambda s: prepare(model, s)[1], system).n
