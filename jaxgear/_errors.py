@@ -55,7 +55,7 @@ def _concrete(value):
         return None
     try:
         return np.asarray(value, dtype=float)
-    except Exception:  # jax tracers refuse conversion
+    except Exception:  # not numbers (strings, ragged lists): nothing to check
         return None
 
 

@@ -861,7 +861,7 @@ def graph_as_paper(train):
               and train.shafts[0].bodies == ("g4", GROUND) and train.shafts[0].damping is None
               and all(m.carrier is None and float(np.asarray(m.phase)) == 0.0 for m in train.meshes)
               and all(float(np.asarray(b.mass)) == 0.0 for b in train.bodies))
-    except Exception:       # tracers: not a concrete file-built train
+    except Exception:       # a value that is not a number: not the paper's train
         return None
     if not ok:
         return None

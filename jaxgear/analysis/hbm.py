@@ -113,7 +113,7 @@ def _silent(arr) -> bool:
         return False
     try:
         return not np.any(np.asarray(arr, float) != 0.0)
-    except Exception:       # traced: not silent
+    except Exception:       # not numbers: not silent
         return False
 
 
