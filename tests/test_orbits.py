@@ -230,7 +230,9 @@ def test_period_doubling_and_branch_switching_match_a_marched_period_two_orbit()
     z = np.concatenate([np.asarray(h.q), np.asarray(h.qd)], axis=1)
     z400, z401, z402 = (z[j * problem.steps] for j in (400, 401, 402))
     size = np.max(np.abs(z400))
-    assert np.max(np.abs(z402 - z400)) < 1e-6 * size                        # period 2 ...
+    # period 2 to the march's own floor: the orbit impacts, and its state 400 periods on moves
+    # by 6e-8 to 1.2e-6 of its size with the last bits of the start (measured, rtol 1e-10)
+    assert np.max(np.abs(z402 - z400)) < 1e-5 * size                        # period 2 ...
     assert np.max(np.abs(z401 - z400)) > 1e-2 * size                        # ... not period 1
     # ... whose rms is the switched branch's to the RK4 error of the shooting's steps
     last = np.asarray(h.q)[-2 * problem.steps:]

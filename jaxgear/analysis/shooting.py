@@ -86,7 +86,8 @@ class Shooting(AbstractPeriodicProblem):
         per = self.steps // self.segments
         h = period / self.steps
         if self.located:
-            ex_at = lambda t: excitation(model, train, t, w1)
+            loads = train.excitation_loads()
+            ex_at = lambda t: excitation(model, train, t, w1, loads)
             t0 = i * per * h
             ys = rk4_located_steps(model, form, ex_at, y, t0, h, per)
             return ys, jax.vmap(ex_at)(t0 + (jnp.arange(per) + 1.0) * h)
@@ -201,29 +202,41 @@ def rk4_located_steps(model, form, ex_at, y, t0, h, n):
     switches on exactly at the located instant) instead of jumping when a stage crosses the
     boundary; a second switch in the same step is taken at the next step.
 
+    The excitation at the fixed stage times of every step (its start, midpoint and end) is
+    evaluated for all steps at once before the loop; inside it, only the three instants of a
+    split step (which depend on the located fraction) are, in one vectorised call. Evaluating
+    each instant where the step needs it instead (eleven calls per step) made the loop body
+    ~9,500 operations for the planetary example and its orbit programs took 11-17 s to
+    compile; the values are the same.
+
     Args:
         ex_at: t -> :class:`Excitation` at time t (s).
     Returns the n step-end states, shape (n, 2 n).
     """
     law, b, m = model.backlash, form.half_backlash, form.n_mesh
+    take = lambda ex, i: jax.tree_util.tree_map(lambda a: a[i], ex)
 
     def rel(y, e):
         return apply_q(form, y[:form.n])[:m] - e.offset
 
-    def rk4(y, t, dt, side):
-        e0, em, e1 = ex_at(t), ex_at(t + dt / 2), ex_at(t + dt)
+    def rk4(y, dt, e0, em, e1, side):
         k1 = dynamics(model, form, y, e0, side)
         k2 = dynamics(model, form, y + dt / 2 * k1, em, side)
         k3 = dynamics(model, form, y + dt / 2 * k2, em, side)
         k4 = dynamics(model, form, y + dt * k3, e1, side)
         return y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    def step(y, k):
+    # the half-step instants t0 + i h / 2, i = 0..2n, once: step k starts at 2k, ends at 2k + 2
+    half = jax.vmap(ex_at)(t0 + jnp.arange(2 * n + 1) * (h / 2))
+    fixed = (take(half, slice(0, -1, 2)), take(half, slice(1, None, 2)), take(half, slice(2, None, 2)))
+
+    def step(y, xs):
+        k, (e0, em, e1) = xs
         t = t0 + k * h
-        r0 = rel(y, ex_at(t))
+        r0 = rel(y, e0)
         s0 = law.side(r0, b)
-        y1 = rk4(y, t, h, s0)
-        r1 = rel(y1, ex_at(t + h))
+        y1 = rk4(y, h, e0, em, e1, s0)
+        r1 = rel(y1, e1)
         s1 = law.side(r1, b)
         switch = s1 != s0
         bound = jnp.where((s0 > 0) | ((s0 == 0) & (s1 > 0)), b, -b)
@@ -234,12 +247,15 @@ def rk4_located_steps(model, form, ex_at, y, t0, h, n):
         hit = th <= 1.0
         s_new = s0.at[j].set(jnp.where(s0[j] == 0, jnp.sign(bound[j]), 0.0))
         th = jnp.where(hit, th, 0.5)
-        ya = rk4(y, t, th * h, s0)
-        yb = rk4(ya, t + th * h, (1.0 - th) * h, s_new)
+        # the split step's own instants: the first part's midpoint and end, the second's midpoint
+        split = jax.vmap(ex_at)(t + h * jnp.stack([th / 2, th, (1.0 + th) / 2]))
+        ea_m, e_th, eb_m = take(split, 0), take(split, 1), take(split, 2)
+        ya = rk4(y, th * h, e0, ea_m, e_th, s0)
+        yb = rk4(ya, (1.0 - th) * h, e_th, eb_m, e1, s_new)
         y_next = jnp.where(hit, yb, y1)
         return y_next, y_next
 
-    _, ys = jax.lax.scan(step, y, jnp.arange(n, dtype=float))
+    _, ys = jax.lax.scan(step, y, (jnp.arange(n, dtype=float), fixed))
     return ys
 
 
