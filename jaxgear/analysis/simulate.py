@@ -83,9 +83,9 @@ def _scale(n):
 
 
 def _scaled_field(t, ys, args):
-    model, train, form, w1 = args
+    model, train, form, w1, loads = args
     s = _scale(form.n)
-    return dynamics(model, form, ys * s, excitation(model, train, t, w1)) / s
+    return dynamics(model, form, ys * s, excitation(model, train, t, w1, loads)) / s
 
 
 #: Saved samples per compiled solve: :func:`simulate` integrates a record of any length in
@@ -104,7 +104,7 @@ def _solve(model, system, w1, y0, t_start, dt, t_end, rtol, atol, max_steps, jum
     controller = diffrax.PIDController(rtol=rtol, atol=atol, jump_ts=jump_ts)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(_scaled_field), diffrax.Tsit5(), t0=ts[0], t1=ts[-1], dt0=None,
-        y0=y0 / s, args=(model, train, form, w1), saveat=diffrax.SaveAt(ts=ts),
+        y0=y0 / s, args=(model, train, form, w1, train.excitation_loads()), saveat=diffrax.SaveAt(ts=ts),
         stepsize_controller=controller, max_steps=max_steps, throw=False,
     )
     ys = sol.ys * s

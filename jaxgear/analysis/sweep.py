@@ -258,6 +258,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     keep = accumulate is not None or record
     kbs = jnp.arange(n_blocks, dtype=float)
     if table is None:
+        loads = train.excitation_loads()                                   # once per call
         rotations = step_rotations(model, train, w1, h / 2, 2 * block + 1)     # once per call
         starts = start_trig(model, train, t0 + kbs * block * h, w1)        # every block's, at once
     else:
@@ -266,7 +267,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
 
     def block_excitation(kb, start):
         if table is None:
-            return excitation_steps(model, train, t0 + kb * block * h, w1, rotations, start)
+            return excitation_steps(model, train, t0 + kb * block * h, w1, rotations, start, loads)
         return table.lookup(start, 2 * block + 1, w1)
 
     def one_block(carry, xs):

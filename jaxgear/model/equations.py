@@ -167,13 +167,14 @@ def _direct(family, rates, angles):
     return jnp.cos(angles), jnp.sin(angles)
 
 
-def _excitation(model: GearTrainModel, train, t, w1, trig, t_angles=None) -> Excitation:
+def _excitation(model: GearTrainModel, train, t, w1, trig, t_angles=None, loads=None) -> Excitation:
     """The excitation at time(s) t from ``trig(family, rates, angles) -> (cos, sin)``: the
     one place where the series of Eqs. (1), (3), (6), (7) become the model's inputs.
     ``family`` is the mesh index j, or -1 for the motor's ripple; the angles are taken at
-    ``t_angles`` (default t) and ``trig`` carries them to t."""
+    ``t_angles`` (default t) and ``trig`` carries them to t. ``loads``: the train's
+    :meth:`~jaxgear.model.graph.GearTrain.excitation_loads` (N) when the caller has them."""
     ta = t if t_angles is None else t_angles
-    fbar = train.excitation_loads()
+    fbar = train.excitation_loads() if loads is None else loads
     out = []
     for j, mesh in enumerate(train.meshes):
         kw, arg = mesh_angles(mesh.excitation, ta, train.mesh_orders[j] * w1, mesh.phase)
@@ -188,9 +189,14 @@ def _excitation(model: GearTrainModel, train, t, w1, trig, t_angles=None) -> Exc
                       torque=motor_torque_from(train.motor, t, trig(-1, rate, arg)[1]))
 
 
-def excitation(model: GearTrainModel, system, t, w1) -> Excitation:
-    """The time-dependent inputs at time t (s) and nominal motor speed w1 (rad/s)."""
-    return _excitation(model, as_train(system), t, w1, _direct)
+def excitation(model: GearTrainModel, system, t, w1, loads=None) -> Excitation:
+    """The time-dependent inputs at time t (s) and nominal motor speed w1 (rad/s).
+
+    ``loads``: the mesh forces (N) the series hold at, ``as_train(system).excitation_loads()``,
+    computed once by a caller that evaluates the excitation inside a loop (they depend on the
+    train only; for a graph train they are a third of the excitation's operations).
+    """
+    return _excitation(model, as_train(system), t, w1, _direct, loads=loads)
 
 
 class StepRotations(eqx.Module):
@@ -239,7 +245,7 @@ def start_trig(model: GearTrainModel, system, t0, w1) -> tuple:
 
 
 def excitation_steps(model: GearTrainModel, system, t0, w1, rotations: StepRotations,
-                     start=None) -> Excitation:
+                     start=None, loads=None) -> Excitation:
     """:func:`excitation` at the instants ``t0 + rotations.offsets`` (s), leading axis P.
 
     The same values to rounding (``tests/test_excitation.py``), with the cosines and sines
@@ -250,7 +256,8 @@ def excitation_steps(model: GearTrainModel, system, t0, w1, rotations: StepRotat
     ``start``: :func:`start_trig` at t0, when the caller has computed it beforehand for
     many blocks at once. Inside a loop body this matters: XLA fuses a cosine into each
     product that uses it and so evaluates it once per instant instead of once per block
-    (measured: 3.7 us per 40-step block of the paper's train, against 0.5 us).
+    (measured: 3.7 us per 40-step block of the paper's train, against 0.5 us). ``loads``: as
+    for :func:`excitation`, computed once by the caller of a loop.
     """
     train = as_train(system)
     start = start_trig(model, train, t0, w1) if start is None else start
@@ -260,7 +267,7 @@ def excitation_steps(model: GearTrainModel, system, t0, w1, rotations: StepRotat
         c0, s0 = start[family]
         return c0 * cr - s0 * sr, s0 * cr + c0 * sr
 
-    return _excitation(model, train, t0 + rotations.offsets, w1, trig, t_angles=t0)
+    return _excitation(model, train, t0 + rotations.offsets, w1, trig, t_angles=t0, loads=loads)
 
 
 class ExcitationTable(eqx.Module):
