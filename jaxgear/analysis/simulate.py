@@ -97,7 +97,9 @@ CHUNK_SAMPLES = 2048
 @eqx.filter_jit
 def _solve(model, system, w1, y0, t_start, dt, t_end, rtol, atol, max_steps, jump_ts):
     """One chunk: from (t_start, y0) the :data:`CHUNK_SAMPLES` samples t_start + i dt, the
-    times past ``t_end`` held at ``t_end`` (no integration beyond it)."""
+    times past ``t_end`` held at ``t_end`` (no integration beyond it). The tolerances are
+    arrays, so that runs at other tolerances use the same program (a Python float is a
+    static argument of ``filter_jit``: one compilation per value)."""
     train, form = prepare(model, system)
     s = _scale(form.n)
     ts = jnp.minimum(t_start + dt * jnp.arange(CHUNK_SAMPLES), t_end)
@@ -174,6 +176,8 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     """
     check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
+    check_positive("rtol", rtol)
+    check_positive("atol", atol)
     if sample_rate_hz is None:
         sample_rate_hz = default_sample_rate(system, float(rpm))
     check_positive("sample_rate_hz", sample_rate_hz, "Hz")
@@ -197,7 +201,8 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     parts, steps, y, start = [], 0, y0, 0
     while True:
         out = _solve(model, system, w1, y, jnp.asarray(float(ts[start])), jnp.asarray(dt),
-                     jnp.asarray(t_end), rtol, atol, max_steps, jump_ts)
+                     jnp.asarray(t_end), jnp.asarray(float(rtol)), jnp.asarray(float(atol)), max_steps,
+                     jump_ts)
         check_result(out[6], f"simulate at {rpm} rpm")
         steps += int(out[7])
         if steps > max_steps:
