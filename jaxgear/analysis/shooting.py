@@ -206,8 +206,8 @@ def rk4_located_steps(model, form, ex_at, y, t0, h, n):
     evaluated for all steps at once before the loop; inside it, only the three instants of a
     split step (which depend on the located fraction) are, in one vectorised call. Evaluating
     each instant where the step needs it instead (eleven calls per step) made the loop body
-    ~9,500 operations for the planetary example and its orbit programs took 11-17 s to
-    compile; the values are the same.
+    of the planetary example's orbit Jacobian 21,800 operations (3,600 now) and its orbit
+    programs took 11-17 s to compile; the values are the same.
 
     Args:
         ex_at: t -> :class:`Excitation` at time t (s).
