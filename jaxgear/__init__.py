@@ -189,11 +189,23 @@ _EXPORTS = {
 _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "output", "plotting",
                          "figures", "study"})
 
+# Old public name -> its new name: renamed for clarity, still reachable under the old one
+# with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
+# name its line in _EXPORTS and move the old one here.
+_DEPRECATED: dict[str, str] = {}
+
 __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str):
     """Import the module that defines public ``name`` on first use (PEP 562)."""
+    if name in _DEPRECATED:
+        import warnings
+
+        new = _DEPRECATED[name]
+        warnings.warn(f"jaxgear.{name} is deprecated: use jaxgear.{new}", DeprecationWarning,
+                      stacklevel=2)
+        return __getattr__(new)
     target = _EXPORTS.get(name)
     if target is None:
         if name in _SUBMODULES:
