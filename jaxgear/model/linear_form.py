@@ -18,6 +18,10 @@ null space of T and does not appear in x. In x:
     b_m = T J^-1 e_m,  b_l = T J^-1 e_l,  A_R = T J^-1 R^T.
 
 For the paper's train T = R = B of its Eq. (5) and Q = I.
+
+``train`` below is a :class:`jaxgear.model.graph.GearTrain`; this module reads its rows,
+inertias and stiffnesses and does not import the graph module, which builds on it
+(:meth:`GearTrain.mean_mesh_forces` solves the statics here).
 """
 
 from __future__ import annotations
@@ -26,7 +30,6 @@ import equinox as eqx
 import jax.numpy as jnp
 
 from .._errors import ParameterError
-from .graph import GearTrain
 
 
 class LinearForm(eqx.Module):
@@ -62,7 +65,7 @@ class LinearForm(eqx.Module):
     alpha: jnp.ndarray
 
 
-def _rows_for(train: GearTrain, grounded: bool):
+def _rows_for(train, grounded: bool):
     if grounded:
         if not train.has_ground_shaft():
             raise ParameterError(f"{train.name}: the general model needs a shaft to ground"
@@ -75,7 +78,7 @@ def _rows_for(train: GearTrain, grounded: bool):
     return train.structure.rows_free
 
 
-def linear_form(train: GearTrain, grounded: bool) -> LinearForm:
+def linear_form(train, grounded: bool) -> LinearForm:
     """The :class:`LinearForm` of ``train``: general model (shafts to ground carry the
     load) when ``grounded``, else the drive-mode model (balanced load, paper Eqs. 6-7)."""
     sel = _rows_for(train, grounded)
@@ -106,12 +109,12 @@ def apply_q(form: LinearForm, x):
     return jnp.sum(form.q * x[..., None, :], axis=-1)
 
 
-def stiffness_diagonal(train: GearTrain, grounded: bool):
+def stiffness_diagonal(train, grounded: bool):
     """[kbar_1..kbar_m, k_shaft...] (N/m, N m/rad), the mean stiffness of every row."""
     return jnp.concatenate([train.kbar, train.shaft_stiffness(grounded)])
 
 
-def mass_matrices(train: GearTrain, grounded: bool):
+def mass_matrices(train, grounded: bool):
     """(A, K) in x: inverse mass ``A = T J^-1 T^T`` and mean stiffness ``K = Q^T diag(k) Q``."""
     form = linear_form(train, grounded)
     a = form.t_rows / form.inertia[None, :] @ form.t_rows.T
@@ -120,7 +123,7 @@ def mass_matrices(train: GearTrain, grounded: bool):
     return form, a, kx
 
 
-def static_forces(train: GearTrain, grounded: bool, torque, offsets=None):
+def static_forces(train, grounded: bool, torque, offsets=None):
     """Static row forces lambda (mesh forces N, shaft torques N m) and coordinates x.
 
     Solves ``A Q^T lambda = b_m T - b_l T_load`` with ``lambda = diag(k) (Q x - o)``
