@@ -11,7 +11,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from .params import MeshExcitation, Motor
+from .mesh_excitation import MeshExcitation
+from .motor import Motor
 
 
 def rpm_to_rad_s(rpm):

@@ -48,7 +48,7 @@ every train ``torque``, ``ripple`` (harmonic 1), ``ripple_phase``, ``ze``,
 :func:`set_value` goes through ``eqx.tree_at`` and accepts JAX tracers (so
 ``jax.grad(lambda v: f(set_value(train, name, v)))`` works). A concrete value gets
 the checks of building: its own sign/finiteness check naming the dotted name, then
-:func:`jaxgear.model.params.validate` of the whole new train, which re-runs the
+:func:`jaxgear.model.validation.validate` of the whole new train, which re-runs the
 ``__check_init__`` of every part (cross-field checks and physical ranges: harmonics
 below the mean, planet geometry, ripple in [0, 1], motor torque within the band the
 mesh tables hold for, docs/model.md "Validity ranges"), so an earlier ``eqx.tree_at``
@@ -68,7 +68,7 @@ import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
 from .graph import GearTrain, as_train
-from .params import validate
+from .validation import validate
 
 #: Short names that name a part of the paper's train (resolve where the part exists).
 PAPER_SHORT_NAMES = {
@@ -260,7 +260,7 @@ def set_value(train, name: str, value) -> GearTrain:
 
     Uses ``eqx.tree_at``: ``value`` may be a JAX tracer (then it is not checked, as
     in building under ``jit``/``grad``). A concrete value must be a number and passes
-    the same checks as building the train (:func:`jaxgear.model.params.validate` of
+    the same checks as building the train (:func:`jaxgear.model.validation.validate` of
     the whole result, physical ranges included); a :class:`ParameterError` names the
     parameter and the value. A Drivetrain is converted to its graph first.
     """

@@ -16,7 +16,7 @@ References:
   rule that mesh harmonic l excites the rotational modes only when l Zs / N is an
   integer, for equally spaced planets).
 
-Sign conventions (those of :mod:`jaxgear.model.graph`): all members of the stage
+Sign conventions (those of :mod:`jaxgear.model.parts`): all members of the stage
 (sun s, ring r, carrier c, planets p) turn positive in one absolute sense, and with base
 radii ``r_s, r_r, r_p`` and carrier radius ``r_c`` (the radius of the planet centres)
 
@@ -35,8 +35,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete
-from .graph import GROUND, Body, Mesh
-from .params import MeshExcitation
+from .mesh_excitation import MeshExcitation
+from .parts import GROUND, Body, Mesh
 
 #: Addendum of the planets in modules (standard full-depth teeth), for the overlap check.
 ADDENDUM_MODULES = 1.0

@@ -17,8 +17,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError
+from .drivetrain import Drivetrain, base_radius
 from .mechanics import driveline_stiffness_for_frequency
-from ..model.params import Drivetrain, MeshExcitation, Motor, base_radius
+from .mesh_excitation import MeshExcitation
+from .motor import Motor
 
 UM = 1e-6
 N_PER_UM = 1e6
