@@ -24,10 +24,10 @@ slice deflects its neighbours is the face model, two siblings behind one interfa
   the default is the mean whole depth of the two teeth, ``r_a - r_f``, a documented
   choice rather than a fitted value.
 
-  The Hertzian approach (:class:`jaxgear.contact.ltca.WeberHertz` or ``LinearHertz``
+  The Hertzian approach (:class:`jaxgear.contact.hertz.WeberHertz` or ``LinearHertz``
   without the tooth compliance) stays local to each slice, in series with ``w``.
 
-Discretisation: the nodes are the slice nodes of :func:`jaxgear.contact.ltca.contact_grid`
+Discretisation: the nodes are the slice nodes of :func:`jaxgear.contact.solve.contact_grid`
 (Gauss-Legendre along each clipped contact line); the foundation is lumped at the nodes
 (``k dz``) and the shear layer is linear finite elements between neighbouring nodes, so
 that with ``lambda -> 0`` the coupled model is the independent one exactly.
@@ -76,8 +76,8 @@ class AbstractFace(eqx.Module):
             force: total transverse mesh force per cycle point (N), shape (N,).
             g, z, dz: initial separation (m), axial position (m) and face width (m) of
                 every slice, shape (N, lines, P); ``dz = 0`` off the zone of contact.
-            sc: the slices' :class:`jaxgear.contact.ltca.SliceContact`, same shape.
-            hertz: the slice contact law (:class:`jaxgear.contact.ltca.AbstractHertz`).
+            sc: the slices' :class:`jaxgear.contact.hertz.SliceContact`, same shape.
+            hertz: the slice contact law (:class:`jaxgear.contact.hertz.AbstractHertz`).
             iterations: Newton iterations (static).
 
         Returns:

@@ -4,13 +4,13 @@ A :class:`jaxgear.model.graph.Mesh` may carry its tooth geometry and micro-geome
 a static table (:attr:`~jaxgear.model.graph.Mesh.tooth`, written in a graph file as
 ``[mesh.tooth]`` right after its ``[[mesh]]`` entry; keys and units:
 :data:`jaxgear.config.TOOTH_KEYS`, SI throughout). This module turns such a table into
-the :class:`~jaxgear.contact.ltca.GearPair` and
-:class:`~jaxgear.contact.ltca.Modifications` of the tooth contact model and back:
+the :class:`~jaxgear.contact.geometry.GearPair` and
+:class:`~jaxgear.contact.modifications.Modifications` of the tooth contact model and back:
 
 * :func:`pair_from_table` (teeth from the mesh, the rest from the table);
 * :func:`table_from_pair`, its inverse (floats and lists, SI);
 * :func:`mesh_pairs`, every mesh of a train at once, for
-  :func:`jaxgear.contact.ltca.with_ltca_excitations`::
+  :func:`jaxgear.contact.trains.with_ltca_excitations`::
 
       pairs, mods, missing = mesh_pairs(train)
       train = with_ltca_excitations(train, mods, pairs=pairs)   # when missing == []
@@ -30,7 +30,8 @@ from __future__ import annotations
 import numpy as np
 
 from .._errors import ParameterError
-from .ltca import GearPair, Modifications
+from .geometry import GearPair
+from .modifications import Modifications
 
 #: Keys of the table that are GearPair arguments (in GearPair's order), and Modifications'.
 PAIR_KEYS = ("module_m", "pressure_angle_rad", "helix_angle_rad", "tip_radius_m", "root_radius_m",
