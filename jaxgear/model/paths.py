@@ -58,7 +58,6 @@ with the closest known names.
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from typing import Callable
 
@@ -67,6 +66,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
+from .._text import did_you_mean
 from .graph import GearTrain, as_train
 from .params import validate
 
@@ -232,11 +232,10 @@ def _lookup(paths: dict, name: str):
         raise ParameterError(f"parameter {name!r} is the short name of {target}, which this train"
                              " lacks; use a dotted name (`jaxgear config --names` lists them)")
     candidates = list(paths) + [s for s, d in SHORT_NAMES.items() if d in paths]
-    close = difflib.get_close_matches(name, candidates, n=5, cutoff=0.6)
-    if not close:
-        head = name.split(".")[0]
-        close = [c for c in candidates if c.split(".")[0] == head][:8]
-    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    head = name.split(".")[0]
+    same_head = [c for c in candidates if c.split(".")[0] == head][:8]
+    hint = did_you_mean(name, candidates, n=5, otherwise=same_head)
+    hint = f"; {hint}" if hint else ""
     raise ParameterError(f"unknown parameter {name!r}{hint} (`jaxgear config --names` lists the"
                          " names of a train)")
 

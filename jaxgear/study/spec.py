@@ -59,6 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import ParameterError
+from .._text import did_you_mean
 
 METHODS = ("mc", "lhs", "sobol", "grid")
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "lognormal", "levels")
@@ -212,10 +213,8 @@ def _check_keys(tbl, allowed, where):
         _fail(where, f"must be a table, got {tbl!r}")
     unknown = sorted(set(tbl) - set(allowed))
     if unknown:
-        import difflib
-
-        hints = [difflib.get_close_matches(k, list(allowed), n=1) for k in unknown]
-        said = ", ".join(f"{k!r}" + (f" (did you mean {h[0]!r}?)" if h else "") for k, h in zip(unknown, hints))
+        hints = [did_you_mean(k, allowed, quote=True) for k in unknown]
+        said = ", ".join(f"{k!r}" + (f" ({h})" if h else "") for k, h in zip(unknown, hints))
         _fail(where, f"unknown key {said}; known: {', '.join(sorted(allowed))}")
 
 
