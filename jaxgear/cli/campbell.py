@@ -7,7 +7,7 @@
   natural frequencies as a table, ``--json``, ``--out DIR`` (campbell.png, campbell.json);
 * :func:`cmd_sweep_linear` is ``jaxgear sweep --method linear``: the frequency-domain
   rms of every coordinate over the speed grid (:func:`jaxgear.analysis.linear.linear_sweep`);
-* :func:`check_out_dir` (from :mod:`jaxgear.cli.common`) refuses an ``--out`` that cannot be a
+* :func:`check_out_dir` (from :mod:`jaxgear.io.files`) refuses an ``--out`` that cannot be a
   folder before any work.
 """
 
@@ -21,13 +21,18 @@ import types
 import numpy as np
 
 from .._errors import ParameterError
-from .common import LINEAR_MODEL_HELP, ZE_HELP, add_model_option, check_out_dir, linear_dof, parse_rpm
+from ..io.files import check_out_dir
+from ..io.output import csv_bytes, figure_bytes, write_all
+from ..io.speeds import parse_rpm, parse_span
+from ..model.graph import as_train
+from ..model.mechanics import is_grounded
+from . import common as cli
+from .common import LINEAR_MODEL_HELP, ZE_HELP, add_model_option, linear_dof
 
 
 def parse_rpm_span(text: str):
-    """``"min:max"`` (rev/min) to two floats, 0 < min < max."""
-    from ..speeds import parse_span
-
+    """``"min:max"`` (rev/min) to two floats, 0 < min < max: :func:`jaxgear.io.speeds.parse_span`
+    of ``--rpm``, ordered."""
     return parse_span(text, "--rpm", ordered=True)
 
 
@@ -67,8 +72,7 @@ def _model_text(model):
 
 def cmd_campbell(args) -> int:
     """``jaxgear campbell``: crossings table, ``--json``, ``--out`` (png + json)."""
-    from ..analysis.campbell import campbell
-    from . import common as cli
+    from ..analysis.campbell import campbell  # lazy: analysis layer (jaxgear --help stays fast)
 
     lo, hi = parse_rpm_span(args.rpm)
     if args.harmonics < 1:
@@ -85,8 +89,7 @@ def cmd_campbell(args) -> int:
             f"  {len(res.crossings)} crossings (rpm = 60 f_n / order):",
             crossings_table(res)]
     if args.out:
-        from ..output import figure_bytes, write_all
-        from ..plotting import campbell_figure
+        from ..plotting import campbell_figure  # lazy: matplotlib
 
         ze = float(np.asarray(system.motor.ze))
         fig = campbell_figure(res, f"Campbell diagram: {_model_text(res.model)} model,"
@@ -100,11 +103,8 @@ def cmd_campbell(args) -> int:
 
 def cmd_sweep_linear(args) -> int:
     """``jaxgear sweep --method linear``: rms of every coordinate, frequency domain, no up/down."""
-    from ..analysis.campbell import campbell
-    from ..analysis.linear import linear_sweep
-    from ..model.graph import as_train
-    from ..model.mechanics import is_grounded
-    from . import common as cli
+    from ..analysis.campbell import campbell  # lazy: analysis layer (jaxgear --help stays fast)
+    from ..analysis.linear import linear_sweep  # lazy: analysis layer
 
     check_out_dir(args.out)
     rpm = parse_rpm(args.rpm)
@@ -134,8 +134,7 @@ def cmd_sweep_linear(args) -> int:
         i = int(np.argmax(rms[:, j]))
         lines.append(f"  {n:10s}: peak rms {rms[i, j] * 1e6:.4g} {units[j]} at {rpm[i]:g} rpm")
     if args.out:
-        from ..output import csv_bytes, figure_bytes, write_all
-        from ..plotting import sweep_figure
+        from ..plotting import sweep_figure  # lazy: matplotlib
 
         cols = {"rpm": rpm}
         for j, n in enumerate(names):

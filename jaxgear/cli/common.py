@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
+import signal
+import time
 from pathlib import Path
 
 import numpy as np
 
-from .. import config as cfg
 from .._errors import ParameterError
+from ..io.config_files import graph_as_paper, read_config
+from ..io.files import check_out_dir  # noqa: F401  (every command's --out check, from here)
+from ..io.overrides import apply_overrides
+from ..io.speeds import GRID_TOLERANCE, MAX_SPEEDS, number as _number, parse_rpm  # noqa: F401
 from ..model.presets import DAMPING, paper_train
+from .ltca import build_system_with_excitation
 
 STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
                   "fig12")
@@ -57,8 +62,6 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 def build_system(args, *, ripple=None, ze=None):
     """The drivetrain that the command-line options describe (tables or ``--excitation ltca``)."""
-    from .ltca import build_system_with_excitation
-
     return build_system_with_excitation(args, _build_tables_system, ripple=ripple, ze=ze)
 
 
@@ -71,7 +74,7 @@ def _build_tables_system(args, *, ripple=None, ze=None):
     if args.config is not None:
         if args.train is not None or args.torque is not None:
             raise ParameterError("--config replaces --train/--torque: give one or the other")
-        system = cfg.read_config(args.config)
+        system = read_config(args.config)
         if damping_asked(args):                 # a preset only when asked: else the file's own
             system = _with_damping(system, args.damping)
     else:
@@ -82,11 +85,11 @@ def _build_tables_system(args, *, ripple=None, ze=None):
         sets.append(f"ripple={ripple}")
     if ze is not None:
         sets.append(f"ze={ze}")
-    system = cfg.apply_overrides(system, sets + list(args.overrides))
+    system = apply_overrides(system, sets + list(args.overrides))
     if getattr(args, "excitation", "tables") == "ltca":
         # the contact model builds the paper's Drivetrain: a graph that is one goes back
         # (unless its meshes carry their own [mesh.tooth] tables, which then apply)
-        paper = cfg.graph_as_paper(system)
+        paper = graph_as_paper(system)
         own = any(getattr(m, "tooth", None) is not None for m in getattr(system, "meshes", ()))
         system = system if paper is None or own else paper
     return system
@@ -102,7 +105,7 @@ def damping_asked(args) -> bool:
 
 def _with_damping(system, name):
     alpha, beta = DAMPING[name]
-    return cfg.apply_overrides(system, [f"alpha={alpha}", f"beta={beta}"])
+    return apply_overrides(system, [f"alpha={alpha}", f"beta={beta}"])
 
 
 def with_ltca_report(args, payload):
@@ -204,9 +207,6 @@ def reached(point: str) -> None:
         f.write(point + "\n")
     hold = float(os.environ.get(TEST_HOLD_ENV) or 0.0)
     if hold > 0:
-        import signal
-        import time
-
         old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             time.sleep(hold)
@@ -231,34 +231,8 @@ def progress_reaching(progress, point: str):
     return report
 
 
-# ---- output folders ------------------------------------------------------------------
-def check_out_dir(path) -> None:
-    """Raise ParameterError unless ``path`` is, or can be made, a writable folder.
-
-    Called before the computation (by :func:`jaxgear.cli.main` for every command with
-    ``--out``, and again by each command), so that a bad ``--out`` costs nothing and
-    writes nothing.
-    """
-    if path is None:
-        return
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise ParameterError(f"--out {path}: exists and is not a directory")
-    q = p
-    while not q.exists():                       # the first existing ancestor
-        if q.parent == q:
-            break
-        q = q.parent
-    if q.exists() and not q.is_dir():
-        raise ParameterError(f"--out {path}: {q} is a file, so the directory cannot be made")
-    if q.exists() and not os.access(q, os.W_OK | os.X_OK):
-        raise ParameterError(f"--out {path}: {q} is not writable")
-
-
 # ---- speed ranges --------------------------------------------------------------------
-# one parser for every command and the study spec: jaxgear/speeds.py
-from ..speeds import GRID_TOLERANCE, MAX_SPEEDS, number as _number, parse_rpm  # noqa: E402,F401
-
+# one parser for every command and the study spec: jaxgear/io/speeds.py
 RPM_OPTIONS = ("--rpm", "--range")
 
 

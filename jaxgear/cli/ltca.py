@@ -15,11 +15,23 @@ take Table 3's crowns; an explicit option overrides the train's value.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 
+import equinox as eqx
+import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError
+from ..contact.face import FACES
+from ..io.config_files import read_config
+from ..io.files import check_out_dir
+from ..io.output import csv_bytes, figure_bytes, write_all
+from ..io.overrides import parse_assignment
+from ..model.graph import GearTrain
+from ..model.params import validate
+from ..model.presets import paper_radii
+
 UM = 1e-6   # m per um; the contact model itself is imported by the commands that run it
 
 EXCITATIONS = ("tables", "ltca")
@@ -94,8 +106,6 @@ def _calibration_files(text: str):
 
 def solver_from_args(args) -> dict:
     """Options of :func:`jaxgear.contact.ltca.solve_contact` from ``--ltca-definition/--ltca-face``."""
-    from ..contact.face import FACES
-
     return {"definition": getattr(args, "ltca_definition", None) or "tangent",
             "face": FACES[getattr(args, "ltca_face", None) or "coupled"]()}
 
@@ -137,10 +147,7 @@ def calibrate_pairs(pairs, mods, forces, targets, solver, teeth=None):
     Returns (pairs, report) where report is one dict per mesh: ``stiffness_scale``
     and, when calibrated, ``calibrated_to_kbar_n_per_um`` and ``calibrated_from``.
     """
-    from ..contact.ltca import calibrate_stiffness_scale, reference_kbar_from_csv
-
-    import equinox as eqx
-    import jax.numpy as jnp
+    from ..contact.ltca import calibrate_stiffness_scale, reference_kbar_from_csv  # lazy: contact model
 
     out, report = [], []
     for j, (pair, target) in enumerate(zip(pairs, targets)):
@@ -163,7 +170,8 @@ def calibrate_pairs(pairs, mods, forces, targets, solver, teeth=None):
 
 def modifications_from_args(args, train: str | None = None) -> tuple[Modifications, Modifications]:
     """(mesh 1, mesh 2) :class:`Modifications`: Table 3's for the train, then explicit options."""
-    from ..contact.ltca import Modifications, table3_modifications
+    from ..contact.ltca import Modifications, table3_modifications  # lazy: contact model
+
     train = train or getattr(args, "train", None) or "A"
     base = table3_modifications(train)
     out = []
@@ -225,16 +233,15 @@ def _ltca_payload(ex) -> dict:
 
 def cmd_ltca(args) -> int:
     """``jaxgear ltca``: one mesh's excitation at the drive torque, as text or JSON."""
-    from .._plot_contact import check_instant
-    from ..contact.ltca import excitation_from_contact, solve_contact
+    from .._plot_contact import check_instant  # lazy: plotting layer
+    from ..contact.ltca import excitation_from_contact, solve_contact  # lazy: contact model
+
     if getattr(args, "overrides", None):
         raise ParameterError("jaxgear ltca takes --train, --torque (or --config) and the modification"
                              " options; --set does not apply")
     if args.harmonics < 0:
         raise ParameterError(f"--harmonics {args.harmonics}: must be >= 0")
     check_instant(args.instant)
-    from .common import check_out_dir
-
     check_out_dir(args.out)
     if getattr(args, "config", None) is not None:
         who, torque, j, tag, pair, mods, fbar = _graph_mesh(args)
@@ -252,8 +259,7 @@ def cmd_ltca(args) -> int:
         payload.update(mesh=tag, internal=bool(pair.internal), force_n=float(fbar))
     text = _ltca_text(payload, who, torque, tag, mods, fbar, solver["definition"])
     if args.out:
-        from .._plot_contact import load_cycle_figure, load_map_figure
-        from ..output import csv_bytes, figure_bytes, write_all
+        from .._plot_contact import load_cycle_figure, load_map_figure  # lazy: matplotlib
 
         title = f"{who}, {torque:g} N m, {tag}"
         cols = {"cycle": sol.cycle, "lte_um": np.asarray(sol.loaded_te) / UM,
@@ -274,7 +280,7 @@ def cmd_ltca(args) -> int:
 
 def _paper_mesh(args):
     """The paper's mesh ``--mesh`` (1 or 2) of ``--train`` at ``--torque``."""
-    from ..contact.ltca import paper_gear_pair
+    from ..contact.ltca import paper_gear_pair  # lazy: contact model
 
     if str(args.mesh) not in ("1", "2"):
         raise ParameterError(f"--mesh {args.mesh}: the paper's train has mesh 1 (g1-g2) and 2 (g3-g4);"
@@ -294,9 +300,7 @@ def _paper_mesh(args):
 def _graph_mesh(args):
     """Mesh ``--mesh`` (a name or a number) of the graph file ``--config``, from its tooth
     table, at its mean mesh force."""
-    from ..config import read_config
-    from ..contact.tooth_tables import pair_from_table
-    from ..model.graph import GearTrain
+    from ..contact.tooth_tables import pair_from_table  # lazy: contact model
 
     for opt in ("train", "torque"):
         if getattr(args, opt, None) is not None:
@@ -337,8 +341,6 @@ def _graph_mesh(args):
 
 def ltca_settings(solver: dict) -> dict:
     """The contact model's settings as JSON: the split of the loaded TE and the face model."""
-    from ..contact.face import FACES
-
     face = next(k for k, v in FACES.items() if isinstance(solver["face"], v))
     return {"definition": solver["definition"], "face": face}
 
@@ -373,10 +375,10 @@ def _series(rho, mean, amps, phases):
 
 def ltca_figure(sol, excitation, title: str = ""):
     """k, q_s and eps over one mesh cycle: the contact model's samples and the K-term series."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib
 
     ex = excitation
     rho = np.asarray(sol.cycle)
@@ -421,7 +423,6 @@ def apply_excitation(system, args):
     ``--config``) overridden by explicit options. The geometry is Table 1's, so a
     system whose base radii differ from it is refused. kt is kept as built.
     """
-    from ..contact.ltca import with_ltca_excitations
     if getattr(args, "excitation", "tables") != "ltca":
         given = [n for n in ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length",
                              "ltca_definition", "ltca_face", "calibrate_kbar", "calibrate_from")
@@ -430,8 +431,8 @@ def apply_excitation(system, args):
             raise ParameterError(f"--{given[0].replace('_', '-')} is an option of the tooth contact"
                                  " model: add --excitation ltca")
         return system
-    from ..model.graph import GearTrain
-    from ..model.presets import paper_radii
+    from ..contact.ltca import paper_gear_pair, with_ltca_excitations  # lazy: contact model
+    from ..contact.tooth_tables import table_from_pair  # lazy: contact model
 
     if isinstance(system, GearTrain):
         return _graph_excitation(system, args)
@@ -444,8 +445,6 @@ def apply_excitation(system, args):
         raise ParameterError(f"motor.torque = {torque} N m: the contact model needs a positive drive"
                              " torque")
     train = getattr(args, "train", None) if getattr(args, "config", None) is None else None
-    from ..contact.ltca import paper_gear_pair
-
     mods = modifications_from_args(args, train)
     solver = solver_from_args(args)
     pairs = (paper_gear_pair(1), paper_gear_pair(2))
@@ -454,8 +453,6 @@ def apply_excitation(system, args):
                                     teeth=[int(np.asarray(p.teeth)[0]) for p in pairs])
     args.ltca_report = dict(ltca_settings(solver),
                             meshes={f"mesh{j + 1}": r for j, r in enumerate(report)})
-    from ..contact.tooth_tables import table_from_pair
-
     # the Table 1 tooth tables with their scales, for a graph-form config file
     args.ltca_tooth = {f"m{j + 1}": table_from_pair(pairs[j], mods[j]) for j in range(2)}  # as_train's names
     args.ltca_pairs = tuple(pairs)                  # calibrated, for jaxgear sensitivity
@@ -465,8 +462,8 @@ def apply_excitation(system, args):
 def _graph_excitation(train, args):
     """Every mesh of a graph train from the contact model, each from its ``[mesh.tooth]``
     table; the calibration options take one value per mesh, in mesh order."""
-    from ..contact.ltca import with_ltca_excitations
-    from ..contact.tooth_tables import mesh_pairs, table_from_pair
+    from ..contact.ltca import with_ltca_excitations  # lazy: contact model
+    from ..contact.tooth_tables import mesh_pairs, table_from_pair  # lazy: contact model
 
     names = list(train.mesh_names)
     given = [n for n in ("profile_crown", "lead_crown", "tip_relief", "tip_relief_length")
@@ -499,10 +496,6 @@ def _graph_excitation(train, args):
 
 def with_tooth_tables(train, tables: dict):
     """``train`` (a GearTrain) with each named mesh's ``[mesh.tooth]`` table replaced."""
-    import dataclasses
-
-    import equinox as eqx
-
     meshes = tuple(dataclasses.replace(m, tooth=tables[m.name]) if m.name in tables else m
                    for m in train.meshes)
     return eqx.tree_at(lambda t: t.meshes, train, meshes)
@@ -524,18 +517,13 @@ def build_system_with_excitation(args, build_system, **kwargs):
     """
     if getattr(args, "excitation", "tables") != "ltca" or getattr(args, "config", None) is not None:
         return apply_excitation(build_system(args, **kwargs), args)
-    import equinox as eqx
-
-    from ..config import _parse_assignment
-    from ..model.params import validate
-
     ns = argparse.Namespace(**vars(args))
     torque = 200.0 if args.torque is None else float(args.torque)
     values = {"torque": torque, "regen_torque": torque}
     ns.torque = None
     ns.overrides = []
     for item in args.overrides or []:
-        name, value = _parse_assignment(item)
+        name, value = parse_assignment(item)
         if name in _TORQUE_NAMES:
             values[_TORQUE_NAMES[name]] = value
         else:
