@@ -21,6 +21,7 @@ from __future__ import annotations
 from importlib import resources
 
 from .._errors import ParameterError
+from ..io.config_files import parse_config
 
 _NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft")
 
@@ -39,8 +40,6 @@ def example_toml(name: str) -> str:
 
 def example_train(name: str):
     """Example ``name`` built as a :class:`jaxgear.model.graph.GearTrain`."""
-    from ..config import parse_config
-
     return parse_config(example_toml(name), f"example {name!r}")
 
 

@@ -60,6 +60,7 @@ import numpy as np
 
 from .._errors import ParameterError
 from .._text import did_you_mean
+from ..io.speeds import parse_rpm
 
 METHODS = ("mc", "lhs", "sobol", "grid")
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "lognormal", "levels")
@@ -414,7 +415,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         root: folder that a relative ``[base] config`` path is relative to.
     """
     from .. import config as cfg
-    from ..speeds import parse_rpm
     from ..model.graph import as_train
 
     if not isinstance(raw, dict):
