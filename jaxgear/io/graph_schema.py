@@ -49,10 +49,13 @@ TOOTH_KEYS = {
     "tip_relief_length_m": ("num", "m", "roll length of each relief zone (default: the single-pair zone)"),
     "tip_relief_shape": ("str", "", "'linear' or 'parabolic' (default 'linear')"),
 }
+#: Keys a tooth table must have (the others take the defaults their comments give).
 TOOTH_REQUIRED = ("module_m", "pressure_angle_rad", "helix_angle_rad", "tip_radius_m", "root_radius_m",
-                   "tooth_thickness_m", "face_width_m", "center_distance_m", "profile_crown_m",
-                   "lead_crown_m", "tip_relief_m")
+                  "tooth_thickness_m", "face_width_m", "center_distance_m", "profile_crown_m",
+                  "lead_crown_m", "tip_relief_m")
+#: Tooth-table keys that may be 0 (the others must be > 0).
 TOOTH_NONNEGATIVE = ("helix_angle_rad", "profile_crown_m", "lead_crown_m", "tip_relief_m")
+#: The tip relief shapes taken (``tip_relief_shape``).
 TOOTH_SHAPES = ("linear", "parabolic")
 
 #: Graph-form schema: table -> key -> (kind, unit, comment). Kinds: str, num, arr (list of
@@ -127,6 +130,7 @@ GRAPH_SCHEMA = {
         "beta": ("num", "s", "Rayleigh stiffness-proportional; mesh c = beta kbar, shaft c = beta k"),
     },
 }
+#: Keys each table must have (the others are optional, with the defaults their comments give).
 GRAPH_REQUIRED = {
     "body": ("name", "inertia"),
     "mesh": ("name", "bodies", "teeth", "base_radius_m", "half_backlash", "kbar", "dbar"),
@@ -138,7 +142,9 @@ GRAPH_REQUIRED = {
     "load": ("body",),
     "damping": ("alpha", "beta"),
 }
+#: Tables written ``[[NAME]]``, one per body, mesh, shaft or stage; any of them makes a file a graph.
 ARRAYS_OF_TABLES = ("body", "mesh", "shaft", "planetary")
+#: Tables written once, ``[NAME]``.
 SINGLE_TABLES = ("motor", "load", "damping", "source")
 
 
