@@ -59,6 +59,8 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import ParameterError
+from .._text import did_you_mean
+from ..io.speeds import parse_rpm
 
 METHODS = ("mc", "lhs", "sobol", "grid")
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "lognormal", "levels")
@@ -212,10 +214,8 @@ def _check_keys(tbl, allowed, where):
         _fail(where, f"must be a table, got {tbl!r}")
     unknown = sorted(set(tbl) - set(allowed))
     if unknown:
-        import difflib
-
-        hints = [difflib.get_close_matches(k, list(allowed), n=1) for k in unknown]
-        said = ", ".join(f"{k!r}" + (f" (did you mean {h[0]!r}?)" if h else "") for k, h in zip(unknown, hints))
+        hints = [did_you_mean(k, allowed, quote=True) for k in unknown]
+        said = ", ".join(f"{k!r}" + (f" ({h})" if h else "") for k, h in zip(unknown, hints))
         _fail(where, f"unknown key {said}; known: {', '.join(sorted(allowed))}")
 
 
@@ -415,7 +415,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         root: folder that a relative ``[base] config`` path is relative to.
     """
     from .. import config as cfg
-    from ..speeds import parse_rpm
     from ..model.graph import as_train
 
     if not isinstance(raw, dict):
