@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.text import Annotation, Text  # noqa: E402
 
-from .output import spectrum  # noqa: E402
+from ..output import spectrum  # noqa: E402
 
 
 def legend_outside(ax, loc="above", **kw):
@@ -66,7 +66,7 @@ def mesh_marks(frequencies_hz, names, prefix: str = "fm"):
     """[(frequency, label)]: one mark per distinct frequency (meshes of equal frequency, as in
     a planetary stage, share one, their names joined: ``"fm stage.sp1-3 & stage.rp1-3"``);
     ``"fm1"``, ``"fm2"`` where the meshes are named as in the paper."""
-    from .analysis.campbell import join_names, mesh_groups
+    from ..analysis.campbell import join_names, mesh_groups
 
     fm = np.atleast_1d(np.asarray(frequencies_hz, float))
     names = tuple(names) + tuple(f"m{j + 1}" for j in range(len(names), fm.size))
