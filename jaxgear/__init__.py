@@ -141,7 +141,7 @@ _EXPORTS = {
     "band_speeds": ".analysis.optimise:band_speeds",
     "mesh_orders": ".analysis.optimise:mesh_orders",
     "mesh_order_penalty": ".analysis.optimise:mesh_order_penalty",
-    "resonance_speeds": ".analysis.optimise:resonance_speeds",
+    "resonance_speeds": ".analysis.campbell:resonance_speeds",
     # periodic orbits, stability, continuation, folds
     "AbstractPeriodicProblem": ".analysis.periodic:AbstractPeriodicProblem",
     "excitation_only": ".analysis.periodic:excitation_only",

@@ -12,9 +12,12 @@ the order counted per motor revolution:
 * the motor ripple: ``k * Ze`` for every ripple harmonic of the motor, at least the
   first (labels ``"ripple x1"``, ...), whatever the ripple amplitude.
 
-A line meets mode n at ``rpm = 60 f_n / order``; the crossings inside the speed
-range are where the linear theory puts the resonances. Numbers only, no I/O: the
-figure is :func:`jaxgear.plotting.campbell_figure`, the command ``jaxgear campbell``.
+A line meets mode n at ``rpm = 60 f_n / order`` (:func:`crossing_speeds`); the crossings
+inside the speed range (:func:`crossings_in_range`) are where the linear theory puts the
+resonances. This is the package's one resonance-speed computation: :func:`resonance_speeds`
+(``jaxgear.resonance_speeds``, of a system's modes) and the resonances marked on the sweep
+figures use it. Numbers only, no I/O: the figure is :func:`jaxgear.plotting.campbell_figure`,
+the command ``jaxgear campbell``.
 """
 
 from __future__ import annotations
@@ -110,8 +113,9 @@ class CampbellResult:
         return self.order_values[:, None] * np.atleast_1d(np.asarray(rpm, float))[None, :] / 60.0
 
     def crossing_speeds(self) -> np.ndarray:
-        """``60 f_n / order`` (rev/min) for every (order, mode), in range or not; shape (O, n)."""
-        return 60.0 * self.frequencies_hz[None, :] / self.order_values[:, None]
+        """``60 f_n / order`` (rev/min) for every (order, mode), in range or not; shape (O, n)
+        (:func:`crossing_speeds`)."""
+        return crossing_speeds(self.frequencies_hz, self.order_values)
 
     def to_dict(self) -> dict:
         """Plain-Python form for JSON: range, model, frequencies, orders, crossings."""
@@ -201,6 +205,46 @@ def excitation_orders(system, harmonics: int = 3) -> tuple:
     return tuple(out)
 
 
+def crossing_speeds(frequencies_hz, orders) -> np.ndarray:
+    """The speeds (rev/min) at which each excitation order meets each natural frequency:
+    ``60 f_n / order`` (the line ``f = order rpm / 60`` meets ``f = f_n``; docs/model.md,
+    "Excitations"), shape (orders, frequencies), whatever their sign or range.
+
+    Args:
+        frequencies_hz: natural frequencies f_n (Hz), shape (n,).
+        orders: excitation orders per motor revolution, shape (O,).
+    """
+    f = np.atleast_1d(np.asarray(frequencies_hz, float))
+    o = np.atleast_1d(np.asarray(orders, float))
+    return 60.0 * f[None, :] / o[:, None]
+
+
+def crossings_in_range(frequencies_hz, orders, rpm_range) -> list:
+    """The crossings of :func:`crossing_speeds` inside a speed range: a list of
+    ``(order index k, mode index i, rpm)`` with ``rpm_min <= rpm <= rpm_max`` (rev/min, ends
+    included), by order, then by mode; frequencies that are not finite and positive (no
+    mode) have none. The one place where resonance speeds are found: the Campbell diagram's
+    crossings (:func:`campbell`) and the resonances marked on sweep figures
+    (:func:`jaxgear.plotting.resonance_marks`) are these.
+    """
+    lo, hi = rpm_range
+    f = np.atleast_1d(np.asarray(frequencies_hz, float))
+    speeds = crossing_speeds(f, orders)
+    mode = np.isfinite(f) & (f > 0)
+    return [(k, i, speeds[k, i]) for k in range(speeds.shape[0]) for i in range(f.size)
+            if mode[i] and lo <= speeds[k, i] <= hi]
+
+
+def resonance_speeds(system, orders, dof=None) -> np.ndarray:
+    """Speeds (rev/min) where excitation order ``orders[i]`` meets natural frequency f_n:
+    ``60 f_n / order`` (linearised modes, :func:`jaxgear.modes`; :func:`crossing_speeds`).
+    Shape (orders, modes)."""
+    orders = np.atleast_1d(np.asarray(orders, float))
+    if not np.all(np.isfinite(orders)) or not np.all(orders > 0):
+        raise ParameterError(f"orders = {orders.tolist()!r}: must be finite and positive")
+    return crossing_speeds(modes(system, dof).frequencies_hz, orders)
+
+
 def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> CampbellResult:
     """Campbell diagram of ``system`` between ``rpm_min`` and ``rpm_max`` (motor rev/min).
 
@@ -222,19 +266,13 @@ def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> Campb
     m = modes(train, grounded)
     f = np.asarray(m.frequencies_hz, float)
     zeta = np.asarray(m.damping_ratios, float)
-    crossings = []
-    for o in orders:
-        for i, fn in enumerate(f):
-            if not (np.isfinite(fn) and fn > 0):
-                continue
-            r = 60.0 * fn / o.order
-            if lo <= r <= hi:
-                crossings.append(Crossing(float(r), o.label, float(o.order), i + 1, float(fn)))
+    crossings = [Crossing(float(r), orders[k].label, float(orders[k].order), i + 1, float(f[i]))
+                 for k, i, r in crossings_in_range(f, [o.order for o in orders], (lo, hi))]
     crossings.sort(key=lambda c: (c.rpm, c.mode, c.label))
     return CampbellResult(rpm_range=(lo, hi), model="general" if grounded else "drive",
                           frequencies_hz=f, damping_ratios=zeta, orders=orders,
                           crossings=tuple(crossings))
 
 
-__all__ = ["CampbellResult", "Crossing", "Order", "campbell", "excitation_orders", "join_names", "mesh_groups",
-           "ORDER_RTOL"]
+__all__ = ["CampbellResult", "Crossing", "Order", "campbell", "crossing_speeds", "crossings_in_range",
+           "excitation_orders", "join_names", "mesh_groups", "resonance_speeds", "ORDER_RTOL"]

@@ -16,7 +16,8 @@ The pieces that notebooks 03 and 04 use, as library functions:
 * :func:`mesh_order_penalty`: a smooth, compactly supported bump at every mesh order
   (and harmonic) that the ripple order Ze must keep clear of.
 * :func:`resonance_speeds`: ``rpm = 60 f_n / order``, where an excitation order meets a
-  natural frequency (docs/model.md 6-8; the paper's Figs. 2 and 11).
+  natural frequency (docs/model.md 6-8; the paper's Figs. 2 and 11); defined with the
+  Campbell diagram (:func:`jaxgear.analysis.campbell.resonance_speeds`), importable here.
 
 The band margin (why and which)
 -------------------------------
@@ -52,6 +53,7 @@ from .._errors import ParameterError
 from ..model.excitation import rpm_to_rad_s
 from ..model.graph import as_train
 from ..model.mechanics import is_grounded
+from .campbell import resonance_speeds
 from .design import PARAMETERS, check_names, get_param, set_params
 from .sweep import choose_windows
 
@@ -278,7 +280,7 @@ def minimise(objective, params0: dict, bounds: dict, *, optimiser=None, steps: i
                                best=int(np.argmin(vals)))
 
 
-# ---- orders, resonances, penalty ----------------------------------------------------
+# ---- mesh orders and the order-clearance penalty -----------------------------------
 def mesh_orders(system, harmonics: int | None = None) -> np.ndarray:
     """The mesh orders ``k Z_j`` (per input revolution) of every mesh j, sorted.
 
@@ -320,18 +322,6 @@ def mesh_order_penalty(ze, system, *, width: float = 0.5, harmonics: int | None 
     u = (jnp.asarray(ze, float) - jnp.asarray(mesh_orders(system, harmonics))) / width
     inside = jnp.abs(u) < 1.0
     return jnp.sum(jnp.where(inside, (1.0 - jnp.where(inside, u, 0.0) ** 2) ** 3, 0.0))
-
-
-def resonance_speeds(system, orders, dof=None) -> np.ndarray:
-    """Speeds (rev/min) where excitation order ``orders[i]`` meets natural frequency f_n:
-    ``60 f_n / order`` (linearised modes, :func:`jaxgear.modes`). Shape (orders, modes)."""
-    from .modes import modes
-
-    orders = np.atleast_1d(np.asarray(orders, float))
-    if not np.all(np.isfinite(orders)) or not np.all(orders > 0):
-        raise ParameterError(f"orders = {orders.tolist()!r}: must be finite and positive")
-    fn = np.asarray(modes(system, dof).frequencies_hz, float)
-    return 60.0 * fn[None, :] / orders[:, None]
 
 
 # ---- band objectives with a margin --------------------------------------------------

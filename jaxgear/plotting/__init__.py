@@ -9,7 +9,7 @@ The plotting layer (all of jaxgear's matplotlib), one kind of figure per module:
   (:func:`legend_outside`, :func:`mesh_grid`, :class:`ClearLabel`);
 * :mod:`~jaxgear.plotting.time_history`: one simulated run (:func:`time_history_figure`);
 * :mod:`~jaxgear.plotting.sweep`: speed sweeps (:func:`sweep_figure`,
-  :func:`waterfall_figure`, :func:`updown_style`, :func:`resonance_speeds`);
+  :func:`waterfall_figure`, :func:`updown_style`, :func:`resonance_marks`);
 * :mod:`~jaxgear.plotting.campbell`: the Campbell diagram (:func:`campbell_figure`);
 * :mod:`~jaxgear.plotting.modes`: mode shapes (:func:`mode_shapes_figure`);
 * :mod:`~jaxgear.plotting.sensitivity`: elasticities (:func:`sensitivity_figure`);
@@ -37,6 +37,6 @@ from .layout import (ClearLabel, _obstacles, _segments_hit, clear_label, legend_
 from .layout import spread_positions as _spread  # noqa: E402,F401  (its old name)
 from .modes import SHAPE_ROUNDOFF, mode_shapes_figure, shape_values  # noqa: E402,F401
 from .sensitivity import ELASTICITY_COLORS, sensitivity_figure  # noqa: E402,F401
-from .sweep import resonance_speeds, sweep_figure, updown_style, waterfall_figure  # noqa: E402,F401
+from .sweep import resonance_marks, resonance_speeds, sweep_figure, updown_style, waterfall_figure  # noqa: E402,F401
 from .time_history import (_backlash_lines, _dominant_hz, _envelope, spectrum_limit_hz,  # noqa: E402,F401
                            time_history_figure)

@@ -1,6 +1,6 @@
 """Figures of speed sweeps: forced-response curves in the style of the paper's Fig. 2 with the
-resonance speeds marked, the line styles of an up and a down sweep, and the waterfall of
-spectra over speed.
+resonances marked (:func:`resonance_marks`), the line styles of an up and a down sweep, and
+the waterfall of spectra over speed.
 """
 
 from __future__ import annotations
@@ -9,24 +9,27 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import LogNorm
 
+from ..analysis.campbell import crossings_in_range
 from .labels import mesh_text, sweep_title
 from .layout import legend_outside, spread_positions
 
 
-def resonance_speeds(frequencies_hz, orders: dict, rpm_range):
-    """Speeds (rev/min) where an excitation order meets a natural frequency.
+def resonance_marks(frequencies_hz, orders: dict, rpm_range):
+    """The resonances to mark on a sweep figure (its ``resonances``): where an excitation
+    order meets a natural frequency inside the speed range.
 
     ``orders`` maps a label (``"fe"``, ``"fm1"``) to an order per revolution; returns
-    a list of (rpm, "fe = fn1") within ``rpm_range``.
+    a list of (rpm, "fe = fn1") with rpm_min <= rpm <= rpm_max (rev/min), by order, then by
+    mode: the crossings of :func:`jaxgear.analysis.campbell.crossings_in_range`, labelled.
     """
-    lo, hi = rpm_range
-    out = []
-    for name, order in orders.items():
-        for i, f in enumerate(np.asarray(frequencies_hz)):
-            r = 60.0 * f / order
-            if lo <= r <= hi:
-                out.append((r, f"{name} = fn{i + 1}"))
-    return out
+    labels = list(orders)
+    return [(rpm, f"{labels[k]} = fn{i + 1}")
+            for k, i, rpm in crossings_in_range(frequencies_hz, list(orders.values()), rpm_range)]
+
+
+#: The old name of :func:`resonance_marks` (``jaxgear.resonance_speeds`` is the speeds of a
+#: system's modes, :func:`jaxgear.analysis.campbell.resonance_speeds`).
+resonance_speeds = resonance_marks
 
 
 def sweep_figure(curves, resonances=(), title: str = "", coordinates=(0, 1), *, headroom: float = 0.0,
