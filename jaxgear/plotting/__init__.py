@@ -28,6 +28,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+from ..analysis.spectrum_lines import spectrum_limit_hz  # noqa: E402,F401  (importable from here, as it was)
 from ..output import spectrum  # noqa: E402,F401  (importable from here, as it was)
 from .campbell import _HARMONIC_STYLES, campbell_figure, campbell_top_hz  # noqa: E402,F401
 from .labels import (backlash_text, mesh_marks, mesh_names_of, mesh_text, panel_letter,  # noqa: E402,F401
@@ -38,5 +39,4 @@ from .layout import spread_positions as _spread  # noqa: E402,F401  (its old nam
 from .modes import SHAPE_ROUNDOFF, mode_shapes_figure, shape_values  # noqa: E402,F401
 from .sensitivity import ELASTICITY_COLORS, sensitivity_figure  # noqa: E402,F401
 from .sweep import resonance_marks, resonance_speeds, sweep_figure, updown_style, waterfall_figure  # noqa: E402,F401
-from .time_history import (_backlash_lines, _dominant_hz, _envelope, spectrum_limit_hz,  # noqa: E402,F401
-                           time_history_figure)
+from .time_history import _backlash_lines, _dominant_hz, _envelope, time_history_figure  # noqa: E402,F401

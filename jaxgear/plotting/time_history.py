@@ -8,38 +8,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..analysis.spectrum_lines import lowest_strong_line_hz, peak_bin_hz, spectrum_limit_hz
 from ..output import spectrum
 from .labels import mesh_marks, mesh_names_of, mesh_text, panel_letter, paper_notation
 from .layout import legend_outside, mesh_grid
-
-
-def spectrum_limit_hz(freqs_hz, amps, mesh_frequencies_hz=None, *, factor: float = 3.5,
-                      rel_floor: float = 1e-2):
-    """Top of a spectrum's frequency axis (Hz), set by the excitation.
-
-    Args:
-        freqs_hz: the spectrum's frequencies (Hz), increasing; the last is taken as
-            the Nyquist limit.
-        amps: amplitudes, shape (F,) or (F, K) for K spectra drawn on the same scale.
-        mesh_frequencies_hz: the mesh frequencies f_mj = Z_j Omega_j / 60 of the run
-            (Hz; docs/model.md, "Excitations"). Given: the axis ends at ``factor`` x
-            the highest (3.5 shows the third harmonic). Not given: 1.5 x the highest
-            frequency whose amplitude reaches ``rel_floor`` of the largest of its
-            spectrum.
-
-    Returns the limit (Hz), never above the Nyquist limit and at least 10 bins.
-    """
-    fr = np.asarray(freqs_hz, float)
-    a = np.asarray(amps, float).reshape(fr.size, -1)
-    nyq = float(fr[-1])
-    if mesh_frequencies_hz is not None and np.size(mesh_frequencies_hz):
-        top = factor * float(np.max(mesh_frequencies_hz))
-    else:
-        peak = a.max(axis=0)
-        big = [np.flatnonzero(a[:, k] >= rel_floor * peak[k])[-1] for k in range(a.shape[1]) if peak[k] > 0]
-        top = 1.5 * float(fr[max(big)]) if big else nyq
-    df = float(fr[1] - fr[0]) if fr.size > 1 else nyq
-    return float(min(nyq, max(top, 10.0 * df)))
 
 
 def _envelope(t, y, bins=600):
@@ -56,9 +28,10 @@ def _envelope(t, y, bins=600):
 
 
 def _dominant_hz(x, dt):
-    """Frequency (Hz) of the largest peak of the spectrum of ``x``."""
-    fr, a = spectrum(x, dt)
-    return float(fr[1 + int(np.argmax(a[1:]))]) if fr.size > 1 else 0.0
+    """Frequency (Hz) of the largest bin of the spectrum of ``x``, to the bin spacing: the
+    highest line a drawn spectrum shows (:func:`jaxgear.analysis.spectrum_lines.peak_bin_hz`;
+    not the interpolated :func:`jaxgear.analysis.transient.dominant_frequency`)."""
+    return peak_bin_hz(*spectrum(x, dt))
 
 
 def _backlash_lines(ax, b_um, lo, hi, *, labelled=True):
@@ -99,8 +72,8 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
             paper's train ``np.asarray(system.mesh_orders) * rpm / 60``). They set the
             zoom (``cycles`` periods of f_mj) and the spectrum's range (3.5 x the
             highest, :func:`spectrum_limit_hz`) and are marked on the spectrum; if
-            not given, the dominant frequency of each F_j and the spectrum's content
-            are used instead.
+            not given, the strongest spectrum bin of each F_j (:func:`_dominant_hz`)
+            and the spectrum's content are used instead.
         cycles: mesh cycles in the zoomed panels.
 
     Meshes are labelled as the train names them (``history.names``; :func:`mesh_text`):
@@ -127,8 +100,8 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
     if fm is not None:
         f_slow = float(np.min(fm[fm > 0])) if np.any(fm > 0) else 1.0 / (t[-1] - t[0])
     else:                                    # the lowest strong line of the q spectra
-        strong = np.flatnonzero((amps >= 0.1 * amps.max(axis=0)).any(axis=1) & (fr > 0))
-        f_slow = float(fr[strong[0]]) if strong.size else 1.0 / (t[-1] - t[0])
+        f_slow = lowest_strong_line_hz(fr, amps, 0.1)
+        f_slow = 1.0 / (t[-1] - t[0]) if f_slow is None else f_slow
     bins = int(np.clip((t[-1] - t[0]) * f_slow / 2.0, 50, 600))   # each slice >= 2 slow cycles
     names = mesh_names_of(history, nm)
     marks = [] if fm is None else mesh_marks(fm, names)
