@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 
@@ -154,8 +155,6 @@ def join_names(names) -> str:
     the order in which they first appear. ``" & "``, not a comma, so that the label
     reads as one item in a comma-separated list.
     """
-    import re
-
     stems: dict = {}
     for n in names:
         m = re.fullmatch(r"(.*?)(\d+)", n)
