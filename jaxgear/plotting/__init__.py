@@ -38,5 +38,6 @@ from .layout import (ClearLabel, _obstacles, _segments_hit, clear_label, legend_
 from .layout import spread_positions as _spread  # noqa: E402,F401  (its old name)
 from .modes import SHAPE_ROUNDOFF, mode_shapes_figure, shape_values  # noqa: E402,F401
 from .sensitivity import ELASTICITY_COLORS, sensitivity_figure  # noqa: E402,F401
-from .sweep import resonance_marks, resonance_speeds, sweep_figure, updown_style, waterfall_figure  # noqa: E402,F401
+from .sweep import (resonance_marks, resonance_speeds, sweep_figure, updown_style,  # noqa: E402,F401
+                    waterfall_figure)
 from .time_history import _backlash_lines, _dominant_hz, _envelope, time_history_figure  # noqa: E402,F401
