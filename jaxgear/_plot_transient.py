@@ -1,5 +1,5 @@
 """The drive-regen transient figures, now :mod:`jaxgear.plotting.transient`; this module keeps
 the old import path (``from jaxgear._plot_transient import force_figure``) working."""
 
-from .plotting.transient import (_arrays, _mark_reversals, _mesh_panel, _names, displacement_figure,  # noqa: F401
-                                 force_figure, spectrogram_figure)
+from .plotting.transient import (_arrays, _mark_reversals, _mesh_panel, _names,  # noqa: F401
+                                 displacement_figure, force_figure, spectrogram_figure)

@@ -38,13 +38,22 @@ def _names(result, m):
     return mesh_names_of(result.history, m)
 
 
-def _mesh_panel(ax, t, rel, b, j, result, names):
+def _label_panel(ax, result, ylabel: str, letter: str):
+    """The reversal instants, the axis label, the panel letter and the legend (above the
+    panel, off the data) of a panel over time."""
+    _mark_reversals(ax, result)
+    ax.set_ylabel(ylabel)
+    ax.set_title(letter, loc="left", fontsize=9)
+    legend_outside(ax)
+
+
+def _mesh_panel(ax, t, rel, b, j, result, names, letter: str = ""):
+    """q_j / b_j over time with the backlash boundaries +-1, labelled (:func:`_label_panel`)."""
     ax.plot(t, rel[:, j] / b[j], lw=0.6)
     for y in (-1, 1):
         ax.axhline(y, color="0.35", ls=(0, (5, 3)), lw=0.8,
                    label="+-1: backlash (q = +-b)" if y == 1 else "_nolegend_")
-    _mark_reversals(ax, result)
-    ax.set_ylabel(mesh_text(names, j, "q{j} / b{j}"))
+    _label_panel(ax, result, mesh_text(names, j, "q{j} / b{j}"), letter)
 
 
 def displacement_figure(result, title: str = ""):
@@ -61,19 +70,14 @@ def displacement_figure(result, title: str = ""):
     fig, ax = plt.subplots(n, 1, figsize=(8, 2.7 * n), sharex=True, constrained_layout=True)
     ax = np.atleast_1d(ax)
     for j in range(m):
-        _mesh_panel(ax[j], t, rel, b, j, result, names)
-        ax[j].set_title(panel_letter(j, n), loc="left", fontsize=9)
-        legend_outside(ax[j])
+        _mesh_panel(ax[j], t, rel, b, j, result, names, panel_letter(j, n))
     if shafts:
         names = result.history.names
         k = getattr(result, "driveline_index", None)
         k = m if k is None else k                   # the load shaft's twist, xi on the paper's train
         label = "xi" if len(names) == 3 and names[2] == "driveline" else f"twist of {names[k]}" if names else "xi"
         ax[m].plot(t, q[:, k] * 1e3, lw=0.7, color="C2")
-        _mark_reversals(ax[m], result)
-        ax[m].set_ylabel(f"{label} (mrad)")
-        ax[m].set_title(panel_letter(m, n), loc="left", fontsize=9)
-        legend_outside(ax[m])
+        _label_panel(ax[m], result, f"{label} (mrad)", panel_letter(m, n))
     ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
@@ -96,10 +100,7 @@ def force_figure(result, title: str = ""):
             ax[j].axhline(s * ref[j] / 1e3, color="k", ls=":", lw=0.8,
                           label=(f"+-Fbar{j + 1 if paper_notation(names, j) else ''}"
                                  f" (steady, {ref[j] / 1e3:.3g} kN)") if s == 1 else "_nolegend_")
-        _mark_reversals(ax[j], result)
-        ax[j].set_ylabel(mesh_text(names, j, "F{j} (kN)"))
-        ax[j].set_title(panel_letter(j, m), loc="left", fontsize=9)
-        legend_outside(ax[j])
+        _label_panel(ax[j], result, mesh_text(names, j, "F{j} (kN)"), panel_letter(j, m))
     ax[-1].set_xlabel("t (s)")
     if title:
         fig.suptitle(title)
@@ -133,9 +134,7 @@ def spectrogram_figure(result, title: str = "", *, window_s: float = 0.02, fmax_
             tags = (panel_letter(0, 2), panel_letter(1, 2))
         else:
             tags = (panel_letter(j, m, "1"), panel_letter(j, m, "2"))
-        _mesh_panel(top_ax, t, rel, b, j, result, names)
-        top_ax.set_title(tags[0], loc="left", fontsize=9)
-        legend_outside(top_ax)
+        _mesh_panel(top_ax, t, rel, b, j, result, names, tags[0])
         tc, fr, amp = spectrogram(q[:, j], dt, window_s=window_s)
         keep = fr <= fmax_hz
         db = 20 * np.log10(amp[keep] / 1e-6 + 1e-30)
