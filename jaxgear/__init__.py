@@ -143,31 +143,31 @@ _EXPORTS = {
     "mesh_order_penalty": ".analysis.optimise:mesh_order_penalty",
     "resonance_speeds": ".analysis.optimise:resonance_speeds",
     # periodic orbits, stability, continuation, folds
-    "AbstractPeriodicProblem": ".analysis.periodic:AbstractPeriodicProblem",
-    "excitation_only": ".analysis.periodic:excitation_only",
-    "scale_excitation": ".analysis.periodic:scale_excitation",
-    "period_revolutions": ".analysis.periodic:period_revolutions",
-    "Shooting": ".analysis.shooting:Shooting",
-    "shooting": ".analysis.shooting:shooting",
-    "HarmonicBalance": ".analysis.hbm:HarmonicBalance",
-    "harmonic_balance": ".analysis.hbm:harmonic_balance",
-    "torus_balance": ".analysis.hbm:torus_balance",
-    "combination_harmonics": ".analysis.hbm:combination_harmonics",
-    "solve_hbm": ".analysis.hbm:solve_hbm",
-    "Orbit": ".analysis.continuation:Orbit",
-    "OrbitBranch": ".analysis.continuation:OrbitBranch",
-    "Bifurcation": ".analysis.continuation:Bifurcation",
-    "periodic_orbit": ".analysis.continuation:periodic_orbit",
-    "continue_orbits": ".analysis.continuation:continue_orbits",
-    "switch_branch": ".analysis.continuation:switch_branch",
-    "frequency_response": ".analysis.response:frequency_response",
-    "FrequencyResponse": ".analysis.response:FrequencyResponse",
-    "middle_orbit": ".analysis.response:middle_orbit",
-    "march": ".analysis.continuation:march",
-    "fold_gradient": ".analysis.folds:fold_gradient",
-    "locate_fold": ".analysis.folds:locate_fold",
-    "FoldCurve": ".analysis.folds:FoldCurve",
-    "fold_curve": ".analysis.folds:fold_curve",
+    "AbstractPeriodicProblem": ".analysis.periodic.problem:AbstractPeriodicProblem",
+    "excitation_only": ".analysis.periodic.problem:excitation_only",
+    "scale_excitation": ".analysis.periodic.problem:scale_excitation",
+    "period_revolutions": ".analysis.periodic.problem:period_revolutions",
+    "Shooting": ".analysis.periodic.shooting:Shooting",
+    "shooting": ".analysis.periodic.shooting:shooting",
+    "HarmonicBalance": ".analysis.periodic.harmonic:HarmonicBalance",
+    "harmonic_balance": ".analysis.periodic.harmonic:harmonic_balance",
+    "torus_balance": ".analysis.periodic.torus:torus_balance",
+    "combination_harmonics": ".analysis.periodic.harmonic:combination_harmonics",
+    "solve_hbm": ".analysis.periodic.newton:solve_hbm",
+    "Orbit": ".analysis.periodic.orbit:Orbit",
+    "OrbitBranch": ".analysis.periodic.continuation:OrbitBranch",
+    "Bifurcation": ".analysis.periodic.continuation:Bifurcation",
+    "periodic_orbit": ".analysis.periodic.orbit:periodic_orbit",
+    "continue_orbits": ".analysis.periodic.continuation:continue_orbits",
+    "switch_branch": ".analysis.periodic.continuation:switch_branch",
+    "frequency_response": ".analysis.periodic.response:frequency_response",
+    "FrequencyResponse": ".analysis.periodic.response:FrequencyResponse",
+    "middle_orbit": ".analysis.periodic.response:middle_orbit",
+    "march_periods": ".analysis.periodic.orbit:march_periods",
+    "fold_gradient": ".analysis.periodic.folds:fold_gradient",
+    "locate_fold": ".analysis.periodic.folds:locate_fold",
+    "FoldCurve": ".analysis.periodic.folds:FoldCurve",
+    "fold_curve": ".analysis.periodic.folds:fold_curve",
     # design studies (the "study" extra: xarray, zarr, scipy, SALib)
     "StudySpec": ".study.spec:StudySpec",
     "read_study_spec": ".study.spec:read_spec",
@@ -192,7 +192,9 @@ _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "out
 # Old public name -> its new name: renamed for clarity, still reachable under the old one
 # with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
 # name its line in _EXPORTS and move the old one here.
-_DEPRECATED: dict[str, str] = {}
+_DEPRECATED: dict[str, str] = {
+    "march": "march_periods",
+}
 
 __all__ = sorted(_EXPORTS)
 

@@ -272,8 +272,10 @@ def test_compliant_countershaft_orbit_equals_an_adaptive_march():
     assert problem.n == 3 and problem.rpm_min is None          # not stiff: 16 steps per cycle
     orbit = jg.periodic_orbit(problem, 6000.0, march=3)
     # Newton converged: a fixed point of one period of the RK4 map it solves
-    y1 = jg.march(problem, orbit.state, 6000.0, 1)
+    y1 = jg.march_periods(problem, orbit.state, 6000.0, 1)
     assert np.max(np.abs(y1 - orbit.state)) < 1e-9 * (1 + np.max(np.abs(orbit.state)))
+    with pytest.warns(DeprecationWarning, match="march_periods"):      # the former name
+        assert np.array_equal(jg.march(problem, orbit.state, 6000.0, 1), y1)
     assert orbit.stable
     # independent: adaptive Tsit5 over 30 ripple periods (25 ms, several decay times) from the orbit
     errors = march_errors(problem, orbit, 30)
@@ -369,6 +371,21 @@ def test_test_functions_keep_their_sign_without_overflow():
     assert np.all(np.isnan(C._tests(np.r_[0.0, 1.0], huge)[1:])) and C._tests(np.r_[0.0, 1.0], huge)[0] == 1.0
     with pytest.raises(ParameterError, match="on_stall"):
         jg.continue_orbits(None, 6000.0, 6100.0, on_stall="stop")
+
+
+def test_the_problem_interface_imports_no_method():
+    """The interface module (what every solver works on) loads without any method behind it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, jaxgear.analysis.periodic.problem, jaxgear.analysis.periodic; "
+            "print([m for m in sys.modules if m.startswith('jaxgear.analysis.')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    loaded = eval(out.stdout.strip().splitlines()[-1])
+    assert "jaxgear.analysis.periodic.problem" in loaded
+    for method in ("shooting", "harmonic", "torus", "continuation", "orbit"):
+        assert f"jaxgear.analysis.periodic.{method}" not in loaded, loaded
 
 
 def test_neimark_sacker_is_detected_and_refined_on_a_map_with_a_known_one():

@@ -89,7 +89,7 @@ def test_shooting_orbit_is_the_marched_steady_state_and_newton_is_quadratic(fig2
     lower = fig2_full_6500[0]
     assert (problem.revs, problem.segments) == (20.5, 41)
     # Newton converged: the orbit is a fixed point of one period of the RK4 map it solves
-    y1 = jg.march(problem, lower.state, 6500.0, 1)
+    y1 = jg.march_periods(problem, lower.state, 6500.0, 1)
     assert np.max(np.abs(y1[:2] - lower.state[:2])) < 1e-12
     # independent: two periods (41 rev) of adaptive Tsit5 from the static equilibrium
     y, rms = adaptive_march(problem, jg.static_equilibrium(model, full), 6500.0, 2)
@@ -207,7 +207,7 @@ def test_past_the_upper_branch_end_the_sweep_state_is_a_transient(fig2_full, fig
     for rpm, stays in ((np.max(br.rpm[br.rpm < limit - 5.0]), False), (np.min(br.rpm[br.rpm > limit]), True)):
         i = int(np.argmin(np.abs(br.rpm - rpm)))
         assert br.rms[i, 0] > 15e-6                                 # the sweep is on the upper branch
-        y = jg.march(problem, br.state[i], float(rpm), 2)
+        y = jg.march_periods(problem, br.state[i], float(rpm), 2)
         orbit = jg.periodic_orbit(problem, float(rpm), y0=y, march=1)
         assert orbit.stable
         if stays:

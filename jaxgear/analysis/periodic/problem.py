@@ -1,4 +1,10 @@
-"""Periodic steady states: the problem interface shared by shooting and harmonic balance.
+"""Periodic steady states: the problem interface that every periodic-orbit method implements.
+
+The interface (:class:`AbstractPeriodicProblem`) declares everything the solvers need
+(the Newton corrector, :mod:`.orbit`, :mod:`.continuation`, :mod:`.response`,
+:mod:`.folds`); the methods (:mod:`.shooting`, :mod:`.harmonic`, :mod:`.torus`) implement
+it, and nothing here imports them. The module also holds what every method shares: the
+continuation parameter, the fundamental period and the excitations that set it.
 
 A periodic problem is a residual ``F(u, lam) = 0`` (a JAX function, differentiable in
 both arguments) whose zeros are the periodic orbits of one gear train at the value
@@ -22,16 +28,20 @@ from __future__ import annotations
 
 import abc
 import math
+from fractions import Fraction
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, check_speed
-from ..model.equations import GearTrainModel, coordinate_count
-from ..model.excitation import rpm_to_rad_s
-from ..model.graph import as_train
+from ..._errors import ParameterError, check_speed
+from ...model.equations import GearTrainModel, TimeVaryingStiffness, coordinate_count
+from ...model.excitation import rpm_to_rad_s
+from ...model.graph import GearTrain, as_train, rational_gcd
+from ...model.paths import resolve_name
+from ..design import check_names as design_check_names
+from ..design import set_param
 
 #: Parameter name of the input speed (rev/min).
 SPEED = "rpm"
@@ -42,10 +52,6 @@ def excited_orders(system, model: GearTrainModel | None = None) -> list:
     mesh j when it has a static-deflection or unloaded-TE harmonic (or, for a time-varying
     stiffness model, a stiffness harmonic); the ripple order Ze when a ripple harmonic is on.
     With ``model`` None every mesh order and Ze count."""
-    from fractions import Fraction
-
-    from ..model.equations import TimeVaryingStiffness
-
     train = as_train(system)
     orders = list(train.structure.orders)
     ze = Fraction(float(np.asarray(train.motor.ze))).limit_denominator(1000)
@@ -74,7 +80,7 @@ def excitation_only(system, which: str = "all"):
     With the paper's TE tables the Fig. 2 jump region is a ripple resonance modulated by a
     weak mesh combination tone one fundamental harmonic away (orders 20 - 330/41 = 11.95 and
     Ze = 12): the 20.5-revolution branches end at limits, canard-like families at one speed,
-    instead of folding (docs/model.md 10, :func:`jaxgear.analysis.response.frequency_response`);
+    instead of folding (docs/model.md 10, :func:`jaxgear.analysis.periodic.response.frequency_response`);
     the S-curve with its folds is the one of "ripple".
     """
     if which not in EXCITATIONS:
@@ -108,8 +114,6 @@ def period_revolutions(system, model: GearTrainModel | None = None) -> float:
     """Fundamental period tau_f in input revolutions: 1 / GCD over the rationals of the
     :func:`excited_orders` (20.5 for the paper's train at Ze = 12 with its TE tables; one
     ripple period, 1 / Ze, for a ripple-only excitation)."""
-    from ..model.graph import rational_gcd
-
     orders = excited_orders(system, model)
     if not orders:
         raise ParameterError("the train has no periodic excitation (no ripple and no mesh harmonics):"
@@ -125,19 +129,13 @@ def check_names(system, names) -> list:
     dotted or short name of :mod:`jaxgear.model.paths` (``torque``, ``I1``, ``mesh.m1.kbar``, ...),
     on the paper's Drivetrain the names of :func:`jaxgear.analysis.design.check_names`.
     ParameterError naming the first unknown one otherwise."""
-    from ..model.graph import GearTrain
-
     names = [names] if isinstance(names, str) else list(names)
     if isinstance(system, GearTrain):
-        from ..model.paths import resolve_name
-
         dotted = [resolve_name(system, n) for n in names]
         if len(set(dotted)) != len(dotted):
             raise ParameterError(f"parameters {names}: two names stand for the same parameter")
         return names
-    from .design import check_names as design_names
-
-    return design_names(names)
+    return design_check_names(names)
 
 
 def check_parameter(system, name: str) -> str:
@@ -157,8 +155,6 @@ def apply_parameter(system, name: str, value, rpm=None):
     """
     if name == SPEED:
         return system, rpm_to_rad_s(value)
-    from .design import set_param
-
     if rpm is None:
         raise ParameterError(f"continuation in {name!r} needs the speed rpm")
     return set_param(system, name, value), rpm_to_rad_s(rpm)
@@ -167,10 +163,19 @@ def apply_parameter(system, name: str, value, rpm=None):
 class AbstractPeriodicProblem(eqx.Module):
     """Interface: the periodic orbits of ``system`` under ``model`` as zeros of a residual.
 
-    Final subclasses (:class:`jaxgear.analysis.shooting.Shooting`,
-    :class:`jaxgear.analysis.hbm.HarmonicBalance`) choose the unknowns ``u`` (a flat
-    float64 vector of ``size`` entries); everything else (Newton, continuation,
-    bifurcations, fold gradients) works on this interface.
+    Final subclasses (:class:`jaxgear.analysis.periodic.shooting.Shooting`,
+    :class:`jaxgear.analysis.periodic.harmonic.HarmonicBalance`,
+    :class:`jaxgear.analysis.periodic.torus.TorusBalance`) choose the unknowns ``u`` (a
+    flat float64 vector of ``size`` entries); everything else (Newton, continuation,
+    bifurcations, fold gradients, the frequency response) works on this interface and
+    asks nothing else of a problem. Abstract: ``size``, ``residual``, ``state``,
+    ``from_state``, ``rms``, ``monodromy``. With a default a method may replace:
+    ``linearise`` (forward mode), ``linearise_with_monodromy``. Optional, for what
+    needs them (they raise ParameterError by default): ``one_period`` (marching from a
+    state: :func:`jaxgear.analysis.periodic.orbit.periodic_orbit` without ``u0``,
+    :func:`jaxgear.march_periods`), ``sample_count``/``from_samples`` (the middle
+    branch of :func:`jaxgear.frequency_response`), ``doubled``
+    (:func:`jaxgear.switch_branch`).
 
     Attributes:
         model: the equations (:func:`jaxgear.make_model`).
@@ -221,6 +226,12 @@ class AbstractPeriodicProblem(eqx.Module):
         """rms about the mean over one period of the reported coordinates (mesh
         deflections q_j m, shaft twists rad), shape (C,)."""
 
+    @abc.abstractmethod
+    def monodromy(self, u, lam):
+        """Monodromy matrix of the orbit (2 n, 2 n): the Jacobian of the period map at
+        :meth:`state`; its eigenvalues are the Floquet multipliers.
+        (:func:`jaxgear.analysis.periodic.shooting.monodromy_at` gives the RK4 period map's.)"""
+
     def linearise(self, u, lam):
         """(F, dF/du (size, size), dF/dlam (size,)) at (u, lam); forward mode by default."""
         f = lambda uu, ll: self.residual(uu, ll)
@@ -229,12 +240,34 @@ class AbstractPeriodicProblem(eqx.Module):
         fl = jax.jvp(lambda ll: f(u, ll), (lam,), (jnp.ones_like(lam),))[1]
         return r, fu, fl
 
-    def monodromy(self, u, lam):
-        """Monodromy matrix of the orbit (2 n, 2 n): by default the RK4 period map's Jacobian at
-        :meth:`state` (:func:`jaxgear.analysis.shooting.monodromy_at`)."""
-        from .shooting import monodromy_at
+    def linearise_with_monodromy(self, u, lam):
+        """(F, dF/du, dF/dlam, monodromy) at (u, lam): what each continuation step evaluates.
+        By default :meth:`linearise` and :meth:`monodromy`; a method that has the monodromy
+        from the same derivatives (shooting: the product of its segment Jacobians) says so here."""
+        r, fu, fl = self.linearise(u, lam)[:3]
+        return r, fu, fl, self.monodromy(u, lam)
 
-        return monodromy_at(self, self.state(u, lam), lam)
+    def one_period(self, y0, lam):
+        """One fundamental period of the train's RK4 period map (the sweep's integrator) from the
+        state y0 at t = 0: (u, y1), y1 the state one period later and u this problem's unknowns
+        of the trajectory from y0 where the pass gives them (shooting: the states at the segment
+        starts), else None. Marching from a state needs it; by default a problem has none."""
+        raise ParameterError(f"{type(self).__name__} has no period map to march with (one_period):"
+                             " give the unknowns u0")
+
+    @property
+    def sample_count(self) -> int:
+        """How many uniform samples over one period from t = 0 :meth:`from_samples` reads."""
+        raise ParameterError(f"{type(self).__name__} takes no sampled orbit (sample_count)")
+
+    def from_samples(self, y):
+        """Unknowns of an orbit from its states y (N, 2 n) at the times t_i = i tau / N,
+        N = :attr:`sample_count` (e.g. interpolated from another problem's orbit)."""
+        raise ParameterError(f"{type(self).__name__} takes no sampled orbit (from_samples)")
+
+    def doubled(self) -> "AbstractPeriodicProblem":
+        """The same problem over twice the period (for the period-doubled branch)."""
+        raise ParameterError("switch_branch needs a shooting problem (jaxgear.shooting)")
 
     def with_system(self, system) -> "AbstractPeriodicProblem":
         """The same problem on another (e.g. perturbed or traced) system."""
