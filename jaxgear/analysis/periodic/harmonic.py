@@ -201,6 +201,18 @@ def default_samples(harmonics) -> int:
 # ---- the problem -------------------------------------------------------------------------
 
 
+def split_coefficients(u, count: int, n: int):
+    """(a0 (n,), a (count, n), b (count, n)) in SI units from the unknowns ``u`` (um, urad):
+    the layout ``[a_0; a_k; b_k]`` of every harmonic-balance problem."""
+    c = jnp.reshape(u, (1 + 2 * count, n)) * LENGTH_SCALE
+    return c[0], c[1:1 + count], c[1 + count:]
+
+
+def pack_coefficients(a0, a, b):
+    """The unknowns ``u`` (um, urad) from SI coefficients (a0 (n,), a (count, n), b (count, n))."""
+    return jnp.concatenate([a0[None], a, b], axis=0).reshape(-1) / LENGTH_SCALE
+
+
 class HarmonicBalance(AbstractPeriodicProblem):
     """Periodic orbits as zeros of the AFT harmonic-balance residual (module doc).
 
@@ -237,13 +249,11 @@ class HarmonicBalance(AbstractPeriodicProblem):
 
     def coefficients(self, u):
         """(a0 (n,), a (K, n), b (K, n)) in SI units from ``u``."""
-        nk = len(self.harmonics)
-        c = jnp.reshape(u, (1 + 2 * nk, self.n)) * LENGTH_SCALE
-        return c[0], c[1:1 + nk], c[1 + nk:]
+        return split_coefficients(u, len(self.harmonics), self.n)
 
     def pack(self, a0, a, b):
         """``u`` from SI coefficients (a0 (n,), a (K, n), b (K, n))."""
-        return jnp.concatenate([a0[None], a, b], axis=0).reshape(-1) / LENGTH_SCALE
+        return pack_coefficients(a0, a, b)
 
     def _spectrum(self, u, w_f, derivative):
         """rfft bins (N/2 + 1, n) of the ``derivative``-th time derivative of x on the grid."""
@@ -459,5 +469,5 @@ def march_with_rms(problem: HarmonicBalance, y0, lam, periods: int = 1):
 
 
 __all__ = ["LENGTH_SCALE", "DEFAULT_RIPPLE_HARMONICS", "DEFAULT_ORDER", "base_indices",
-           "combination_harmonics", "check_harmonics", "default_samples", "HarmonicBalance",
-           "harmonic_balance", "march_with_rms"]
+           "combination_harmonics", "check_harmonics", "default_samples", "split_coefficients",
+           "pack_coefficients", "HarmonicBalance", "harmonic_balance", "march_with_rms"]

@@ -20,7 +20,8 @@ from ..._errors import ParameterError
 from ...model.equations import GearTrainModel, dynamics, excitation, prepare
 from ...model.graph import as_train
 from .harmonic import (DEFAULT_ORDER, DEFAULT_RIPPLE_HARMONICS, LENGTH_SCALE, HarmonicBalance,
-                       _reference_frequency, _silent, base_indices, default_samples)
+                       _reference_frequency, _silent, base_indices, default_samples,
+                       pack_coefficients, split_coefficients)
 from .problem import SPEED, AbstractPeriodicProblem, as_arrays, check_parameter, check_value, period_revolutions
 from .shooting import period_map
 
@@ -143,12 +144,12 @@ class TorusBalance(AbstractPeriodicProblem):
                                steps_per_cycle=self.steps_per_cycle)
 
     def coefficients(self, u):
-        nk = len(self.lattice)
-        c = jnp.reshape(u, (1 + 2 * nk, self.n)) * LENGTH_SCALE
-        return c[0], c[1:1 + nk], c[1 + nk:]
+        """(a0 (n,), a (L, n), b (L, n)) in SI units from ``u``."""
+        return split_coefficients(u, len(self.lattice), self.n)
 
     def pack(self, a0, a, b):
-        return jnp.concatenate([a0[None], a, b], axis=0).reshape(-1) / LENGTH_SCALE
+        """``u`` from SI coefficients (a0 (n,), a (L, n), b (L, n))."""
+        return pack_coefficients(a0, a, b)
 
     def _freqs(self, lam):
         system, w1, period = self.at(lam)
