@@ -1,0 +1,109 @@
+# The documentation site: `pip install -e ".[docs]" && mkdocs build --strict`
+# (tests/test_docs.py builds it into a temporary folder and fails on any warning:
+# a broken link or anchor, a missing API reference, a page left out of the nav).
+site_name: jaxgear
+site_description: Differentiable dynamics of electric-vehicle gear trains (Donmez & Kahraman 2024) in JAX
+docs_dir: docs
+site_dir: site
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      primary: blue grey
+
+# notebooks/*.ipynb (at the top level, not in docs/) are added as pages by this hook,
+# so the notebooks are not kept twice in git
+hooks:
+  - docs/hooks.py
+
+exclude_docs: |
+  hooks.py
+
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - md_in_html
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+plugins:
+  - search
+  - mkdocs-jupyter:
+      include: ["notebooks/*.ipynb"]
+      execute: false          # rendered from their stored outputs
+      cache: false
+      include_source: true
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: ["."]
+          options:
+            docstring_style: null   # the docstrings are prose (``code``, :func:`...`), not sections
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: false
+            show_symbol_type_heading: true
+            show_signature_annotations: true
+            separate_signature: true
+            signature_crossrefs: false
+            members_order: source
+            show_if_no_docstring: true
+            heading_level: 2
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - User guide:
+      - Gear trains and the TOML files: guide/gear-trains.md
+      - The command line: guide/command-line.md
+      - Steady-state sweeps: guide/sweeps.md
+      - Periodic orbits and bifurcations: guide/orbits.md
+      - Drive-regen transients: guide/transients.md
+      - Tooth contact: guide/contact.md
+      - Sensitivity and optimisation: guide/sensitivity.md
+      - Design studies: study.md
+      - The paper's figures: gallery.md
+  - The model's equations: model.md
+  - Notebooks:
+      - Quickstart: notebooks/01_quickstart.ipynb
+      - Gradient sensitivity: notebooks/02_gradient_sensitivity.ipynb
+      - Inertia optimisation: notebooks/03_inertia_optimisation.ipynb
+      - Ripple design: notebooks/04_ripple_design.ipynb
+      - Bifurcations: notebooks/05_bifurcations.ipynb
+      - Tolerance study: notebooks/06_tolerance_study.ipynb
+  - Benchmarks: benchmarks.md
+  - Architecture: architecture.md
+  - API reference:
+      - api/index.md
+      - Gear trains and models: api/model.md
+      - Linear analyses: api/linear.md
+      - Simulation, sweeps, transients: api/dynamics.md
+      - Periodic orbits: api/periodic.md
+      - Tooth contact: api/contact.md
+      - Sensitivity and design: api/design.md
+      - Design studies: api/study.md
+      - Files and errors: api/files.md
