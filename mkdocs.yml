@@ -79,16 +79,19 @@ nav:
   - Getting started: getting-started.md
   - User guide:
       - Gear trains and the TOML files: guide/gear-trains.md
+      - Conventions: guide/conventions.md
       - The command line: guide/command-line.md
       - Steady-state sweeps: guide/sweeps.md
       - Periodic orbits and bifurcations: guide/orbits.md
       - Drive-regen transients: guide/transients.md
       - Tooth contact: guide/contact.md
       - Sensitivity and optimisation: guide/sensitivity.md
-      - Design studies: study.md
+      - Design studies: guide/studies.md
+      - "Design studies: the reference": study.md
       - The paper's figures: gallery.md
   - The model's equations: model.md
   - Notebooks:
+      - notebooks/index.md
       - Quickstart: notebooks/01_quickstart.ipynb
       - Gradient sensitivity: notebooks/02_gradient_sensitivity.ipynb
       - Inertia optimisation: notebooks/03_inertia_optimisation.ipynb
