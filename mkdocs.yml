@@ -55,7 +55,6 @@ plugins:
       include: ["notebooks/*.ipynb"]
       execute: false          # rendered from their stored outputs
       cache: false
-      include_source: true
   - mkdocstrings:
       default_handler: python
       handlers:
