@@ -61,7 +61,11 @@ plugins:
         python:
           paths: ["."]
           options:
-            docstring_style: null   # the docstrings are prose (``code``, :func:`...`), not sections
+            docstring_style: google   # Args:, Returns:, Attributes:, Raises: sections; the rest prose
+            docstring_options:
+              warn_missing_types: false    # the types are in the signatures and the prose (SI units)
+              warn_unknown_params: false   # "rpm_min, rpm_max:" documents two parameters in one row
+              returns_multiple_items: false   # a Returns: section is prose, one item
             show_source: false
             show_root_heading: true
             show_root_full_path: false
@@ -70,7 +74,7 @@ plugins:
             separate_signature: true
             signature_crossrefs: false
             members_order: source
-            show_if_no_docstring: true
+            show_if_no_docstring: false
             heading_level: 2
 
 nav:
