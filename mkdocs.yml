@@ -24,6 +24,7 @@ hooks:
 
 exclude_docs: |
   hooks.py
+  __pycache__/
 
 validation:
   nav:

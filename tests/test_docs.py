@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import yaml
@@ -26,15 +27,19 @@ DIRECTIVE = re.compile(r"^:::\s+(jaxgear[\w.]*)\s*$", re.M)
 
 
 def _resolve(path: str):
-    """The object of a dotted path: the longest importable module, then attributes."""
+    """The object of a dotted path: the longest importable module, then attributes (a
+    deprecated public name resolves quietly to its new name's object, as the site's hook
+    documents it)."""
     parts = path.split(".")
     for k in range(len(parts), 0, -1):
         try:
             obj = importlib.import_module(".".join(parts[:k]))
         except ModuleNotFoundError:
             continue
-        for attr in parts[k:]:
-            obj = getattr(obj, attr)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            for attr in parts[k:]:
+                obj = getattr(obj, attr)
         return obj
     raise ImportError(path)
 
