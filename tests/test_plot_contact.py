@@ -1,4 +1,4 @@
-"""Figures and helpers of a loaded tooth contact solution (jaxgear._plot_contact).
+"""Figures and helpers of a loaded tooth contact solution (jaxgear.plotting.contact).
 
 The helpers are checked against the solution's own totals: the tooth pairs' forces
 add up to the mesh force at every cycle point, and one tooth pair followed across the
@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from jaxgear import _plot_contact as P  # noqa: E402
+from jaxgear.plotting import contact as P  # noqa: E402
 from jaxgear._errors import ParameterError  # noqa: E402
 from jaxgear.contact import ltca as L  # noqa: E402
 

@@ -233,7 +233,7 @@ def _ltca_payload(ex) -> dict:
 
 def cmd_ltca(args) -> int:
     """``jaxgear ltca``: one mesh's excitation at the drive torque, as text or JSON."""
-    from .._plot_contact import check_instant  # lazy: plotting layer
+    from ..contact.load_distribution import check_instant  # lazy: contact model
     from ..contact.ltca import excitation_from_contact, solve_contact  # lazy: contact model
 
     if getattr(args, "overrides", None):
@@ -259,7 +259,7 @@ def cmd_ltca(args) -> int:
         payload.update(mesh=tag, internal=bool(pair.internal), force_n=float(fbar))
     text = _ltca_text(payload, who, torque, tag, mods, fbar, solver["definition"])
     if args.out:
-        from .._plot_contact import load_cycle_figure, load_map_figure  # lazy: matplotlib
+        from ..plotting.contact import load_cycle_figure, load_map_figure  # lazy: matplotlib
 
         title = f"{who}, {torque:g} N m, {tag}"
         cols = {"cycle": sol.cycle, "lte_um": np.asarray(sol.loaded_te) / UM,

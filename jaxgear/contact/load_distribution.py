@@ -6,7 +6,7 @@ tooth pairs share it over the mesh cycle. The functions here take a finished
 for) and return numbers, pure numpy, no I/O: :func:`pair_loads`, :func:`peak_line_load`,
 :func:`mean_line_load`, :func:`load_at`, :func:`line_positions`, :func:`tooth_passage`,
 :func:`contact_limits` and :func:`pitch_point`. The figures that draw them are in
-:mod:`jaxgear._plot_contact`.
+:mod:`jaxgear.plotting.contact`.
 
 Conventions (see :func:`jaxgear.contact.solve.contact_grid`): index ``j`` along the
 solution's ``lines`` axis is the contact line ``n = j + n_first``,
