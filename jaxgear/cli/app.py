@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import config as cfg
 from .._errors import ParameterError, SolverError
+from .._progress import progress_bar
 from ..model.graph import mesh_labels
 from ..speeds import parse_speed
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, TRANSIENT_FIGURES, _common,
@@ -168,7 +169,7 @@ def cmd_sweep(args) -> int:
         return cmd_sweep_linear(args)
     from ..model.equations import make_model
     from ..analysis.metrics import MOTION_NAMES
-    from ..analysis.sweep import choose_windows, coexistence, sweep_continuation, terminal_progress
+    from ..analysis.sweep import choose_windows, coexistence, sweep_continuation
 
     check_out_dir(args.out)
     rpm = parse_rpm(args.rpm)
@@ -179,7 +180,7 @@ def cmd_sweep(args) -> int:
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
                              measure_revs=args.measure_revs)
     res = sweep_continuation(system, model, rpm, direction=args.direction, windows=windows,
-                             progress=progress_reaching(terminal_progress(f"sweep {args.direction}"),
+                             progress=progress_reaching(progress_bar(f"sweep {args.direction}", unit=" speeds"),
                                                         "sweep"))
     nm = len(system.mesh_orders)
     first = next(iter(res.branches.values()))
@@ -250,7 +251,6 @@ def cmd_sweep(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from .. import figures
-    from ..analysis.sweep import terminal_progress
     from ..output import figure_bytes, write_all
 
     from .transient import run_transient_figure
@@ -261,7 +261,7 @@ def cmd_reproduce(args) -> int:
     written = []
     for name in names:
         run = run_transient_figure if name in TRANSIENT_FIGURES else figures.run_figure
-        figs, summ = run(name, progress=terminal_progress(name))
+        figs, summ = run(name, progress=progress_bar(name, unit=" speeds"))
         written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
         summary[name] = summ
     if args.json:

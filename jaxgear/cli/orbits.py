@@ -25,6 +25,7 @@ import time
 import numpy as np
 
 from .._errors import ParameterError, SolverError
+from .._progress import ProgressBar, is_terminal, progress_bar
 
 #: --excitation choices (:func:`jaxgear.analysis.periodic.excitation_only`).
 EXCITATION_CHOICES = ("all", "ripple", "mesh")
@@ -222,33 +223,26 @@ def _check_settable(train, option, text, dotted, values):
 
 
 class OrbitProgress:
-    """Progress of a continuation on ``stream`` (stderr): ``callable(points, value)``."""
+    """Progress of a continuation on a terminal ``stream``: ``callable(points, value, branch=None)``,
+    a status line redrawn in place (:func:`jaxgear._progress.progress_bar`); :meth:`finish` ends it."""
 
     def __init__(self, label, stream):
-        self.label, self.stream, self.t0, self.shown = label, stream, time.perf_counter(), False
+        self.label = label
+        self.bar = ProgressBar(label, stream)
 
     def __call__(self, points, value, branch=None):
-        el = time.perf_counter() - self.t0
-        where = f" ({branch})" if branch else ""
         count = f"{points} points" if float(points) == int(points) else f"scale {points:.3g}"
-        self.stream.write(f"\r{self.label}{where}: {count}, at {value:.6g}  {el:6.1f} s \033[K")
-        self.stream.flush()
-        self.shown = True
+        self.bar.label = f"{self.label} ({branch})" if branch else self.label
+        self.bar(note=f"{count}, at {value:.6g}")
 
     def finish(self):
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
+        self.bar.close()
 
 
 def orbit_progress(label: str, stream=None):
     """An :class:`OrbitProgress` when ``stream`` (default stderr) is a terminal, else None."""
     stream = stream or sys.stderr
-    try:
-        tty = stream.isatty()
-    except (AttributeError, ValueError):
-        tty = False
-    return OrbitProgress(label, stream) if tty else None
+    return OrbitProgress(label, stream) if is_terminal(stream) else None
 
 
 def _num(x):
@@ -424,12 +418,12 @@ def _fold_curve(problem, folds, user_name, param, values):
 
 def _overlay_sweep(train, model, start, stop, points):
     """Up and down sweep of the band (rpm), for the markers of branch.png; (SweepResult, seconds)."""
-    from ..analysis.sweep import sweep_continuation, terminal_progress
+    from ..analysis.sweep import sweep_continuation
 
     t0 = time.perf_counter()
     grid = np.linspace(min(start, stop), max(start, stop), int(points))
     res = sweep_continuation(train, model, grid, direction="both",
-                             progress=terminal_progress("overlay sweep"))
+                             progress=progress_bar("overlay sweep", unit=" speeds"))
     return res, time.perf_counter() - t0
 
 

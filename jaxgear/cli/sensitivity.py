@@ -23,6 +23,7 @@ import sys
 import numpy as np
 
 from .._errors import ParameterError
+from .._progress import progress_bar
 from .common import RIPPLE_HELP, ZE_HELP, add_model_option
 
 #: The finite-difference reference of a parameter is negligible, and the AD/FD comparison
@@ -144,9 +145,7 @@ def _build(args):
 
         check_finite_difference_steps(system, names, design=design)
     windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
-    from ..analysis.sweep import terminal_progress
-
-    progress = None if args.branch == "equilibrium" else terminal_progress(f"start states ({args.branch})")
+    progress = None if args.branch == "equilibrium" else progress_bar(f"start states ({args.branch})", unit=" speeds")
     objective = make_objective(args.objective, system, model, rpm, coordinate=args.coordinate - 1,
                                branch=args.branch, at=at, windows=windows, progress=progress)
     return system, model, objective, names, rpm, design

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from .._errors import ParameterError
+from .._progress import progress_bar
 
 EXIT_STOPPED = 130
 
@@ -64,31 +64,8 @@ def add_study_command(subparsers) -> argparse.ArgumentParser:
 
 def study_progress(stream=None):
     """A progress callback(done, total, seconds): a redrawn bar on a terminal, else a
-    line at most every 10 s (logs of a cluster job)."""
-    stream = stream or sys.stderr
-    tty = stream.isatty()
-    state = {"first": None, "last": -1e9}
-
-    def show(done, total, seconds):
-        if state["first"] is None:
-            state["first"] = done
-        new = done - state["first"]
-        rate = new / seconds if seconds > 0 and new > 0 else float("nan")
-        left = (total - done) / rate if rate == rate and rate > 0 else float("nan")
-        eta = "--" if left != left else f"{left:.0f} s"
-        width = 30
-        full = int(width * done / max(total, 1))
-        text = (f"study [{'#' * full}{'.' * (width - full)}] {done}/{total} designs"
-                f"  {rate:.2f} designs/s  {eta} left")
-        if tty:
-            stream.write("\r" + text + ("\n" if done >= total else ""))
-            stream.flush()
-        elif done >= total or seconds - state["last"] >= 10 or done == state["first"]:
-            state["last"] = seconds
-            stream.write(text + "\n")
-            stream.flush()
-
-    return show
+    line at most every 10 s (logs of a cluster job); :func:`jaxgear._progress.progress_bar`."""
+    return progress_bar("study", stream, unit=" designs", log_every=10.0)
 
 
 def cmd_study(args) -> int:
