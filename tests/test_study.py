@@ -274,7 +274,7 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference, mon
     thread, Ctrl-C answered in the main thread): a real SIGINT once the first batch is
     committed, while the second one (two threads) runs. The run finishes that one, starts
     no other, and says how to go on; ``--resume`` completes the store."""
-    from jaxgear.study import STOP, runner
+    from jaxgear.study import runner
 
     d, ref, _ = reference
     store = d / "interrupted.zarr"
@@ -282,13 +282,15 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference, mon
     committed = []
 
     def run_with_a_ctrl_c(*args, **kw):
+        stop = kw["stop"]                        # the run's own stop event, made by the command line
+
         def on_batch(k, done, total):
             if k is None:
                 return
             committed.append(k)
             if len(committed) == 1:
                 os.kill(os.getpid(), signal.SIGINT)
-                assert STOP.wait(120), "the command line's Ctrl-C handler did not set STOP"
+                assert stop.wait(120), "the command line's Ctrl-C handler did not set the run's stop event"
 
         return real(*args, on_batch=on_batch, **kw)
 
@@ -301,7 +303,6 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference, mon
         code = main()
     finally:
         signal.signal(signal.SIGINT, old)
-        STOP.clear()
     out, err = capsys.readouterr()
     assert code == 130, err
     assert "stopping after the running batch" in err and "--resume" in out
@@ -315,6 +316,14 @@ def test_ctrl_c_stops_after_the_running_batch_and_resume_finishes(reference, mon
     monkeypatch.setattr(runner, "run_study", real)
     assert main(["study", str(d / "spec.toml"), "--out", str(store), "--resume"]) == 0
     _assert_same(store, ref)
+
+
+def test_the_old_process_wide_stop_event_still_imports_and_warns():
+    import threading
+
+    with pytest.warns(DeprecationWarning, match="stop=threading.Event"):
+        from jaxgear.study import STOP
+    assert isinstance(STOP, threading.Event) and not STOP.is_set()
 
 
 def test_resume_of_a_finished_store_says_so_and_writes_nothing(reference, capsys):

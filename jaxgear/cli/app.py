@@ -403,9 +403,14 @@ def _run(args) -> int:
 
 
 def _in_worker(fn, args) -> int:
-    """``fn(args)`` in a daemon thread; the main thread waits where Ctrl-C reaches it at once."""
+    """``fn(args)`` in a daemon thread; the main thread waits where Ctrl-C reaches it at once.
+
+    The command's stop event travels as ``args.stop_event``: a study's first Ctrl-C sets
+    it (the study stops after its running batch), the second interrupts at once.
+    """
     box = {}
     finished = threading.Event()
+    stop = args.stop_event = threading.Event()
 
     def work():
         try:
@@ -423,12 +428,10 @@ def _in_worker(fn, args) -> int:
         try:
             finished.wait(0.05)
         except KeyboardInterrupt:
-            from ..study import STOP
-
-            if args.command != "study" or STOP.is_set():
+            if args.command != "study" or stop.is_set():
                 raise
             # a study stops after its running batch, which is then written: nothing is lost
-            STOP.set()
+            stop.set()
             print("jaxgear study: interrupted: stopping after the running batch"
                   " (Ctrl-C again to stop at once)", file=sys.stderr, flush=True)
     if "error" in box:

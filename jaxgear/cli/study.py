@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import threading
 from pathlib import Path
 
 from .._errors import ParameterError
@@ -76,7 +77,6 @@ def cmd_study(args) -> int:
                              " (or did you mean `jaxgear study report STORE`?)")
     if args.threshold is not None:
         raise ParameterError("--threshold goes with `jaxgear study report`")
-    from ..study import STOP
     from ..study.runner import EXECUTOR_NONE, run_study
     from ..study.spec import read_spec
 
@@ -87,8 +87,10 @@ def cmd_study(args) -> int:
     if args.jobs is not None and (args.jobs < 1 or args.dask):
         raise ParameterError(f"--jobs {args.jobs}: " + ("goes with the local executor, not --dask" if args.dask
                                                         else "must be >= 1"))
-    STOP.clear()
-    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress())
+    # the run's stop event: the one the console script's first Ctrl-C sets (jaxgear.cli.app), else its own
+    stop = getattr(args, "stop_event", None) or threading.Event()
+    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress(),
+                    stop=stop)
     if run.executor == EXECUTOR_NONE:           # --resume of a finished store: nothing computed or written
         if args.json:
             print(json.dumps({"store": run.store, "designs": run.designs, "done_before": run.done_before,

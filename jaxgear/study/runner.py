@@ -33,11 +33,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._errors import ParameterError
+from . import _DEFAULT_STOP
 from .batch import design_folds, design_train, objective_batch, sweep_batch
 from .sampling import sample_designs
 from .spec import StudySpec
-
-from . import STOP  # noqa: E402  (set by the command line's first Ctrl-C)
 
 #: :attr:`StudyRun.executor` of a resume that found every batch complete (nothing ran).
 EXECUTOR_NONE = "none: the store is complete"
@@ -54,7 +53,7 @@ class StudyRun:
         computed: designs computed by this run.
         batches: batches computed by this run.
         seconds: wall time of the computing (s).
-        stopped: True when it stopped early (:data:`STOP`), the store complete up to
+        stopped: True when it stopped early (its ``stop`` event), the store complete up to
             the last finished batch.
         executor: "local, N threads", "dask ADDRESS", or :data:`EXECUTOR_NONE` when a
             resume found every batch complete.
@@ -236,8 +235,9 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
             batch keeps about one core busy); default the number of cores.
         progress: callable(done, total, seconds) after each batch: designs complete in
             the store, designs in the study, seconds since this run started.
-        stop: an event; when set, the run ends after the running batches, which are
-            written (default :data:`STOP`).
+        stop: the run's own event (:class:`threading.Event`); when set, the run ends after
+            the running batches, which are written (the command line sets it at the first
+            Ctrl-C). Default: the deprecated ``jaxgear.study.STOP``, for code that sets it.
         on_batch: callable(k, done, total), called in the thread that called
             ``run_study``: with ``k = None`` once the store is in place (created, or
             reopened by ``resume``) and before any batch is written, then with the batch
@@ -256,7 +256,7 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
     from . import store as st
     from ..model.graph import as_train
 
-    stop = STOP if stop is None else stop
+    stop = _DEFAULT_STOP if stop is None else stop
     values = sample_designs(spec)
     check_designs(spec, values)
     windows = study_windows(spec, values)
