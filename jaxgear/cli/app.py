@@ -213,7 +213,7 @@ def cmd_sweep(args) -> int:
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
     if args.out:
         from ..output import csv_bytes, figure_bytes, write_all
-        from ..figures import _resonances
+        from ..figures import resonance_marks
         from ..plotting import sweep_figure
 
         cols = {"rpm": rpm}
@@ -237,7 +237,7 @@ def cmd_sweep(args) -> int:
         styles = dict(zip(("up", "down"), updown_style("C0")))
         curves = [(lab, br, styles[lab]) for lab, br in res.branches.items()]
         ze = float(np.asarray(system.motor.ze))
-        fig = sweep_figure(curves, _resonances(system, ze, (rpm[0], rpm[-1])),
+        fig = sweep_figure(curves, resonance_marks(system, ze, (rpm[0], rpm[-1])),
                            f"{model.name}, {backlash_label(model)}, {train_label(args, system)}"
                            + (", LTCA excitation" if args.excitation == "ltca" else "")
                            + f": {float(np.asarray(system.motor.torque)):g} Nm,"
@@ -259,8 +259,9 @@ def cmd_reproduce(args) -> int:
     names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
     summary = {}
     written = []
+    runner = figures.FigureRunner()             # its cache: each distinct case of these figures runs once
     for name in names:
-        run = run_transient_figure if name in TRANSIENT_FIGURES else figures.run_figure
+        run = run_transient_figure if name in TRANSIENT_FIGURES else runner.run_figure
         figs, summ = run(name, progress=progress_bar(name, unit=" speeds"))
         written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
         summary[name] = summ
