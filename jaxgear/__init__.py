@@ -168,19 +168,24 @@ _EXPORTS = {
     "locate_fold": ".analysis.folds:locate_fold",
     "FoldCurve": ".analysis.folds:FoldCurve",
     "fold_curve": ".analysis.folds:fold_curve",
-    # design studies (the "study" extra: xarray, zarr, scipy, SALib)
+    # design studies (the "study" extra: xarray, zarr, scipy, SALib). Every name says
+    # "study": a verb first for what acts (read, parse, sample, run, open, write), the
+    # result's name for what a study yields (summaries, Sobol indices, report, figures)
     "StudySpec": ".study.spec:StudySpec",
     "read_study_spec": ".study.spec:read_spec",
     "parse_study_spec": ".study.spec:parse_spec",
-    "sample_designs": ".study.sampling:sample_designs",
+    "sample_study_designs": ".study.sampling:sample_designs",
     "run_study": ".study.runner:run_study",
     "StudyRun": ".study.runner:StudyRun",
     "open_study": ".study.store:open_store",
-    "study_summaries": ".study.report:summaries",
-    "sobol_indices": ".study.report:sobol_indices",
-    "study_report": ".study.report:report",
-    "study_figures": ".study.report:figures",
-    "write_study_report": ".study.report:write_report",
+    "study_summaries": ".study.summaries:summaries",
+    "study_sobol_indices": ".study.sensitivities:sobol_indices",
+    # the old name of study_sobol_indices, still cited by README.md: it moves to
+    # _DEPRECATED once the README cites the new one (tests/test_startup.py checks the citations)
+    "sobol_indices": ".study.sensitivities:sobol_indices",
+    "study_report": ".study.numbers:report",
+    "study_figures": ".study._figures:figures",
+    "write_study_report": ".study.report_files:write_report",
     # modules
     "config": ".config",
 }
@@ -192,7 +197,10 @@ _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "out
 # Old public name -> its new name: renamed for clarity, still reachable under the old one
 # with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
 # name its line in _EXPORTS and move the old one here.
-_DEPRECATED: dict[str, str] = {}
+_DEPRECATED: dict[str, str] = {
+    # design studies: every study name says "study"
+    "sample_designs": "sample_study_designs",
+}
 
 __all__ = sorted(_EXPORTS)
 
