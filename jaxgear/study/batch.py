@@ -22,7 +22,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import SolverError
+from ..analysis.continuation import continue_orbits, periodic_orbit
 from ..analysis.metrics import GRAZING_DEPTH
+from ..analysis.periodic import excitation_only
+from ..analysis.shooting import shooting
 from ..analysis.sweep import Windows, _advance, _measure, sweep_table
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import GearTrainModel, static_equilibrium
@@ -167,10 +170,6 @@ def design_folds(train, model: GearTrainModel, band, *, max_folds: int = 4, marc
     the number found (-1 when the continuation failed: a :class:`SolverError`; the sweep
     of that design is kept).
     """
-    from ..analysis.continuation import continue_orbits, periodic_orbit
-    from ..analysis.periodic import excitation_only
-    from ..analysis.shooting import shooting
-
     out = np.full(max_folds, np.nan)
     lo, hi = float(band[0]), float(band[1])
     try:

@@ -28,12 +28,20 @@ import json
 import os
 import threading
 import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from .. import __version__
 from .._errors import ParameterError
+from ..analysis.sensitivity import make_objective
+from ..analysis.sweep import Windows, choose_windows
+from ..model.graph import as_train
+from ..output import WRITING
 from . import _DEFAULT_STOP
+from . import store as st
 from .batch import design_folds, design_train, objective_batch, sweep_batch
 from .sampling import sample_designs
 from .spec import StudySpec
@@ -94,8 +102,6 @@ def study_windows(spec: StudySpec, values):
     """The windows of every design: :func:`jaxgear.choose_windows` of the base train
     and of the two corners of the sampled box (each parameter at its smallest, at its
     largest value), the longest settle and start windows of the three."""
-    from ..analysis.sweep import Windows, choose_windows
-
     cands = [spec.base] + [design_train(spec.base, spec.names, row, _factors(spec)) for row in _corners(values)]
     ws = [choose_windows(t, spec.rpm, steps_per_cycle=spec.steps_per_cycle, measure_revs=spec.measure_revs)
           for t in cands]
@@ -123,8 +129,6 @@ def check_designs(spec: StudySpec, values) -> None:
 
 
 def _attrs(spec: StudySpec, windows) -> dict:
-    from .. import __version__
-
     return {
         "title": spec.title,
         "spec": json.dumps(spec.raw, sort_keys=True, default=str),
@@ -155,8 +159,6 @@ class _Evaluator:
 
     def objective(self):
         if self._objective is None and self.spec.objective is not None:
-            from ..analysis.sensitivity import make_objective
-
             o = self.spec.objective
             self._objective = make_objective(o["kind"], self.spec.base, rpm=self.spec.rpm,
                                              coordinate=o["coordinate"], branch=o["branch"])
@@ -196,7 +198,7 @@ def _dask_batch(spec, windows, values):
 
 def _client(address):
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster  # lazy: dask (the dask extra)
     except ImportError:
         raise ParameterError(f'--dask {address}: needs dask.distributed: pip install "jaxgear[dask]"') from None
     if address.startswith("local:"):
@@ -206,8 +208,6 @@ def _client(address):
             n = 0
         if n < 1:
             raise ParameterError(f"--dask {address!r}: write local:N with N >= 1 worker processes")
-        import os
-
         # one XLA thread per worker process: the workers, not XLA, share the cores (in the
         # workers' environment only: this process and what it starts later keep their own)
         flags = os.environ.get("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
@@ -253,9 +253,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         writes nothing (``computed`` 0, ``executor`` "none: the store is complete"), and
         calls neither ``progress`` nor ``on_batch``.
     """
-    from . import store as st
-    from ..model.graph import as_train
-
     stop = _DEFAULT_STOP if stop is None else stop
     values = sample_designs(spec)
     check_designs(spec, values)
@@ -263,8 +260,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
     attrs = _attrs(spec, windows)
     n, b = values.shape[0], spec.batch
     n_batches = -(-n // b)
-    from pathlib import Path
-
     path = Path(store)
     if resume and path.exists():
         st.check_same_study(path, attrs)
@@ -292,8 +287,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
 
     def finish(k, result):
         nonlocal complete
-        from ..output import WRITING
-
         out, value, grad = result
         folds = out.pop("folds", None)
         with WRITING:                                   # an interrupt waits for the batch's write
@@ -308,8 +301,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
     computed_batches = 0
     stopped = False
     if dask is None:
-        from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-
         jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
         evaluate = _Evaluator(spec, windows)
         evaluate.objective()                     # built once, before the threads share it
@@ -343,7 +334,7 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         client, cluster = _client(dask)
         executor = "dask " + (dask if cluster is None else f"{dask} ({client.scheduler.address})")
         try:
-            from dask.distributed import as_completed
+            from dask.distributed import as_completed  # lazy: dask (the dask extra)
 
             workers = max(1, len(client.scheduler_info().get("workers", {})))
             queue = list(todo)

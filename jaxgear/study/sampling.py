@@ -25,11 +25,11 @@ def unit_samples(spec: StudySpec) -> np.ndarray:
     if spec.method == "mc":
         return np.random.default_rng(spec.seed).random((spec.samples, p))
     if spec.method == "lhs":
-        from scipy.stats import qmc
+        from scipy.stats import qmc  # lazy: scipy (the study extra)
 
         return qmc.LatinHypercube(d=p, seed=spec.seed).random(spec.samples)
     if spec.method == "sobol":
-        from SALib.sample import sobol
+        from SALib.sample import sobol  # lazy: SALib (the study extra)
 
         problem = {"num_vars": p, "names": spec.names, "bounds": [[0.0, 1.0]] * p}
         return sobol.sample(problem, spec.samples, calc_second_order=spec.second_order,
@@ -39,7 +39,7 @@ def unit_samples(spec: StudySpec) -> np.ndarray:
 
 def ppf(v: Variable, u) -> np.ndarray:
     """The values of ``v`` at the probabilities ``u`` (inverse CDF, SI units)."""
-    from scipy import stats
+    from scipy import stats  # lazy: scipy (the study extra)
 
     a, u = v.args, np.asarray(u, float)
     if v.dist == "uniform":

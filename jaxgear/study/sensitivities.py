@@ -37,7 +37,7 @@ def sobol_indices(ds, output, *, num_resamples: int = 100, conf_level: float = 0
     Returns ``{name: {"S1", "S1_conf", "ST", "ST_conf"}}`` (dimensionless; conf: half-width
     of the ``conf_level`` interval).
     """
-    from SALib.analyze import sobol as salib_sobol  # lazy: SALib
+    from SALib.analyze import sobol as salib_sobol  # lazy: SALib (the study extra)
 
     s = sampling(ds)
     if s.get("method") != "sobol":
@@ -128,7 +128,7 @@ def rank_correlations(ds, output) -> dict:
     """Spearman rank correlation of ``output`` (one value per complete design, in order)
     with each parameter (:func:`scipy.stats.spearmanr`); NaN outputs are left out, and a
     parameter that does not vary gives NaN. Returns ``{name: rho}``."""
-    from scipy.stats import spearmanr  # lazy: scipy
+    from scipy.stats import spearmanr  # lazy: scipy (the study extra)
 
     dc = complete_designs(ds)
     y = _output_vector(dc, output)

@@ -48,6 +48,7 @@ name: ``mesh.*.delta.*`` is every loaded-TE harmonic amplitude of every mesh); i
 
 from __future__ import annotations
 
+import difflib
 import fnmatch
 import hashlib
 import json
@@ -59,6 +60,14 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import ParameterError
+from .. import config as cfg
+from ..analysis.sensitivity import OBJECTIVES
+from ..examples import example_toml
+from ..model.equations import make_model
+from ..model.graph import as_train
+from ..model.paths import _lookup, _paths, get_value, parameter_names, resolve_name
+from ..model.presets import DAMPING, paper_train
+from ..speeds import parse_rpm
 
 METHODS = ("mc", "lhs", "sobol", "grid")
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "lognormal", "levels")
@@ -185,8 +194,6 @@ class StudySpec:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def make_model(self):
-        from ..model.equations import make_model
-
         return make_model(self.model, self.backlash, width=self.width)
 
 
@@ -212,8 +219,6 @@ def _check_keys(tbl, allowed, where):
         _fail(where, f"must be a table, got {tbl!r}")
     unknown = sorted(set(tbl) - set(allowed))
     if unknown:
-        import difflib
-
         hints = [difflib.get_close_matches(k, list(allowed), n=1) for k in unknown]
         said = ", ".join(f"{k!r}" + (f" (did you mean {h[0]!r}?)" if h else "") for k, h in zip(unknown, hints))
         _fail(where, f"unknown key {said}; known: {', '.join(sorted(allowed))}")
@@ -238,9 +243,6 @@ def _number(tbl, key, where, *, positive=False, integer=False, default=None):
 
 def _base(tbl, where, root):
     """(train, title, source text) of the [base] table."""
-    from .. import config as cfg
-    from ..model.presets import DAMPING, paper_train
-
     _check_keys(tbl, _SECTIONS["base"], where)
     kinds = [k for k in ("train", "config", "example") if k in tbl]
     if len(kinds) > 1:
@@ -265,8 +267,6 @@ def _base(tbl, where, root):
             title = f"config {path.name}"
             system = cfg.read_config(path)
         else:
-            from ..examples import example_toml
-
             try:
                 text = example_toml(tbl["example"])
             except ParameterError as err:
@@ -283,8 +283,6 @@ def _base(tbl, where, root):
 
 
 def _targets(train, patterns, where):
-    from ..model.paths import parameter_names, resolve_name
-
     if not isinstance(patterns, list) or not patterns or not all(isinstance(p, str) for p in patterns):
         _fail(where, f"scales = {patterns!r}: must be a non-empty list of parameter names")
     names = list(parameter_names(train))
@@ -305,14 +303,10 @@ def _targets(train, patterns, where):
 
 
 def _check_of(train, dotted):
-    from ..model.paths import _lookup, _paths
-
     return _lookup(_paths(train), dotted)[1].check
 
 
 def _variable(name, tbl, train, where) -> Variable:
-    from ..model.paths import _lookup, _paths, get_value
-
     if not isinstance(tbl, dict):
         _fail(where, f"must be a table such as {{ dist = \"uniform\", low = ..., high = ... }}, got {tbl!r}")
     dist = tbl.get("dist", "levels" if "levels" in tbl else None)
@@ -320,8 +314,6 @@ def _variable(name, tbl, train, where) -> Variable:
         _fail(where, f"dist = {dist!r}: choose {', '.join(DISTRIBUTIONS)}")
     _check_keys(tbl, _DIST_KEYS[dist] | {"dist", "scales"}, where)
     if "scales" in tbl:
-        from ..model.paths import parameter_names
-
         if name in parameter_names(train):
             _fail(where, f"a factor (scales = ...) needs a name of its own, not the parameter {name!r}")
         targets = _targets(train, tbl["scales"], where)
@@ -414,10 +406,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         where: how errors name it (the file's path).
         root: folder that a relative ``[base] config`` path is relative to.
     """
-    from .. import config as cfg
-    from ..speeds import parse_rpm
-    from ..model.graph import as_train
-
     if not isinstance(raw, dict):
         _fail(where, "must be a table")
     _check_keys(raw, _SECTIONS, where)
@@ -469,8 +457,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
                      f" {rpm[0]:g}-{rpm[-1]:g} rev/min")
     objective = None
     if "objective" in an:
-        from ..analysis.sensitivity import OBJECTIVES
-
         ob, wo = an["objective"], f"{where} [analysis.objective]"
         _check_keys(ob, _OBJECTIVE_KEYS, wo)
         kind = ob.get("kind")
@@ -509,8 +495,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         _fail(f"{where} [vary]", "name at least one parameter to vary")
     variables = [_variable(name, tbl, train, f"{where} [vary] {name}") for name, tbl in vary.items()]
     dotted = {}
-    from ..model.paths import resolve_name
-
     for v in variables:
         for t in (v.targets or (resolve_name(train, v.name),)):
             if t in dotted:

@@ -46,7 +46,7 @@ METRICS = {
 
 def _xr():
     try:
-        import xarray as xr
+        import xarray as xr  # lazy: xarray (the study extra)
     except ImportError:                                  # pragma: no cover - the extra
         raise ParameterError('design studies need xarray and zarr: pip install "jaxgear[study]"') from None
     return xr
@@ -127,7 +127,7 @@ def open_store(path):
 def completed_batches(path, n_designs: int, batch: int) -> np.ndarray:
     """Which batches are complete (bool per batch), read chunk by chunk so that one
     damaged flag chunk counts as an incomplete batch instead of failing the read."""
-    import zarr
+    import zarr  # lazy: zarr (the study extra)
 
     arr = zarr.open_array(str(Path(path) / "complete"), mode="r", zarr_format=ZARR_FORMAT)
     n_batches = -(-n_designs // batch)
