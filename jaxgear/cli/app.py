@@ -20,12 +20,24 @@ import numpy as np
 from .. import config as cfg
 from .._errors import ParameterError, SolverError
 from .._progress import progress_bar
-from ..model.graph import mesh_labels
+from ..examples import example_names, example_toml
+from ..model.graph import as_train, mesh_labels
+from ..model.mechanics import is_grounded
+from ..model.params import Drivetrain
+from ..model.presets import DRIVELINE_FREQUENCY_HZ
+from ..output import WRITING, csv_bytes, figure_bytes, history_columns, write_all
 from ..speeds import parse_speed
+from . import transient as transient_cli
+from .campbell import add_campbell_command, cmd_sweep_linear
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, TRANSIENT_FIGURES, _common,
-                     _emit, _model_options, add_model_option, backlash_label, build_system, check_model_name,
-                     check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
+                     _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
+                     check_model_name, check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
                      progress_reaching, reached, train_label)
+from .ltca import add_excitation_options, add_ltca_command, apply_excitation, with_tooth_tables
+from .orbits import add_orbits_command
+from .sensitivity import add_sensitivity_command
+from .study import add_study_command
+from .transient import add_transient_command
 
 #: Exit status after Ctrl-C (128 + SIGINT), as a shell reports it.
 EXIT_INTERRUPTED = 130
@@ -35,10 +47,6 @@ EXIT_BROKEN_PIPE = 141
 # ---- commands ---------------------------------------------------------------------
 def cmd_config(args) -> int:
     """Write the drivetrain as TOML: graph form (default), the paper's form, or an example."""
-    from ..examples import example_toml
-    from ..model.params import Drivetrain
-    from .common import _with_damping
-
     source = None
     if args.example is not None:
         if args.config is not None or args.train is not None or args.torque is not None:
@@ -52,14 +60,10 @@ def cmd_config(args) -> int:
         if args.damping is not None:
             system = _with_damping(system, args.damping)
         system = cfg.apply_overrides(system, args.overrides)
-        from .ltca import apply_excitation
-
         system = apply_excitation(system, args)
     else:
         system = build_system(args)
         if args.config is None:
-            from ..model.presets import DRIVELINE_FREQUENCY_HZ
-
             source = {"train": args.train or "A",
                       "torque_nm": 200.0 if args.torque is None else args.torque,
                       "damping": args.damping or "steady"}
@@ -78,21 +82,16 @@ def cmd_config(args) -> int:
         tables = getattr(args, "ltca_tooth", None)
         if tables:
             # the contact model's geometry and calibration travel with the computed series
-            from ..model.graph import as_train
-            from .ltca import with_tooth_tables
-
             system = with_tooth_tables(as_train(system), tables)
         sys.stdout.write(cfg.graph_to_toml(system, source))
     return 0
 
 
 def cmd_modes(args) -> int:
-    from ..analysis.modes import modes
+    from ..analysis.modes import modes  # lazy: a fast jaxgear --help
 
     check_out_dir(args.out)
     system = build_system(args)
-    from ..model.mechanics import is_grounded
-
     dof = 3 if is_grounded(system, linear_dof(args.model)) else 2
     m = modes(system, dof)
     d = m.to_dict()
@@ -107,8 +106,7 @@ def cmd_modes(args) -> int:
         for i, s in enumerate(d["body_shapes"]):
             lines.append(f"  {i + 1:4d}  [" + ", ".join(f"{v:.4g}" for v in s) + "]")
     if args.out:
-        from ..output import figure_bytes, write_all
-        from ..plotting import mode_shapes_figure
+        from ..plotting import mode_shapes_figure  # lazy: matplotlib
 
         fig = mode_shapes_figure(m, f"{'general' if dof == 3 else 'drive-mode'} model modes, {len(m.bodies)} bodies: {float(np.asarray(system.motor.torque)):g} N m")
         paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
@@ -119,9 +117,9 @@ def cmd_modes(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from ..analysis.metrics import steady_metrics
-    from ..model.equations import make_model
-    from ..analysis.simulate import simulate
+    from ..analysis.metrics import steady_metrics  # lazy: a fast jaxgear --help
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.simulate import simulate  # lazy: diffrax
 
     check_out_dir(args.out)
     rpm = parse_speed(args.rpm)
@@ -148,8 +146,7 @@ def cmd_simulate(args) -> int:
         row("max |F|/Fbar", "max_force_ratio", ".3f"), row("separated frac.", "separated_fraction", ".4f"),
         f"  {'motion':16s}= " + ", ".join(m["motion"])])
     if args.out:
-        from ..output import csv_bytes, figure_bytes, history_columns, write_all
-        from ..plotting import time_history_figure
+        from ..plotting import time_history_figure  # lazy: matplotlib
 
         cols = history_columns(hist, hist.contact_state)
         fig = time_history_figure(hist, f"{what}, {rpm:g} rpm"
@@ -164,12 +161,10 @@ def cmd_simulate(args) -> int:
 
 def cmd_sweep(args) -> int:
     if args.method == "linear":
-        from .campbell import cmd_sweep_linear
-
         return cmd_sweep_linear(args)
-    from ..model.equations import make_model
-    from ..analysis.metrics import MOTION_NAMES
-    from ..analysis.sweep import choose_windows, coexistence, sweep_continuation
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.metrics import MOTION_NAMES  # lazy: a fast jaxgear --help
+    from ..analysis.sweep import choose_windows, coexistence, sweep_continuation  # lazy: a fast jaxgear --help
 
     check_out_dir(args.out)
     rpm = parse_rpm(args.rpm)
@@ -212,9 +207,8 @@ def cmd_sweep(args) -> int:
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
     if args.out:
-        from ..output import csv_bytes, figure_bytes, write_all
-        from ..figures import resonance_marks
-        from ..plotting import sweep_figure
+        from ..figures import resonance_marks  # lazy: a fast jaxgear --help
+        from ..plotting import sweep_figure  # lazy: matplotlib
 
         cols = {"rpm": rpm}
         curves = []
@@ -232,7 +226,7 @@ def cmd_sweep(args) -> int:
                 cols[f"{lab}_{col('force_rms')[j]}_n"] = br.force_rms[:, j]
             for i, name in enumerate(br.names[nm:]):
                 cols[f"{lab}_torque_rms_{name}_nm"] = br.torque_rms[:, i]
-        from ..plotting import updown_style
+        from ..plotting import updown_style  # lazy: matplotlib
 
         styles = dict(zip(("up", "down"), updown_style("C0")))
         curves = [(lab, br, styles[lab]) for lab, br in res.branches.items()]
@@ -250,10 +244,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from .. import figures
-    from ..output import figure_bytes, write_all
-
-    from .transient import run_transient_figure
+    from .. import figures  # lazy: a fast jaxgear --help
 
     check_out_dir(args.out)
     names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
@@ -261,7 +252,7 @@ def cmd_reproduce(args) -> int:
     written = []
     runner = figures.FigureRunner()             # its cache: each distinct case of these figures runs once
     for name in names:
-        run = run_transient_figure if name in TRANSIENT_FIGURES else runner.run_figure
+        run = transient_cli.run_transient_figure if name in TRANSIENT_FIGURES else runner.run_figure
         figs, summ = run(name, progress=progress_bar(name, unit=" speeds"))
         written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
         summary[name] = summ
@@ -273,18 +264,9 @@ def cmd_reproduce(args) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .campbell import add_campbell_command
-    from .ltca import add_excitation_options, add_ltca_command
-    from .orbits import add_orbits_command
-    from .study import add_study_command
-    from .sensitivity import add_sensitivity_command
-    from .transient import add_transient_command
-
     p = argparse.ArgumentParser(prog="jaxgear", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
-
-    from ..examples import example_names
 
     c = sub.add_parser("config", help="write the drivetrain as an editable TOML file")
     _common(c)
@@ -450,8 +432,6 @@ def _interrupted(command: str, console: bool) -> int:
         pass
     if not console:
         return EXIT_INTERRUPTED
-    from ..output import WRITING
-
     WRITING.acquire(timeout=60)        # let a set of files being written finish
     os._exit(EXIT_INTERRUPTED)
 

@@ -24,8 +24,14 @@ import time
 
 import numpy as np
 
+from .. import speeds
 from .._errors import ParameterError, SolverError
 from .._progress import ProgressBar, is_terminal, progress_bar
+from .._runtime import compile_seconds
+from ..model.graph import as_train
+from ..output import csv_bytes, figure_bytes, write_all
+from . import common as cli
+from .common import _model_options, backlash_label, train_label
 
 #: --excitation choices (:func:`jaxgear.analysis.periodic.excitation_only`).
 EXCITATION_CHOICES = ("all", "ripple", "mesh")
@@ -77,8 +83,6 @@ curve is null."""
 
 def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
     """Add ``orbits`` to ``subparsers``; ``common(parser)`` adds the drivetrain options."""
-    from .common import _model_options
-
     c = subparsers.add_parser(
         "orbits", help="periodic orbits continued over speed or a parameter: stability, folds,"
                        " bifurcations (shooting or harmonic balance)",
@@ -129,27 +133,21 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
 
 # ---- option parsing (every check before any computation) ------------------------------------
 def _float(option, text, part, what):
-    from ..speeds import number
-
-    return number(text, part, what, option=option, unit="")
+    return speeds.number(text, part, what, option=option, unit="")
 
 
 def parse_span(option: str, text, *, speed: bool = False):
     """``"A:B"`` to (A, B), finite, A != B; speeds also > 0 and within the speed limit."""
-    from ..speeds import parse_span as span
-
-    return span(text, option, speed=speed)
+    return speeds.parse_span(text, option, speed=speed)
 
 
 def parse_speed(text) -> float:
     """One speed (rev/min) for ``--rpm`` when the continuation is in another parameter."""
-    from ..speeds import parse_speed as one
-
     text = "" if text is None else str(text)
     if ":" in text or "," in text:
         raise ParameterError(f"--rpm {text!r}: continuing in another parameter than rpm, --rpm is one"
                              " speed (rev/min), e.g. --rpm 7000; the range is --range A:B")
-    return one(text, "--rpm")
+    return speeds.parse_speed(text, "--rpm")
 
 
 def parse_fold_curve(text):
@@ -201,7 +199,7 @@ def parse_names(option: str, text) -> list:
 def resolve_parameter(train, option: str, name: str) -> str:
     """The library's name of parameter ``name`` on ``train`` (a dotted name); ParameterError
     naming ``option`` if the train has no such parameter."""
-    from ..model.paths import get_value, resolve_name
+    from ..model.paths import get_value, resolve_name  # lazy: a fast jaxgear --help
 
     try:
         dotted = resolve_name(train, name)
@@ -213,7 +211,7 @@ def resolve_parameter(train, option: str, name: str) -> str:
 
 def _check_settable(train, option, text, dotted, values):
     """Each value of a range can be set (positive where physical, ...): checked before any work."""
-    from ..model.paths import set_value
+    from ..model.paths import set_value  # lazy: a fast jaxgear --help
 
     for v in values:
         try:
@@ -254,11 +252,9 @@ def _num(x):
 # ---- the command ------------------------------------------------------------------------------
 def cmd_orbits(args) -> int:
     """``jaxgear orbits``: continue the periodic orbits, report the branch, ``--json``, ``--out``."""
-    from .._runtime import compile_seconds
-    from ..analysis.periodic import SPEED, excitation_only, excited_orders
-    from ..analysis.response import frequency_response
-    from ..model.equations import make_model
-    from . import common as cli
+    from ..analysis.periodic import SPEED, excitation_only, excited_orders  # lazy: a fast jaxgear --help
+    from ..analysis.response import frequency_response  # lazy: a fast jaxgear --help
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
 
     cli.check_out_dir(args.out)
     # -- the range and the parameter
@@ -352,7 +348,7 @@ def cmd_orbits(args) -> int:
     folds = [f for br in response.branches for f in br.folds()]
     gradients = None
     if gradient_params is not None:
-        from ..analysis.folds import fold_gradient
+        from ..analysis.folds import fold_gradient  # lazy: a fast jaxgear --help
 
         gradients = []
         for f in folds:
@@ -372,7 +368,6 @@ def cmd_orbits(args) -> int:
             sweep, sweep_s = _overlay_sweep(train, model, start, stop, args.sweep_points)
             lines.append(f"  overlay sweep (up and down, {args.sweep_points} speeds): {sweep_s:.2f} s")
         files = output_files(args, system, model, response, name, curve, payload, sweep)
-        from ..output import write_all
 
         lines.append("wrote " + ", ".join(write_all(args.out, files)))
     cli._emit(args, payload, "\n".join(lines))
@@ -383,11 +378,11 @@ def _problem(args, train, model, parameter, speed, rpm_min):
     """The periodic problem; its RK4 steps raised as the sweeps raise theirs where a stiff mode
     (a planet mode) needs it at ``rpm_min``, the lowest speed of the run."""
     if args.method == "hbm":
-        from ..analysis.hbm import harmonic_balance
+        from ..analysis.hbm import harmonic_balance  # lazy: a fast jaxgear --help
 
         return harmonic_balance(train, model, parameter=parameter, rpm=speed,
                                 steps_per_cycle=args.steps_per_cycle, rpm_min=rpm_min)
-    from ..analysis.shooting import shooting
+    from ..analysis.shooting import shooting  # lazy: a fast jaxgear --help
 
     return shooting(train, model, parameter=parameter, rpm=speed, steps_per_cycle=args.steps_per_cycle,
                     rpm_min=rpm_min)
@@ -406,7 +401,7 @@ class _Curve:
 def _fold_curve(problem, folds, user_name, param, values):
     if not folds:
         return _Curve(user_name, values)
-    from ..analysis.folds import fold_curve
+    from ..analysis.folds import fold_curve  # lazy: a fast jaxgear --help
 
     curve = fold_curve(problem, folds, param, values)
     out = _Curve(user_name, curve.values)          # labelled with the name given
@@ -418,7 +413,7 @@ def _fold_curve(problem, folds, user_name, param, values):
 
 def _overlay_sweep(train, model, start, stop, points):
     """Up and down sweep of the band (rpm), for the markers of branch.png; (SweepResult, seconds)."""
-    from ..analysis.sweep import sweep_continuation
+    from ..analysis.sweep import sweep_continuation  # lazy: a fast jaxgear --help
 
     t0 = time.perf_counter()
     grid = np.linspace(min(start, stop), max(start, stop), int(points))
@@ -455,8 +450,6 @@ def orbits_payload(response, key, gradients, curve, timing) -> dict:
 
 
 def _what(args, system, model, problem):
-    from .common import backlash_label, train_label
-
     ripple = float(np.ravel(np.asarray(system.motor.effective_ripple))[0])
     ze = float(np.asarray(system.motor.ze))
     if args.method == "shooting":
@@ -535,10 +528,7 @@ def branch_columns(response, key, n_mesh) -> dict:
 
 def output_files(args, system, model, response, key, curve, payload, sweep) -> dict:
     """{name: bytes} of ``--out``."""
-    from .._plot_orbits import branch_figure, fold_curve_figure, multipliers_figure
-    from ..model.graph import as_train
-    from ..output import csv_bytes, figure_bytes
-    from .common import backlash_label, train_label
+    from .._plot_orbits import branch_figure, fold_curve_figure, multipliers_figure  # lazy: matplotlib
 
     n_mesh = len(as_train(system).meshes)
     ripple = float(np.ravel(np.asarray(system.motor.effective_ripple))[0])

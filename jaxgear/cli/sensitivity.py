@@ -24,7 +24,12 @@ import numpy as np
 
 from .._errors import ParameterError
 from .._progress import progress_bar
-from .common import RIPPLE_HELP, ZE_HELP, add_model_option
+from ..model.graph import GearTrain
+from ..output import figure_bytes, write_all
+from ..speeds import parse_speed
+from . import common as cli
+from .common import RIPPLE_HELP, ZE_HELP, add_model_option, check_out_dir, with_ltca_report
+from .ltca import modifications_from_args, solver_from_args
 
 #: The finite-difference reference of a parameter is negligible, and the AD/FD comparison
 #: absolute, where its elasticity is below this: ``|p dJ/dp| <= FD_NEGLIGIBLE |J|``
@@ -86,19 +91,16 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
 
 
 def _build(args):
-    from . import common as cli
-    from ..analysis.design import check_names, get_params
-    from ..model.equations import make_model
-    from ..analysis.sensitivity import GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective
-    from ..speeds import parse_speed
+    from ..analysis.design import check_names, get_params  # lazy: a fast jaxgear --help
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.sensitivity import (  # lazy: a fast jaxgear --help
+        GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective)
 
     rpm = cli.parse_rpm(args.rpm)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     design = None
     if getattr(args, "excitation", "tables") != "tables":
-        from .ltca import modifications_from_args, solver_from_args
-        from ..analysis.design import ContactDesign, GraphContactDesign
-        from ..model.graph import GearTrain
+        from ..analysis.design import ContactDesign, GraphContactDesign  # lazy: a fast jaxgear --help
 
         solver = solver_from_args(args)
         if isinstance(system, GearTrain):       # every mesh from its [mesh.tooth] table
@@ -111,7 +113,7 @@ def _build(args):
         for n in names:
             design.get(system, n)
     else:
-        from ..analysis.design import is_modification
+        from ..analysis.design import is_modification  # lazy: a fast jaxgear --help
 
         contact = [n.strip() for n in args.wrt.split(",") if is_modification(n.strip())]
         if contact:
@@ -141,7 +143,7 @@ def _build(args):
     if at is not None and args.objective != "rms":
         raise ParameterError(f"--at {at!r}: only --objective rms is at one speed")
     if args.check_fd:                   # a step a modification cannot take: refused before any run
-        from ..analysis.sensitivity import check_finite_difference_steps
+        from ..analysis.sensitivity import check_finite_difference_steps  # lazy: a fast jaxgear --help
 
         check_finite_difference_steps(system, names, design=design)
     windows = gradient_windows(system, rpm, steps_per_cycle=spc, measure_revs=args.measure_revs)
@@ -159,8 +161,9 @@ def _status(text: str) -> None:
 
 def run_sensitivity(args) -> dict:
     """The payload of ``jaxgear sensitivity`` (a dict ready for JSON)."""
-    from ..analysis.design import get_param
-    from ..analysis.sensitivity import elasticities, exact_is_smooth, finite_differences, value_and_gradient
+    from ..analysis.design import get_param  # lazy: a fast jaxgear --help
+    from ..analysis.sensitivity import (  # lazy: a fast jaxgear --help
+        elasticities, exact_is_smooth, finite_differences, value_and_gradient)
 
     system, model, objective, names, rpm, design = _build(args)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
@@ -197,14 +200,14 @@ def parameter_unit(name: str, system=None) -> str:
     """SI unit of a ``--wrt`` parameter ("-" if none): the design table's, the
     modifications' (m), or a dotted graph name's on ``system`` (the unit
     ``jaxgear config --names`` lists, :func:`jaxgear.model.paths.parameter_names`)."""
-    from ..analysis.design import PARAMETERS, is_modification
+    from ..analysis.design import PARAMETERS, is_modification  # lazy: a fast jaxgear --help
 
     if name in PARAMETERS:
         return PARAMETERS[name].unit
     if is_modification(name):
         return "m"
     if system is not None:
-        from ..model.paths import parameter_names, resolve_name
+        from ..model.paths import parameter_names, resolve_name  # lazy: a fast jaxgear --help
 
         try:
             return parameter_names(system)[resolve_name(system, name)][0]
@@ -271,7 +274,7 @@ def text_report(p: dict) -> str:
 
 def sensitivity_figure(p: dict):
     """The bar chart of a :func:`run_sensitivity` payload (:func:`jaxgear.plotting.sensitivity_figure`)."""
-    from ..plotting import sensitivity_figure as figure
+    from ..plotting import sensitivity_figure as figure  # lazy: matplotlib
 
     return figure(p)
 
@@ -279,16 +282,11 @@ def sensitivity_figure(p: dict):
 def cmd_sensitivity(args) -> int:
     """``jaxgear sensitivity``: print the objective, its gradient and elasticities (``--json``);
     ``--out`` writes them as JSON and a bar chart."""
-    from .common import check_out_dir
-
     check_out_dir(args.out)
-    from .common import with_ltca_report
 
     payload = with_ltca_report(args, run_sensitivity(args))
     lines = [json.dumps(payload) if args.json else text_report(payload)]
     if args.out:
-        from ..output import figure_bytes, write_all
-
         paths = write_all(args.out, {"sensitivity.json": json.dumps(payload, indent=1).encode(),
                                      "sensitivity.png": figure_bytes(sensitivity_figure(payload))})
         if not args.json:

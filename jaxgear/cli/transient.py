@@ -18,7 +18,11 @@ import json
 import numpy as np
 
 from .._errors import ParameterError
-from .common import RIPPLE_HELP, ZE_HELP
+from ..model.presets import paper_train
+from ..output import csv_bytes, figure_bytes, history_columns as output_history_columns, write_all
+from ..speeds import parse_speed
+from . import common as cli
+from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, with_ltca_report
 
 FIGURES = ("fig13", "fig14", "fig15")
 
@@ -65,8 +69,7 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
 
 
 def _system_and_scenario(args):
-    from . import common as cli
-    from ..analysis.transient import Scenario
+    from ..analysis.transient import Scenario  # lazy: diffrax
 
     torque = args.torque
     if args.config is None and torque is not None and torque < 0:
@@ -113,17 +116,15 @@ def metrics_text(m: dict, names=None, driveline: str | None = None) -> str:
 
 def history_columns(result) -> dict:
     """CSV columns of a transient history (SI units)."""
-    from ..analysis.transient import contact_states
-
-    from ..output import history_columns as columns
+    from ..analysis.transient import contact_states  # lazy: diffrax
 
     h = result.history
-    return columns(h, contact_states(h.relative, h.half_backlash))
+    return output_history_columns(h, contact_states(h.relative, h.half_backlash))
 
 
 def result_figures(result, title: str) -> dict:
     """{stem: Figure} of the three transient figures."""
-    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
+    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure  # lazy: matplotlib
 
     return {"displacements": displacement_figure(result, title),
             "forces": force_figure(result, title),
@@ -132,11 +133,8 @@ def result_figures(result, title: str) -> dict:
 
 def cmd_transient(args) -> int:
     """``jaxgear transient``: run a reversal, print metrics (``--json``), write ``--out``."""
-    from ..model.equations import make_model
-    from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics
-    from .common import check_out_dir
-
-    from ..speeds import parse_speed
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics  # lazy: diffrax
 
     check_out_dir(args.out)
     rpm = parse_speed(args.rpm)
@@ -159,12 +157,9 @@ def cmd_transient(args) -> int:
         if len(blocks) > 1:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
         text.append(metrics_text(r, res.history.names[:len(r["impacts"])], res.driveline))
-    from .common import with_ltca_report
 
     payload = with_ltca_report(args, payload)
     if args.out:
-        from ..output import csv_bytes, figure_bytes, write_all
-
         title = f"{rpm:g} rpm, {tq} N m"
         files = {"transient.csv": csv_bytes(history_columns(res))}
         files.update({f"transient_{k}.png": figure_bytes(f) for k, f in result_figures(res, title).items()})
@@ -179,16 +174,15 @@ def cmd_transient(args) -> int:
 
 # ---- the paper's figures -------------------------------------------------------------
 def _paper_system(case):
-    from ..analysis.transient import with_ripple
-    from ..model.presets import paper_train
+    from ..analysis.transient import with_ripple  # lazy: diffrax
 
     return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
 
 
 @functools.lru_cache(maxsize=1)
 def _fig13_result():
-    from ..model.equations import make_model
-    from ..analysis.transient import reversal, run_transient
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.transient import reversal, run_transient  # lazy: diffrax
 
     c = FIG13
     scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
@@ -196,8 +190,8 @@ def _fig13_result():
 
 
 def _fig15_result(progress=None):
-    from ..model.equations import make_model
-    from ..analysis.transient import scan_reversal_phase, steady_start
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.transient import scan_reversal_phase, steady_start  # lazy: diffrax
 
     c = FIG15
     system, model = _paper_system(c), make_model("3dof")
@@ -220,8 +214,8 @@ def run_transient_figure(name: str, progress=None):
     0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
     each reversal instant tried for fig15.
     """
-    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
-    from ..analysis.transient import JSON_KEYS, transient_metrics
+    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure  # lazy: matplotlib
+    from ..analysis.transient import JSON_KEYS, transient_metrics  # lazy: diffrax
 
     if name not in FIGURES:
         raise ParameterError(f"figure = {name!r}: choose one of {', '.join(FIGURES)}")
@@ -243,8 +237,6 @@ def run_transient_figure(name: str, progress=None):
 
 def reproduce_transient(name: str, out_dir, progress=None) -> list[str]:
     """Write ``{name}.png`` and ``{name}.json`` (the metrics) into ``out_dir``; return the paths."""
-    from ..output import figure_bytes, write_all
-
     figs, summary = run_transient_figure(name, progress)
     files = {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()}
     files[f"{name}.json"] = json.dumps(summary, indent=1).encode()
