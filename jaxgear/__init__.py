@@ -178,14 +178,17 @@ _EXPORTS = {
     "run_study": ".study.runner:run_study",
     "StudyRun": ".study.runner:StudyRun",
     "open_study": ".study.store:open_store",
-    "study_summaries": ".study.summaries:summaries",
-    "study_sobol_indices": ".study.sensitivities:sobol_indices",
-    # the old name of study_sobol_indices, still cited by README.md: it moves to
-    # _DEPRECATED once the README cites the new one (tests/test_startup.py checks the citations)
-    "sobol_indices": ".study.sensitivities:sobol_indices",
-    "study_report": ".study.numbers:report",
-    "study_figures": ".study._figures:figures",
-    "write_study_report": ".study.report_files:write_report",
+    "study_summaries": ".study.report:summaries",
+    "study_sobol_indices": ".study.report:sobol_indices",
+    # the old names of sample_study_designs and study_sobol_indices, still used by
+    # README.md, docs/study.md and notebooks/06 (tests/test_startup.py and
+    # tests/test_notebooks.py check those names are exported): they move to _DEPRECATED
+    # once those files use the new names
+    "sample_designs": ".study.sampling:sample_designs",
+    "sobol_indices": ".study.report:sobol_indices",
+    "study_report": ".study.report:report",
+    "study_figures": ".study.report:figures",
+    "write_study_report": ".study.report:write_report",
     # modules
     "config": ".config",
 }
@@ -197,10 +200,7 @@ _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "out
 # Old public name -> its new name: renamed for clarity, still reachable under the old one
 # with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
 # name its line in _EXPORTS and move the old one here.
-_DEPRECATED: dict[str, str] = {
-    # design studies: every study name says "study"
-    "sample_designs": "sample_study_designs",
-}
+_DEPRECATED: dict[str, str] = {}
 
 __all__ = sorted(_EXPORTS)
 
