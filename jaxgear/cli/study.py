@@ -77,8 +77,8 @@ def cmd_study(args) -> int:
                              " (or did you mean `jaxgear study report STORE`?)")
     if args.threshold is not None:
         raise ParameterError("--threshold goes with `jaxgear study report`")
-    from ..study.runner import EXECUTOR_NONE, run_study  # lazy: xarray, zarr (the study extra)
-    from ..study.spec import read_spec  # lazy: xarray, zarr (the study extra)
+    from ..study.runner import EXECUTOR_NONE, run_study  # lazy: a fast jaxgear --help
+    from ..study.spec import read_spec  # lazy: a fast jaxgear --help
 
     spec = read_spec(args.spec)
     out = Path(args.out) if args.out else Path(args.spec).with_suffix(".zarr")
@@ -127,8 +127,8 @@ def _cmd_report(args) -> int:
         raise ParameterError("--dask and --resume go with running a study, not its report")
     if args.threshold is not None and not args.threshold > 0:
         raise ParameterError(f"--threshold {args.threshold}: must be > 0 (um)")
-    from ..study import report as rp  # lazy: xarray, zarr (the study extra)
-    from ..study.store import open_store  # lazy: xarray, zarr (the study extra)
+    from ..study import report as rp  # lazy: xarray, matplotlib (the study extra)
+    from ..study.store import open_store  # lazy: a fast jaxgear --help
 
     ds = open_store(args.store)
     threshold = None if args.threshold is None else args.threshold * 1e-6
