@@ -16,7 +16,8 @@ import itertools
 
 import numpy as np
 
-from .spec import U_CLIP, StudySpec, Variable
+from .spec import StudySpec
+from .variables import U_CLIP, Variable
 
 
 def unit_samples(spec: StudySpec) -> np.ndarray:
