@@ -1,4 +1,5 @@
-"""The paper's figure runner: its parameter studies (Figs. 2-12) as data, and the runs that redraw them.
+"""The paper's figure runner: its studies (Figs. 2-12, and the transients of Figs. 13-15) as
+data, and the runs that redraw them.
 
 Each study lists its cases (train, torque, ripple, order, inertia scaling, model); a
 :class:`FigureRunner` runs their up/down sweeps with continuation, caches them (so that
@@ -14,6 +15,7 @@ from __future__ import annotations
 import equinox as eqx
 import numpy as np
 
+from ._errors import ParameterError
 from .analysis.metrics import MOTION_NAMES
 from .model.equations import make_model
 from .analysis.modes import modes
@@ -24,6 +26,18 @@ from .model.presets import INERTIAS, paper_train
 
 FIGURE_NAMES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10",
                 "fig11", "fig12")
+#: The drive-regen transients of Sec. 4 (3-DOF model, transient damping): Figs. 13 and 14
+#: draw one run, Fig. 15 scans the reversal instant.
+TRANSIENT_FIGURE_NAMES = ("fig13", "fig14", "fig15")
+
+#: Fig. 13/14 case (Sec. 4): train A, 200 / -200 N m, That = 0, 9000 rpm.
+FIG13 = dict(rpm=9000.0, torque=200.0, regen_torque=-200.0, ripple=0.0, t_star=0.05, duration=0.45)
+#: Fig. 15 case: 6800 rpm, That = 0.3, from the upper branch. The branch reached on
+#: the regen side depends on the phase of t*; the reproduction tries t* = 0.05 s plus
+#: k/8 of a ripple period, k = 0..7, and draws the first that lands on the lower
+#: branch (the paper's outcome); the JSON lists every phase tried.
+FIG15 = dict(rpm=6800.0, torque=200.0, regen_torque=-200.0, ripple=0.3, t_star=0.05, duration=0.65,
+             phases=8)
 
 BACKLASH = "exact"          # the backlash law of every study here (make_model's default)
 
@@ -53,6 +67,14 @@ def resonance_marks(system, ze, rpm_range, mesh=True):
 _resonances = resonance_marks          # the old private name (jaxgear.cli.app imported it)
 
 
+def transient_system(case):
+    """The paper's train A with its transient damping (Sec. 4) for a transient case
+    (:data:`FIG13`, :data:`FIG15`): torque (N m) and ripple That of ``case``."""
+    from .analysis.transient import with_ripple  # lazy: diffrax
+
+    return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
+
+
 def _curves(label, result, color, marks=("^", "v")):
     from .plotting import updown_style  # lazy: matplotlib
 
@@ -73,20 +95,23 @@ def _summary(result):
 
 
 class FigureRunner:
-    """Runs the paper's figure studies and owns the cache of their sweeps.
+    """Runs the paper's figure studies and owns the cache of their runs.
 
     One runner for a set of figures runs each distinct case (model, speed grid, window
-    cap, case parameters) once: ``jaxgear reproduce all`` makes one and draws every
-    figure through it. The module functions :func:`run_case` and :func:`run_figure`
-    use one default runner per process (:data:`DEFAULT_RUNNER`).
+    cap, case parameters) once, and the transient of Figs. 13 and 14 once: ``jaxgear
+    reproduce all`` makes one and draws every figure through it. The module functions
+    :func:`run_case` and :func:`run_figure` use one default runner per process
+    (:data:`DEFAULT_RUNNER`).
     """
 
     def __init__(self):
         self._sweeps: dict = {}
+        self._fig13 = None
 
     def clear(self) -> None:
-        """Forget every cached sweep."""
+        """Forget every cached run."""
         self._sweeps.clear()
+        self._fig13 = None
 
     def run_case(self, model="nti", rpm=(4000.0, 20000.0, 100.0), progress=None, max_measure_revs=8.0,
                  **case):
@@ -117,8 +142,11 @@ class FigureRunner:
 
         run_case = self.run_case
 
+        if name in TRANSIENT_FIGURE_NAMES:
+            return self.run_transient_figure(name, progress)
         if name not in FIGURE_NAMES:
-            raise ValueError(f"figure = {name!r}: choose one of {', '.join(FIGURE_NAMES)} or all")
+            raise ValueError(f"figure = {name!r}: choose one of {', '.join(FIGURE_NAMES + TRANSIENT_FIGURE_NAMES)}"
+                             " or all")
         rng = (4000.0, 20000.0)
         if name == "fig2":
             s, _, nti = run_case("nti", progress=progress)
@@ -222,6 +250,61 @@ class FigureRunner:
                     coordinates=(0,), train="A", backlash=BACKLASH)
             return figs, summ
         raise AssertionError(name)
+
+    def fig13_result(self):
+        """The drive-regen reversal of Figs. 13 and 14 (:data:`FIG13`), run once by this runner."""
+        from .analysis.transient import reversal, run_transient  # lazy: diffrax
+
+        if self._fig13 is None:
+            c = FIG13
+            scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
+            self._fig13 = run_transient(transient_system(c), make_model("3dof"), c["rpm"], scen, c["duration"])
+        return self._fig13
+
+    def fig15_result(self, progress=None):
+        """Fig. 15's reversal from the upper branch (:data:`FIG15`): the first reversal
+        instant that lands on the lower branch. Returns (result, metrics, start, tried)."""
+        from .analysis.transient import scan_reversal_phase, steady_start  # lazy: diffrax
+
+        c = FIG15
+        system, model = transient_system(c), make_model("3dof")
+        start = steady_start(system, model, c["rpm"], "upper")
+        scan = scan_reversal_phase(system, model, c["rpm"], (c["torque"], c["regen_torque"]), c["t_star"],
+                                   c["duration"], start=start, phases=c["phases"], progress=progress)
+        tried = [{"t_star_s": ts, "motion_after": m["motion_after"]} for ts, _, m in scan]
+        ts, res, m = scan[-1]
+        if m["motion_after"] != ["NI", "NI"]:
+            raise ParameterError(
+                f"fig15: no t* among {[round(d['t_star_s'], 7) for d in tried]} s settled on the lower branch")
+        return res, m, start, tried
+
+    def run_transient_figure(self, name: str, progress=None):
+        """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``.
+
+        fig13: q1/b1, q2/b2 with the backlash boundaries and the t* line, and xi;
+        fig14: the mesh forces; fig15: q1, q2 and their spectrograms at 6800 rpm, That =
+        0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
+        each reversal instant tried for fig15.
+        """
+        from ._plot_transient import displacement_figure, force_figure, spectrogram_figure  # lazy: matplotlib
+        from .analysis.transient import JSON_KEYS, transient_metrics  # lazy: diffrax
+
+        if name not in TRANSIENT_FIGURE_NAMES:
+            raise ParameterError(f"figure = {name!r}: choose one of {', '.join(TRANSIENT_FIGURE_NAMES)}")
+        if name in ("fig13", "fig14"):
+            res = self.fig13_result()
+            m = transient_metrics(res)
+            title = ("Fig. 13" if name == "fig13" else "Fig. 14") + \
+                ": train A, 200 / -200 N m, That = 0, 9000 rpm"
+            fig = displacement_figure(res, title) if name == "fig13" else force_figure(res, title)
+            return {name: fig}, {k: m[k] for k in JSON_KEYS}
+        res, m, start, tried = self.fig15_result(progress)
+        ts = float(res.scenario.times[0])
+        fig = spectrogram_figure(res, f"Fig. 15: train A, 200 / -200 N m, That = 0.3, 6800 rpm, from the upper"
+                                      f" branch (kick {start.kick:g} m/s), t* = {ts:.7f} s")
+        summary = {k: m[k] for k in JSON_KEYS}
+        summary.update({"t_star_s": ts, "start_kick_m_s": start.kick, "phases_tried": tried})
+        return {name: fig}, summary
 
 
 #: The runner of the module functions :func:`run_case` and :func:`run_figure`.

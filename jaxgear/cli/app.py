@@ -27,9 +27,8 @@ from ..model.params import Drivetrain
 from ..model.presets import DRIVELINE_FREQUENCY_HZ
 from ..output import WRITING, csv_bytes, figure_bytes, history_columns, write_all
 from ..speeds import parse_speed
-from . import transient as transient_cli
 from .campbell import add_campbell_command, cmd_sweep_linear
-from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, TRANSIENT_FIGURES, _common,
+from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, _common,
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
                      check_model_name, check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
                      progress_reaching, reached, train_label)
@@ -250,10 +249,9 @@ def cmd_reproduce(args) -> int:
     names = list(ALL_FIGURES) if args.figure == "all" else [args.figure]
     summary = {}
     written = []
-    runner = figures.FigureRunner()             # its cache: each distinct case of these figures runs once
+    runner = figures.FigureRunner()             # its cache: each distinct run of these figures once
     for name in names:
-        run = transient_cli.run_transient_figure if name in TRANSIENT_FIGURES else runner.run_figure
-        figs, summ = run(name, progress=progress_bar(name, unit=" speeds"))
+        figs, summ = runner.run_figure(name, progress=progress_bar(name, unit=" speeds"))
         written += write_all(args.out, {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()})
         summary[name] = summ
     if args.json:

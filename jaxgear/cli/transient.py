@@ -5,35 +5,24 @@
 * :func:`add_transient_command` adds ``jaxgear transient`` to the subparsers;
 * :func:`cmd_transient` runs it;
 * :func:`run_transient_figure` / :func:`reproduce_transient` redraw Fig. 13, 14 or 15
-  (``jaxgear reproduce fig13|fig14|fig15``).
+  (``jaxgear reproduce fig13|fig14|fig15``), which :mod:`jaxgear.figures` computes.
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
 import copy
 import json
 
 import numpy as np
 
 from .._errors import ParameterError
-from ..model.presets import paper_train
 from ..output import csv_bytes, figure_bytes, history_columns as output_history_columns, write_all
 from ..speeds import parse_speed
 from . import common as cli
 from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, with_ltca_report
 
 FIGURES = ("fig13", "fig14", "fig15")
-
-#: Fig. 13/14 case (Sec. 4): train A, 200 / -200 N m, That = 0, 9000 rpm.
-FIG13 = dict(rpm=9000.0, torque=200.0, regen_torque=-200.0, ripple=0.0, t_star=0.05, duration=0.45)
-#: Fig. 15 case: 6800 rpm, That = 0.3, from the upper branch. The branch reached on
-#: the regen side depends on the phase of t*; the reproduction tries t* = 0.05 s plus
-#: k/8 of a ripple period, k = 0..7, and draws the first that lands on the lower
-#: branch (the paper's outcome); the JSON lists every phase tried.
-FIG15 = dict(rpm=6800.0, torque=200.0, regen_torque=-200.0, ripple=0.3, t_star=0.05, duration=0.65,
-             phases=8)
 
 
 def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
@@ -173,66 +162,26 @@ def cmd_transient(args) -> int:
 
 
 # ---- the paper's figures -------------------------------------------------------------
-def _paper_system(case):
-    from ..analysis.transient import with_ripple  # lazy: diffrax
-
-    return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
-
-
-@functools.lru_cache(maxsize=1)
-def _fig13_result():
-    from ..model.equations import make_model  # lazy: a fast jaxgear --help
-    from ..analysis.transient import reversal, run_transient  # lazy: diffrax
-
-    c = FIG13
-    scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
-    return run_transient(_paper_system(c), make_model("3dof"), c["rpm"], scen, c["duration"])
-
-
-def _fig15_result(progress=None):
-    from ..model.equations import make_model  # lazy: a fast jaxgear --help
-    from ..analysis.transient import scan_reversal_phase, steady_start  # lazy: diffrax
-
-    c = FIG15
-    system, model = _paper_system(c), make_model("3dof")
-    start = steady_start(system, model, c["rpm"], "upper")
-    scan = scan_reversal_phase(system, model, c["rpm"], (c["torque"], c["regen_torque"]), c["t_star"],
-                               c["duration"], start=start, phases=c["phases"], progress=progress)
-    tried = [{"t_star_s": ts, "motion_after": m["motion_after"]} for ts, _, m in scan]
-    ts, res, m = scan[-1]
-    if m["motion_after"] != ["NI", "NI"]:
-        raise ParameterError(
-            f"fig15: no t* among {[round(d['t_star_s'], 7) for d in tried]} s settled on the lower branch")
-    return res, m, start, tried
-
-
 def run_transient_figure(name: str, progress=None):
-    """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``.
-
-    fig13: q1/b1, q2/b2 with the backlash boundaries and the t* line, and xi;
-    fig14: the mesh forces; fig15: q1, q2 and their spectrograms at 6800 rpm, That =
-    0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
-    each reversal instant tried for fig15.
-    """
-    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure  # lazy: matplotlib
-    from ..analysis.transient import JSON_KEYS, transient_metrics  # lazy: diffrax
+    """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``, through the
+    default figure runner (:meth:`jaxgear.figures.FigureRunner.run_transient_figure`, which
+    also says what each figure shows). ``progress(done, total)`` is called after each
+    reversal instant tried for fig15."""
+    from .. import figures  # lazy: a fast jaxgear --help
 
     if name not in FIGURES:
         raise ParameterError(f"figure = {name!r}: choose one of {', '.join(FIGURES)}")
-    if name in ("fig13", "fig14"):
-        res = _fig13_result()
-        m = transient_metrics(res)
-        title = ("Fig. 13" if name == "fig13" else "Fig. 14") + \
-            ": train A, 200 / -200 N m, That = 0, 9000 rpm"
-        fig = displacement_figure(res, title) if name == "fig13" else force_figure(res, title)
-        return {name: fig}, {k: m[k] for k in JSON_KEYS}
-    res, m, start, tried = _fig15_result(progress)
-    ts = float(res.scenario.times[0])
-    fig = spectrogram_figure(res, f"Fig. 15: train A, 200 / -200 N m, That = 0.3, 6800 rpm, from the upper"
-                                  f" branch (kick {start.kick:g} m/s), t* = {ts:.7f} s")
-    summary = {k: m[k] for k in JSON_KEYS}
-    summary.update({"t_star_s": ts, "start_kick_m_s": start.kick, "phases_tried": tried})
-    return {name: fig}, summary
+    return figures.DEFAULT_RUNNER.run_transient_figure(name, progress)
+
+
+def __getattr__(name: str):
+    """``FIG13`` and ``FIG15``, the cases of the transient figures, live with the figures
+    (:mod:`jaxgear.figures`); they are read from there on first use."""
+    if name in ("FIG13", "FIG15"):
+        from .. import figures  # lazy: a fast jaxgear --help
+
+        return getattr(figures, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def reproduce_transient(name: str, out_dir, progress=None) -> list[str]:
