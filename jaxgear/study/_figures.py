@@ -1,39 +1,20 @@
-"""The figures of a design study's report (matplotlib): percentile bands, histogram,
-scatter against the influential parameters, sensitivities. The only module of
-:mod:`jaxgear.study` that imports matplotlib."""
+"""Drawing the figures of a design study's report (matplotlib): percentile bands,
+histogram, scatter against the influential parameters, sensitivities.
+
+The only module of :mod:`jaxgear.study` that imports matplotlib, and it imports nothing
+from :mod:`jaxgear.study`: :mod:`jaxgear.study.report_figures` computes what each figure
+needs and hands it here, with the analysed study ``a`` (a
+:class:`jaxgear.study.analysed.AnalysedStudy`: its complete rows ``dc``, summaries
+``summ``, display ``scale`` and ``unit``, sensitivities), so this module can join the
+plotting layer.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .analysed import AnalysedStudy
-from .dataset import branch_names
-from .probability import exceedance_probability
-from .summaries import percentile_bands
-
-#: Most individual designs drawn as thin grey lines in ``bands.png``.
-MAX_LINES = 50
-
 _BRANCH_STYLE = {"up": {"color": "C0", "marker": "^"}, "down": {"color": "C3", "marker": "v"}}
-
-
-def figures(ds, *, threshold=None, band=None, coordinate=0, jump_rtol: float = 0.25,
-            max_lines: int = MAX_LINES) -> dict:
-    """The report's figures, ``{file name: matplotlib Figure}``:
-
-    * ``bands.png``: rms[coordinate] (um, or mrad for a shaft) against speed: the 5-95 %
-      band shaded and the median, per branch, with up to ``max_lines`` individual designs
-      as thin grey lines and the speed band of interest marked;
-    * ``histogram.png``: histogram of the band maximum (um), the threshold and
-      P(exceed) when ``threshold`` (m) is given;
-    * ``scatter.png``: band maximum against each of the (up to 3) most influential
-      parameters, designs with a jump in the band marked apart;
-    * ``sensitivity.png``: S1 and ST with their confidence error bars (Sobol study), else
-      |Spearman rho|; the DGSM bounds in a second panel when the store has a gradient.
-    """
-    return figures_of(AnalysedStudy(ds, threshold=threshold, band=band, coordinate=coordinate, jump_rtol=jump_rtol),
-                      max_lines=max_lines)
 
 
 def _title(a, what):
@@ -41,16 +22,12 @@ def _title(a, what):
     return f"{t}: {what}" if t else what
 
 
-def figures_of(a: AnalysedStudy, max_lines=MAX_LINES) -> dict:
-    """:func:`figures` of a Dataset already analysed (:class:`AnalysedStudy`)."""
-    return {"bands.png": _bands_figure(a, max_lines), "histogram.png": _histogram_figure(a),
-            "scatter.png": _scatter_figure(a), "sensitivity.png": _sensitivity_figure(a)}
-
-
-def _bands_figure(a, max_lines):
+def bands_figure(a, bands, max_lines):
+    """``bands.png``: rms[coordinate] against speed, the 5-95 % band and the median per branch
+    (``bands``: :func:`jaxgear.study.summaries.percentile_bands` at 5, 50, 95 %), up to
+    ``max_lines`` designs as thin grey lines, the speed band marked."""
     fig = Figure(figsize=(9, 4.6), layout="constrained")
     ax = fig.subplots()
-    bands = percentile_bands(a.dc, (5, 50, 95), coordinate=a.coordinate)
     rpm = bands["rpm"]
     r = np.asarray(a.dc["rms"].isel(coordinate=a.coordinate).transpose("design", "branch", "rpm").values, float)
     n = r.shape[0]
@@ -59,7 +36,7 @@ def _bands_figure(a, max_lines):
         for b in range(r.shape[1]):
             ax.plot(rpm, r[i, b] * a.scale, color="0.75", lw=0.4, zorder=1,
                     label=f"{len(pick)} individual designs" if k == 0 and b == 0 else "_nolegend_")
-    for name in branch_names(a.dc):
+    for name in (key for key in bands if key != "rpm"):    # the branches, in the study's order
         st = _BRANCH_STYLE.get(name, {"color": "C2", "marker": "o"})
         q = bands[name]
         ax.fill_between(rpm, q[5] * a.scale, q[95] * a.scale, color=st["color"], alpha=0.22, lw=0, zorder=2,
@@ -78,7 +55,9 @@ def _bands_figure(a, max_lines):
     return fig
 
 
-def _histogram_figure(a):
+def histogram_figure(a, exceedance):
+    """``histogram.png``: the band maximum over the designs; with a threshold, its line and
+    ``exceedance`` = (P(band max > threshold), its standard error)."""
     fig = Figure(figsize=(7, 4.2), layout="constrained")
     ax = fig.subplots()
     y = a.summ["band_max"].values * a.scale
@@ -88,7 +67,7 @@ def _histogram_figure(a):
         ax.hist(y, bins=bins, color="C0", alpha=0.75, edgecolor="white", lw=0.5)
     lo, hi = a.summ.attrs["band"]
     if a.threshold is not None:
-        p, se = exceedance_probability(a.summ["band_max"].values, a.threshold)
+        p, se = exceedance
         t = a.threshold * a.scale
         ax.axvline(t, color="C3", ls="--", lw=1.2,
                    label=f"threshold {t:.4g} {a.unit}\nP(band max > threshold) = {p:.3f} +/- {se:.3f}")
@@ -101,7 +80,8 @@ def _histogram_figure(a):
     return fig
 
 
-def _scatter_figure(a):
+def scatter_figure(a):
+    """``scatter.png``: the band maximum against each of the (up to 3) most influential parameters."""
     names = a.top["names"] if a.top else []
     k = max(1, len(names))
     fig = Figure(figsize=(4.2 * k, 3.8), layout="constrained")
@@ -128,7 +108,8 @@ def _scatter_figure(a):
     return fig
 
 
-def _sensitivity_figure(a):
+def sensitivity_figure(a):
+    """``sensitivity.png``: S1 and ST (Sobol study) or |Spearman rho|, and the DGSM bounds."""
     panels = 2 if a.dgsm is not None else 1
     fig = Figure(figsize=(max(6.0, 0.9 * len(a.names) + 3) * (1 if panels == 1 else 1.6), 4.2),
                  layout="constrained")

@@ -15,7 +15,8 @@ such a Dataset into numbers and figures, each defined in the module of its conce
   sample of a ``"sobol"`` study), :func:`dgsm` (derivative-based bounds on the total
   indices, from ``gradient``), :func:`rank_correlations`, :func:`influential`;
 * :mod:`~jaxgear.study.numbers`: :func:`report` (JSON-serialisable numbers);
-  :mod:`~jaxgear.study._figures`: :func:`figures` (matplotlib Figures);
+  :mod:`~jaxgear.study.report_figures`: :func:`figures` (matplotlib Figures, drawn by
+  :mod:`~jaxgear.study._figures`);
 * :mod:`~jaxgear.study.report_files`: :func:`write_report`, the only function here that
   touches files: it writes the report, the figures and ``summary.csv`` all at once
   (:func:`jaxgear.output.write_all`).
@@ -24,12 +25,12 @@ Rows whose batch did not finish (``complete`` False) hold NaN and are left out o
 every statistic.
 """
 
-from ._figures import MAX_LINES, figures, figures_of
 from .analysed import AnalysedStudy
 from .dataset import (branch_names, complete_designs, coordinate_index, coordinate_label, coordinate_scale, in_band,
                       param_names, parameter_specs, sampling, study_band)
 from .numbers import MOTION_CODES, report, report_of
 from .probability import exceedance_probability, jump_probability
+from .report_figures import MAX_LINES, figures, figures_of
 from .report_files import REPORT_FILES, summary_columns, write_report
 from .sensitivities import dgsm, influential, rank_correlations, sobol_indices, sobol_possible
 from .summaries import PERCENTILES, percentile_bands, summaries

@@ -12,9 +12,9 @@ import xarray as xr
 
 from .._errors import ParameterError
 from ..output import csv_bytes, figure_bytes, write_all
-from ._figures import MAX_LINES, figures_of
 from .analysed import AnalysedStudy
 from .numbers import report_of
+from .report_figures import MAX_LINES, figures_of
 
 #: Names of the files :func:`write_report` writes.
 REPORT_FILES = ("report.json", "summary.csv", "bands.png", "histogram.png", "scatter.png",
