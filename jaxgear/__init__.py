@@ -168,15 +168,23 @@ _EXPORTS = {
     "locate_fold": ".analysis.periodic.folds:locate_fold",
     "FoldCurve": ".analysis.periodic.folds:FoldCurve",
     "fold_curve": ".analysis.periodic.folds:fold_curve",
-    # design studies (the "study" extra: xarray, zarr, scipy, SALib)
+    # design studies (the "study" extra: xarray, zarr, scipy, SALib). Every name says
+    # "study": a verb first for what acts (read, parse, sample, run, open, write), the
+    # result's name for what a study yields (summaries, Sobol indices, report, figures)
     "StudySpec": ".study.spec:StudySpec",
     "read_study_spec": ".study.spec:read_spec",
     "parse_study_spec": ".study.spec:parse_spec",
-    "sample_designs": ".study.sampling:sample_designs",
+    "sample_study_designs": ".study.sampling:sample_designs",
     "run_study": ".study.runner:run_study",
     "StudyRun": ".study.runner:StudyRun",
     "open_study": ".study.store:open_store",
     "study_summaries": ".study.report:summaries",
+    "study_sobol_indices": ".study.report:sobol_indices",
+    # the old names of sample_study_designs and study_sobol_indices, still used by
+    # README.md, docs/study.md and notebooks/06 (tests/test_startup.py and
+    # tests/test_notebooks.py check those names are exported): they move to _DEPRECATED
+    # once those files use the new names
+    "sample_designs": ".study.sampling:sample_designs",
     "sobol_indices": ".study.report:sobol_indices",
     "study_report": ".study.report:report",
     "study_figures": ".study.report:figures",

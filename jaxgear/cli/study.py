@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+import threading
 from pathlib import Path
 
 from .._errors import ParameterError
+from .._progress import progress_bar
 
 EXIT_STOPPED = 130
 
@@ -64,31 +65,8 @@ def add_study_command(subparsers) -> argparse.ArgumentParser:
 
 def study_progress(stream=None):
     """A progress callback(done, total, seconds): a redrawn bar on a terminal, else a
-    line at most every 10 s (logs of a cluster job)."""
-    stream = stream or sys.stderr
-    tty = stream.isatty()
-    state = {"first": None, "last": -1e9}
-
-    def show(done, total, seconds):
-        if state["first"] is None:
-            state["first"] = done
-        new = done - state["first"]
-        rate = new / seconds if seconds > 0 and new > 0 else float("nan")
-        left = (total - done) / rate if rate == rate and rate > 0 else float("nan")
-        eta = "--" if left != left else f"{left:.0f} s"
-        width = 30
-        full = int(width * done / max(total, 1))
-        text = (f"study [{'#' * full}{'.' * (width - full)}] {done}/{total} designs"
-                f"  {rate:.2f} designs/s  {eta} left")
-        if tty:
-            stream.write("\r" + text + ("\n" if done >= total else ""))
-            stream.flush()
-        elif done >= total or seconds - state["last"] >= 10 or done == state["first"]:
-            state["last"] = seconds
-            stream.write(text + "\n")
-            stream.flush()
-
-    return show
+    line at most every 10 s (logs of a cluster job); :func:`jaxgear._progress.progress_bar`."""
+    return progress_bar("study", stream, unit=" designs", log_every=10.0)
 
 
 def cmd_study(args) -> int:
@@ -99,9 +77,8 @@ def cmd_study(args) -> int:
                              " (or did you mean `jaxgear study report STORE`?)")
     if args.threshold is not None:
         raise ParameterError("--threshold goes with `jaxgear study report`")
-    from ..study import STOP
-    from ..study.runner import EXECUTOR_NONE, run_study
-    from ..study.spec import read_spec
+    from ..study.runner import EXECUTOR_NONE, run_study  # lazy: a fast jaxgear --help
+    from ..study.spec import read_spec  # lazy: a fast jaxgear --help
 
     spec = read_spec(args.spec)
     out = Path(args.out) if args.out else Path(args.spec).with_suffix(".zarr")
@@ -110,8 +87,10 @@ def cmd_study(args) -> int:
     if args.jobs is not None and (args.jobs < 1 or args.dask):
         raise ParameterError(f"--jobs {args.jobs}: " + ("goes with the local executor, not --dask" if args.dask
                                                         else "must be >= 1"))
-    STOP.clear()
-    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress())
+    # the run's stop event: the one the console script's first Ctrl-C sets (jaxgear.cli.app), else its own
+    stop = getattr(args, "stop_event", None) or threading.Event()
+    run = run_study(spec, out, resume=args.resume, dask=args.dask, jobs=args.jobs, progress=study_progress(),
+                    stop=stop)
     if run.executor == EXECUTOR_NONE:           # --resume of a finished store: nothing computed or written
         if args.json:
             print(json.dumps({"store": run.store, "designs": run.designs, "done_before": run.done_before,
@@ -148,8 +127,8 @@ def _cmd_report(args) -> int:
         raise ParameterError("--dask and --resume go with running a study, not its report")
     if args.threshold is not None and not args.threshold > 0:
         raise ParameterError(f"--threshold {args.threshold}: must be > 0 (um)")
-    from ..study import report as rp
-    from ..study.store import open_store
+    from ..study import report as rp  # lazy: xarray, matplotlib (the study extra)
+    from ..study.store import open_store  # lazy: a fast jaxgear --help
 
     ds = open_store(args.store)
     threshold = None if args.threshold is None else args.threshold * 1e-6

@@ -5,31 +5,24 @@
 * :func:`add_transient_command` adds ``jaxgear transient`` to the subparsers;
 * :func:`cmd_transient` runs it;
 * :func:`run_transient_figure` / :func:`reproduce_transient` redraw Fig. 13, 14 or 15
-  (``jaxgear reproduce fig13|fig14|fig15``).
+  (``jaxgear reproduce fig13|fig14|fig15``), which :mod:`jaxgear.figures` computes.
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
 import copy
 import json
 
 import numpy as np
 
 from .._errors import ParameterError
-from .common import RIPPLE_HELP, ZE_HELP
+from ..output import csv_bytes, figure_bytes, history_columns as output_history_columns, write_all
+from ..speeds import parse_speed
+from . import common as cli
+from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, with_ltca_report
 
 FIGURES = ("fig13", "fig14", "fig15")
-
-#: Fig. 13/14 case (Sec. 4): train A, 200 / -200 N m, That = 0, 9000 rpm.
-FIG13 = dict(rpm=9000.0, torque=200.0, regen_torque=-200.0, ripple=0.0, t_star=0.05, duration=0.45)
-#: Fig. 15 case: 6800 rpm, That = 0.3, from the upper branch. The branch reached on
-#: the regen side depends on the phase of t*; the reproduction tries t* = 0.05 s plus
-#: k/8 of a ripple period, k = 0..7, and draws the first that lands on the lower
-#: branch (the paper's outcome); the JSON lists every phase tried.
-FIG15 = dict(rpm=6800.0, torque=200.0, regen_torque=-200.0, ripple=0.3, t_star=0.05, duration=0.65,
-             phases=8)
 
 
 def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
@@ -65,8 +58,7 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
 
 
 def _system_and_scenario(args):
-    from . import common as cli
-    from ..analysis.transient import Scenario
+    from ..analysis.transient import Scenario  # lazy: diffrax
 
     torque = args.torque
     if args.config is None and torque is not None and torque < 0:
@@ -113,17 +105,15 @@ def metrics_text(m: dict, names=None, driveline: str | None = None) -> str:
 
 def history_columns(result) -> dict:
     """CSV columns of a transient history (SI units)."""
-    from ..analysis.transient import contact_states
-
-    from ..output import history_columns as columns
+    from ..analysis.transient import contact_states  # lazy: diffrax
 
     h = result.history
-    return columns(h, contact_states(h.relative, h.half_backlash))
+    return output_history_columns(h, contact_states(h.relative, h.half_backlash))
 
 
 def result_figures(result, title: str) -> dict:
     """{stem: Figure} of the three transient figures."""
-    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
+    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure  # lazy: matplotlib
 
     return {"displacements": displacement_figure(result, title),
             "forces": force_figure(result, title),
@@ -132,11 +122,8 @@ def result_figures(result, title: str) -> dict:
 
 def cmd_transient(args) -> int:
     """``jaxgear transient``: run a reversal, print metrics (``--json``), write ``--out``."""
-    from ..model.equations import make_model
-    from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics
-    from .common import check_out_dir
-
-    from ..speeds import parse_speed
+    from ..model.equations import make_model  # lazy: a fast jaxgear --help
+    from ..analysis.transient import JSON_KEYS, run_transient, transient_metrics  # lazy: diffrax
 
     check_out_dir(args.out)
     rpm = parse_speed(args.rpm)
@@ -159,12 +146,9 @@ def cmd_transient(args) -> int:
         if len(blocks) > 1:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
         text.append(metrics_text(r, res.history.names[:len(r["impacts"])], res.driveline))
-    from .common import with_ltca_report
 
     payload = with_ltca_report(args, payload)
     if args.out:
-        from ..output import csv_bytes, figure_bytes, write_all
-
         title = f"{rpm:g} rpm, {tq} N m"
         files = {"transient.csv": csv_bytes(history_columns(res))}
         files.update({f"transient_{k}.png": figure_bytes(f) for k, f in result_figures(res, title).items()})
@@ -178,73 +162,30 @@ def cmd_transient(args) -> int:
 
 
 # ---- the paper's figures -------------------------------------------------------------
-def _paper_system(case):
-    from ..analysis.transient import with_ripple
-    from ..model.presets import paper_train
-
-    return with_ripple(paper_train("A", case["torque"], damping="transient"), case["ripple"])
-
-
-@functools.lru_cache(maxsize=1)
-def _fig13_result():
-    from ..model.equations import make_model
-    from ..analysis.transient import reversal, run_transient
-
-    c = FIG13
-    scen = reversal(c["torque"], c["regen_torque"], c["t_star"])
-    return run_transient(_paper_system(c), make_model("3dof"), c["rpm"], scen, c["duration"])
-
-
-def _fig15_result(progress=None):
-    from ..model.equations import make_model
-    from ..analysis.transient import scan_reversal_phase, steady_start
-
-    c = FIG15
-    system, model = _paper_system(c), make_model("3dof")
-    start = steady_start(system, model, c["rpm"], "upper")
-    scan = scan_reversal_phase(system, model, c["rpm"], (c["torque"], c["regen_torque"]), c["t_star"],
-                               c["duration"], start=start, phases=c["phases"], progress=progress)
-    tried = [{"t_star_s": ts, "motion_after": m["motion_after"]} for ts, _, m in scan]
-    ts, res, m = scan[-1]
-    if m["motion_after"] != ["NI", "NI"]:
-        raise ParameterError(
-            f"fig15: no t* among {[round(d['t_star_s'], 7) for d in tried]} s settled on the lower branch")
-    return res, m, start, tried
-
-
 def run_transient_figure(name: str, progress=None):
-    """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``.
-
-    fig13: q1/b1, q2/b2 with the backlash boundaries and the t* line, and xi;
-    fig14: the mesh forces; fig15: q1, q2 and their spectrograms at 6800 rpm, That =
-    0.3, from the upper (impacting) branch. ``progress(done, total)`` is called after
-    each reversal instant tried for fig15.
-    """
-    from .._plot_transient import displacement_figure, force_figure, spectrogram_figure
-    from ..analysis.transient import JSON_KEYS, transient_metrics
+    """Compute Fig. 13, 14 or 15 of the paper: ``({stem: Figure}, summary dict)``, through the
+    default figure runner (:meth:`jaxgear.figures.FigureRunner.run_transient_figure`, which
+    also says what each figure shows). ``progress(done, total)`` is called after each
+    reversal instant tried for fig15."""
+    from .. import figures  # lazy: a fast jaxgear --help
 
     if name not in FIGURES:
         raise ParameterError(f"figure = {name!r}: choose one of {', '.join(FIGURES)}")
-    if name in ("fig13", "fig14"):
-        res = _fig13_result()
-        m = transient_metrics(res)
-        title = ("Fig. 13" if name == "fig13" else "Fig. 14") + \
-            ": train A, 200 / -200 N m, That = 0, 9000 rpm"
-        fig = displacement_figure(res, title) if name == "fig13" else force_figure(res, title)
-        return {name: fig}, {k: m[k] for k in JSON_KEYS}
-    res, m, start, tried = _fig15_result(progress)
-    ts = float(res.scenario.times[0])
-    fig = spectrogram_figure(res, f"Fig. 15: train A, 200 / -200 N m, That = 0.3, 6800 rpm, from the upper"
-                                  f" branch (kick {start.kick:g} m/s), t* = {ts:.7f} s")
-    summary = {k: m[k] for k in JSON_KEYS}
-    summary.update({"t_star_s": ts, "start_kick_m_s": start.kick, "phases_tried": tried})
-    return {name: fig}, summary
+    return figures.DEFAULT_RUNNER.run_transient_figure(name, progress)
+
+
+def __getattr__(name: str):
+    """``FIG13`` and ``FIG15``, the cases of the transient figures, live with the figures
+    (:mod:`jaxgear.figures`); they are read from there on first use."""
+    if name in ("FIG13", "FIG15"):
+        from .. import figures  # lazy: a fast jaxgear --help
+
+        return getattr(figures, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def reproduce_transient(name: str, out_dir, progress=None) -> list[str]:
     """Write ``{name}.png`` and ``{name}.json`` (the metrics) into ``out_dir``; return the paths."""
-    from ..output import figure_bytes, write_all
-
     figs, summary = run_transient_figure(name, progress)
     files = {f"{stem}.png": figure_bytes(f) for stem, f in figs.items()}
     files[f"{name}.json"] = json.dumps(summary, indent=1).encode()

@@ -28,16 +28,23 @@ import json
 import os
 import threading
 import time
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from .. import __version__
 from .._errors import ParameterError
+from ..analysis.sensitivity import make_objective
+from ..analysis.sweep import Windows, choose_windows
+from ..model.graph import as_train
+from ..output import WRITING
+from . import _DEFAULT_STOP
+from . import store as st
 from .batch import design_folds, design_train, objective_batch, sweep_batch
 from .sampling import sample_designs
 from .spec import StudySpec
-
-from . import STOP  # noqa: E402  (set by the command line's first Ctrl-C)
 
 #: :attr:`StudyRun.executor` of a resume that found every batch complete (nothing ran).
 EXECUTOR_NONE = "none: the store is complete"
@@ -54,7 +61,7 @@ class StudyRun:
         computed: designs computed by this run.
         batches: batches computed by this run.
         seconds: wall time of the computing (s).
-        stopped: True when it stopped early (:data:`STOP`), the store complete up to
+        stopped: True when it stopped early (its ``stop`` event), the store complete up to
             the last finished batch.
         executor: "local, N threads", "dask ADDRESS", or :data:`EXECUTOR_NONE` when a
             resume found every batch complete.
@@ -95,8 +102,6 @@ def study_windows(spec: StudySpec, values):
     """The windows of every design: :func:`jaxgear.choose_windows` of the base train
     and of the two corners of the sampled box (each parameter at its smallest, at its
     largest value), the longest settle and start windows of the three."""
-    from ..analysis.sweep import Windows, choose_windows
-
     cands = [spec.base] + [design_train(spec.base, spec.names, row, _factors(spec)) for row in _corners(values)]
     ws = [choose_windows(t, spec.rpm, steps_per_cycle=spec.steps_per_cycle, measure_revs=spec.measure_revs)
           for t in cands]
@@ -124,8 +129,6 @@ def check_designs(spec: StudySpec, values) -> None:
 
 
 def _attrs(spec: StudySpec, windows) -> dict:
-    from .. import __version__
-
     return {
         "title": spec.title,
         "spec": json.dumps(spec.raw, sort_keys=True, default=str),
@@ -156,8 +159,6 @@ class _Evaluator:
 
     def objective(self):
         if self._objective is None and self.spec.objective is not None:
-            from ..analysis.sensitivity import make_objective
-
             o = self.spec.objective
             self._objective = make_objective(o["kind"], self.spec.base, rpm=self.spec.rpm,
                                              coordinate=o["coordinate"], branch=o["branch"])
@@ -197,7 +198,7 @@ def _dask_batch(spec, windows, values):
 
 def _client(address):
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster  # lazy: dask (the dask extra)
     except ImportError:
         raise ParameterError(f'--dask {address}: needs dask.distributed: pip install "jaxgear[dask]"') from None
     if address.startswith("local:"):
@@ -207,8 +208,6 @@ def _client(address):
             n = 0
         if n < 1:
             raise ParameterError(f"--dask {address!r}: write local:N with N >= 1 worker processes")
-        import os
-
         # one XLA thread per worker process: the workers, not XLA, share the cores (in the
         # workers' environment only: this process and what it starts later keep their own)
         flags = os.environ.get("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
@@ -236,8 +235,9 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
             batch keeps about one core busy); default the number of cores.
         progress: callable(done, total, seconds) after each batch: designs complete in
             the store, designs in the study, seconds since this run started.
-        stop: an event; when set, the run ends after the running batches, which are
-            written (default :data:`STOP`).
+        stop: the run's own event (:class:`threading.Event`); when set, the run ends after
+            the running batches, which are written (the command line sets it at the first
+            Ctrl-C). Default: the deprecated ``jaxgear.study.STOP``, for code that sets it.
         on_batch: callable(k, done, total), called in the thread that called
             ``run_study``: with ``k = None`` once the store is in place (created, or
             reopened by ``resume``) and before any batch is written, then with the batch
@@ -253,18 +253,13 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         writes nothing (``computed`` 0, ``executor`` "none: the store is complete"), and
         calls neither ``progress`` nor ``on_batch``.
     """
-    from . import store as st
-    from ..model.graph import as_train
-
-    stop = STOP if stop is None else stop
+    stop = _DEFAULT_STOP if stop is None else stop
     values = sample_designs(spec)
     check_designs(spec, values)
     windows = study_windows(spec, values)
     attrs = _attrs(spec, windows)
     n, b = values.shape[0], spec.batch
     n_batches = -(-n // b)
-    from pathlib import Path
-
     path = Path(store)
     if resume and path.exists():
         st.check_same_study(path, attrs)
@@ -292,8 +287,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
 
     def finish(k, result):
         nonlocal complete
-        from ..output import WRITING
-
         out, value, grad = result
         folds = out.pop("folds", None)
         with WRITING:                                   # an interrupt waits for the batch's write
@@ -308,8 +301,6 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
     computed_batches = 0
     stopped = False
     if dask is None:
-        from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-
         jobs = max(1, min(len(todo), jobs or os.cpu_count() or 1))
         evaluate = _Evaluator(spec, windows)
         evaluate.objective()                     # built once, before the threads share it
@@ -343,7 +334,7 @@ def run_study(spec: StudySpec, store, *, resume: bool = False, dask: str | None 
         client, cluster = _client(dask)
         executor = "dask " + (dask if cluster is None else f"{dask} ({client.scheduler.address})")
         try:
-            from dask.distributed import as_completed
+            from dask.distributed import as_completed  # lazy: dask (the dask extra)
 
             workers = max(1, len(client.scheduler_info().get("workers", {})))
             queue = list(todo)
