@@ -5,7 +5,7 @@ Each study lists its cases (train, torque, ripple, order, inertia scaling, model
 :class:`FigureRunner` runs their up/down sweeps with continuation, caches them (so that
 ``reproduce all``, one runner for every figure, runs each distinct case once) and hands
 the numbers to the drawing functions (:mod:`jaxgear.plotting`,
-:mod:`jaxgear._figures_draw`): :meth:`FigureRunner.run_figure` returns matplotlib
+:mod:`jaxgear.plotting.paper`): :meth:`FigureRunner.run_figure` returns matplotlib
 figures plus a summary of the numbers worth quoting. The module functions
 :func:`run_case` and :func:`run_figure` run through one default runner per process.
 """
@@ -138,7 +138,8 @@ class FigureRunner:
         ``figures`` maps a file stem to a matplotlib Figure; ``summary`` holds the numbers
         (coexistence ranges, speeds with impacts) that the figure shows.
         """
-        from . import _figures_draw as D, plotting as P  # lazy: matplotlib
+        from .plotting import paper as D  # lazy: matplotlib
+        from . import plotting as P  # lazy: matplotlib
 
         run_case = self.run_case
 

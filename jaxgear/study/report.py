@@ -16,7 +16,7 @@ such a Dataset into numbers and figures, each defined in the module of its conce
   indices, from ``gradient``), :func:`rank_correlations`, :func:`influential`;
 * :mod:`~jaxgear.study.numbers`: :func:`report` (JSON-serialisable numbers);
   :mod:`~jaxgear.study.report_figures`: :func:`figures` (matplotlib Figures, drawn by
-  :mod:`~jaxgear.study._figures`);
+  :mod:`~jaxgear.plotting.study`);
 * :mod:`~jaxgear.study.report_files`: :func:`write_report`, the only function here that
   touches files: it writes the report, the figures and ``summary.csv`` all at once
   (:func:`jaxgear.output.write_all`).

@@ -1,9 +1,9 @@
 """The figures of a design study's report: what each needs, computed here, drawn by
-:mod:`jaxgear.study._figures` (matplotlib)."""
+:mod:`jaxgear.plotting.study` (matplotlib)."""
 
 from __future__ import annotations
 
-from ._figures import bands_figure, histogram_figure, scatter_figure, sensitivity_figure
+from ..plotting.study import bands_figure, histogram_figure, scatter_figure, sensitivity_figure
 from .analysed import AnalysedStudy
 from .probability import exceedance_probability
 from .summaries import percentile_bands

@@ -1,4 +1,4 @@
-"""Drawing the paper's figures that :mod:`jaxgear.plotting` does not draw: the steady
+"""Drawing the paper's figures that the other plotting modules do not draw: the steady
 motion at one point of a sweep (Figs. 3, 4) and the long-period motion (Fig. 10).
 
 :mod:`jaxgear.figures` runs the analyses and hands their numbers here (SI units in,
@@ -10,8 +10,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .output import spectrum
-from .plotting import legend_outside, spectrum_limit_hz
+from ..io.output import spectrum
+from ..analysis.spectrum_lines import spectrum_limit_hz
+from .layout import legend_outside
 
 
 def point_figure(runs, j, title):

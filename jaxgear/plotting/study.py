@@ -1,12 +1,10 @@
 """Drawing the figures of a design study's report (matplotlib): percentile bands,
 histogram, scatter against the influential parameters, sensitivities.
 
-The only module of :mod:`jaxgear.study` that imports matplotlib, and it imports nothing
-from :mod:`jaxgear.study`: :mod:`jaxgear.study.report_figures` computes what each figure
-needs and hands it here, with the analysed study ``a`` (a
-:class:`jaxgear.study.analysed.AnalysedStudy`: its complete rows ``dc``, summaries
-``summ``, display ``scale`` and ``unit``, sensitivities), so this module can join the
-plotting layer.
+It imports nothing from :mod:`jaxgear.study` (the plotting layer sits below it):
+:mod:`jaxgear.study.report_figures` computes what each figure needs and hands it here,
+with the analysed study ``a`` (a :class:`jaxgear.study.analysed.AnalysedStudy`: its
+complete rows ``dc``, summaries ``summ``, display ``scale`` and ``unit``, sensitivities).
 """
 
 from __future__ import annotations
