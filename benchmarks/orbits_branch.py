@@ -93,7 +93,7 @@ def full_te_point(rpm: float, repeats: int) -> dict:
     t_orbit = time.perf_counter() - t
     u, lam = jax.numpy.asarray(orbit.u), jax.numpy.asarray(rpm)
     lin = lambda: jax.block_until_ready(_linearise(problem, u, lam))
-    step = lambda: jg.march(problem, orbit.state, rpm, 1)
+    step = lambda: jg.march_periods(problem, orbit.state, rpm, 1)
     _, _, t_lin = timed(lin, repeats)
     _, _, t_march = timed(step, repeats)
     return {"rpm": rpm, "revs": problem.revs, "segments": problem.segments, "unknowns": problem.size,

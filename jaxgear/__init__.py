@@ -110,6 +110,10 @@ _EXPORTS = {
     "with_ltca_excitations": ".contact.ltca:with_ltca_excitations",
     "calibrate_stiffness_scale": ".contact.ltca:calibrate_stiffness_scale",
     "calibrated_pair": ".contact.ltca:calibrated_pair",
+    "AbstractHertz": ".contact.hertz:AbstractHertz",
+    "LinearHertz": ".contact.hertz:LinearHertz",
+    "WeberHertz": ".contact.hertz:WeberHertz",
+    "AbstractFace": ".contact.face:AbstractFace",
     "CoupledSlices": ".contact.face:CoupledSlices",
     "IndependentSlices": ".contact.face:IndependentSlices",
     "read_excitation_csv": ".contact.te_import:read_excitation_csv",
@@ -180,12 +184,6 @@ _EXPORTS = {
     "open_study": ".study.store:open_store",
     "study_summaries": ".study.report:summaries",
     "study_sobol_indices": ".study.report:sobol_indices",
-    # the old names of sample_study_designs and study_sobol_indices, still used by
-    # README.md, docs/study.md and notebooks/06 (tests/test_startup.py and
-    # tests/test_notebooks.py check those names are exported): they move to _DEPRECATED
-    # once those files use the new names
-    "sample_designs": ".study.sampling:sample_designs",
-    "sobol_indices": ".study.report:sobol_indices",
     "study_report": ".study.report:report",
     "study_figures": ".study.report:figures",
     "write_study_report": ".study.report:write_report",
@@ -194,14 +192,16 @@ _EXPORTS = {
 }
 
 # Subpackages reachable as attributes (``jaxgear.analysis`` ...) without an explicit import.
-_SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "output", "plotting",
-                         "figures", "study"})
+_SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "io", "output",
+                         "plotting", "figures", "study"})
 
 # Old public name -> its new name: renamed for clarity, still reachable under the old one
 # with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
 # name its line in _EXPORTS and move the old one here.
 _DEPRECATED: dict[str, str] = {
     "march": "march_periods",
+    "sample_designs": "sample_study_designs",
+    "sobol_indices": "study_sobol_indices",
 }
 
 __all__ = sorted(_EXPORTS)

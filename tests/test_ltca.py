@@ -400,7 +400,7 @@ def test_end_to_end_gradient_crown_to_band_rms(pairs):
                 diffrax.ODETerm(jg.vector_field), diffrax.Tsit5(), 0.0, ts[-1], ts[-1] / steps, y0,
                 args=(model, s, 2 * jnp.pi * rpm / 60), saveat=diffrax.SaveAt(ts=ts),
                 stepsize_controller=diffrax.ConstantStepSize(), max_steps=1024)
-            return jg.rms(sol.ys[:, 0])
+            return jg.rms_about_mean(sol.ys[:, 0])
 
         return jnp.mean(jax.vmap(one)(rpms)) / UM
 

@@ -319,7 +319,7 @@ def test_check_profile_finds_a_wrong_derivative(train_a200):
     wrong = {"I1": drms["I1"] * 1.1, "ze": drms["ze"]}
     bad = jg.check_profile(obj, s, ["I1", "ze"], wrong, at=[8000.0])
     assert bad["relative_difference"]["I1"][0] == pytest.approx(0.1, rel=1e-3)
-    sep = jg.separation(obj, s)
+    sep = jg.leaves_drive_flank(obj, s)
     r = sens.steady_response(s, obj.model, obj.starts, obj.windows)
     np.testing.assert_array_equal(sep, np.asarray(r.min_relative) < np.asarray(s.half_backlash))
     assert sep.shape == (2, 2) and not sep.any()
