@@ -33,7 +33,7 @@ from . import _runtime as _runtime  # noqa: E402
 
 _runtime.enable_compilation_cache()
 
-__version__ = "0.1.0"
+from ._version import __version__  # noqa: E402,F401
 
 # Public name -> "module:attribute" (module relative to this package; no ":attribute"
 # means the module itself). To export a new name, add ONE line here: nothing else to

@@ -32,7 +32,8 @@ from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
                      check_model_name, check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
                      progress_reaching, reached, train_label)
-from .ltca import add_excitation_options, add_ltca_command, apply_excitation, with_tooth_tables
+from .excitation import add_excitation_options, apply_excitation, with_tooth_tables
+from .ltca import add_ltca_command
 from .orbits import add_orbits_command
 from .sensitivity import add_sensitivity_command
 from .study import add_study_command

@@ -17,7 +17,7 @@ from ..io.files import check_out_dir  # noqa: F401  (every command's --out check
 from ..io.overrides import apply_overrides
 from ..io.speeds import GRID_TOLERANCE, MAX_SPEEDS, number as _number, parse_rpm  # noqa: F401
 from ..model.presets import DAMPING, paper_train
-from .ltca import build_system_with_excitation
+from .excitation import build_system_with_excitation
 
 STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
                   "fig12")

@@ -29,7 +29,7 @@ from ..output import figure_bytes, write_all
 from ..speeds import parse_speed
 from . import common as cli
 from .common import RIPPLE_HELP, ZE_HELP, add_model_option, check_out_dir, with_ltca_report
-from .ltca import modifications_from_args, solver_from_args
+from .contact_options import modifications_from_args, solver_from_args
 
 #: The finite-difference reference of a parameter is negligible, and the AD/FD comparison
 #: absolute, where its elasticity is below this: ``|p dJ/dp| <= FD_NEGLIGIBLE |J|``

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from .._errors import ParameterError
 from ..analysis.sensitivity import make_objective
 from ..analysis.sweep import Windows, choose_windows
