@@ -28,6 +28,7 @@ from ..model.excitation import rpm_to_rad_s
 from ..model.graph import as_train
 from ..model.linear_form import linear_form, stiffness_diagonal
 from ..model.mechanics import is_grounded
+from .windows import check_rpm_grid
 
 
 class LinearResponse(eqx.Module):
@@ -161,8 +162,6 @@ def linear_sweep(system, rpm, dof=None) -> np.ndarray:
     Returns:
         numpy array (S, C): rms about the mean (m for meshes, rad for shafts).
     """
-    from .sweep import check_rpm_grid
-
     rpm = check_rpm_grid(rpm)
     train = as_train(system)
     g = is_grounded(train, dof)
