@@ -80,15 +80,15 @@ _EXPORTS = {
     "campbell": ".analysis.campbell:campbell",
     # metrics
     "motion_type": ".analysis.metrics:motion_type",
-    "rms": ".analysis.metrics:rms",
+    "rms_about_mean": ".analysis.metrics:rms_about_mean",
     "steady_metrics": ".analysis.metrics:steady_metrics",
     # simulation, sweeps, transients (diffrax loads with simulate/transient)
     "TimeHistory": ".analysis.simulate:TimeHistory",
     "simulate": ".analysis.simulate:simulate",
     "SweepResult": ".analysis.sweep:SweepResult",
     "Branch": ".analysis.sweep:Branch",
-    "Windows": ".analysis.sweep:Windows",
-    "choose_windows": ".analysis.sweep:choose_windows",
+    "Windows": ".analysis.windows:Windows",
+    "choose_windows": ".analysis.windows:choose_windows",
     "coexistence": ".analysis.sweep:coexistence",
     "record_steady": ".analysis.sweep:record_steady",
     "sweep_continuation": ".analysis.sweep:sweep_continuation",
@@ -114,16 +114,16 @@ _EXPORTS = {
     "IndependentSlices": ".contact.face:IndependentSlices",
     "read_excitation_csv": ".contact.te_import:read_excitation_csv",
     # sensitivities and design parameters
-    "Objective": ".analysis.sensitivity:Objective",
-    "make_objective": ".analysis.sensitivity:make_objective",
-    "evaluate": ".analysis.sensitivity:evaluate",
-    "value_and_gradient": ".analysis.sensitivity:value_and_gradient",
-    "finite_differences": ".analysis.sensitivity:finite_differences",
-    "elasticities": ".analysis.sensitivity:elasticities",
-    "sensitivity_profile": ".analysis.sensitivity:sensitivity_profile",
-    "gradient_model": ".analysis.sensitivity:gradient_model",
-    "gradient_windows": ".analysis.sensitivity:gradient_windows",
-    "steady_response": ".analysis.sensitivity:steady_response",
+    "Objective": ".analysis.objectives:Objective",
+    "make_objective": ".analysis.objectives:make_objective",
+    "evaluate_objective": ".analysis.derivatives:evaluate_objective",
+    "value_and_gradient": ".analysis.derivatives:value_and_gradient",
+    "finite_differences": ".analysis.derivatives:finite_differences",
+    "elasticities": ".analysis.derivatives:elasticities",
+    "sensitivity_profile": ".analysis.profiles:sensitivity_profile",
+    "gradient_model": ".analysis.objectives:gradient_model",
+    "gradient_windows": ".analysis.objectives:gradient_windows",
+    "steady_response": ".analysis.objectives:steady_response",
     "get_params": ".analysis.design:get_params",
     "set_params": ".analysis.design:set_params",
     "validate": ".model.params:validate",
@@ -131,8 +131,8 @@ _EXPORTS = {
     "GraphContactDesign": ".analysis.design:GraphContactDesign",
     "with_crown": ".analysis.design:with_crown",
     "reflected_inertia": ".analysis.design:reflected_inertia",
-    "separation": ".analysis.sensitivity:separation",
-    "check_profile": ".analysis.sensitivity:check_profile",
+    "leaves_drive_flank": ".analysis.profiles:leaves_drive_flank",
+    "check_profile": ".analysis.profiles:check_profile",
     # bounded design optimisation
     "minimise": ".analysis.optimise:minimise",
     "Budget": ".analysis.optimise:Budget",
@@ -192,7 +192,11 @@ _SUBMODULES = frozenset({"analysis", "model", "contact", "cli", "examples", "out
 # Old public name -> its new name: renamed for clarity, still reachable under the old one
 # with a DeprecationWarning (not in ``__all__``). To rename a public name, give the new
 # name its line in _EXPORTS and move the old one here.
-_DEPRECATED: dict[str, str] = {}
+_DEPRECATED: dict[str, str] = {
+    "evaluate": "evaluate_objective",
+    "rms": "rms_about_mean",
+    "separation": "leaves_drive_flank",
+}
 
 __all__ = sorted(_EXPORTS)
 

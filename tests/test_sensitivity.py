@@ -307,7 +307,8 @@ def test_command_line_out_writes_json_and_chart(tmp_path, capsys):
 def test_check_profile_finds_a_wrong_derivative(train_a200):
     """``check_profile`` compares a profile's derivatives with central differences: the
     forward-mode ones agree (1e-4), a derivative off by 10% is reported as 0.1 (the check can
-    fail), and ``separation`` is False off resonance from the equilibrium (q1 stays above b1)."""
+    fail), and ``leaves_drive_flank`` is False off resonance from the equilibrium (q1 stays
+    above b1)."""
     s = design.set_param(train_a200, "ripple", 0.3)
     rpm = [5000.0, 8000.0]
     w = sens.gradient_windows(s, rpm)
@@ -319,7 +320,9 @@ def test_check_profile_finds_a_wrong_derivative(train_a200):
     wrong = {"I1": drms["I1"] * 1.1, "ze": drms["ze"]}
     bad = jg.check_profile(obj, s, ["I1", "ze"], wrong, at=[8000.0])
     assert bad["relative_difference"]["I1"][0] == pytest.approx(0.1, rel=1e-3)
-    sep = jg.separation(obj, s)
+    sep = jg.leaves_drive_flank(obj, s)
+    with pytest.warns(DeprecationWarning, match="use jaxgear.leaves_drive_flank"):
+        assert jg.separation is jg.leaves_drive_flank         # the former name still works
     r = sens.steady_response(s, obj.model, obj.starts, obj.windows)
     np.testing.assert_array_equal(sep, np.asarray(r.min_relative) < np.asarray(s.half_backlash))
     assert sep.shape == (2, 2) and not sep.any()

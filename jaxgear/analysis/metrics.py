@@ -13,8 +13,9 @@ MOTION_NAMES = ("NI", "SSI", "DSI")
 GRAZING_DEPTH = 5e-9
 
 
-def rms(x, mask=None, axis=0):
-    """Root mean square about the mean, over ``axis``, of the samples where ``mask``."""
+def rms_about_mean(x, mask=None, axis=0):
+    """Root mean square about the mean, over ``axis``, of the samples where ``mask``: the
+    (population) standard deviation ``sqrt(mean((x - mean(x))^2))``, in the unit of x."""
     if mask is None:
         mask = jnp.ones(x.shape[axis], bool)
     w = mask.astype(x.dtype)
@@ -22,6 +23,10 @@ def rms(x, mask=None, axis=0):
     n = jnp.sum(w, axis=axis)
     mean = jnp.sum(w * x, axis=axis) / n
     return jnp.sqrt(jnp.sum(w * (x - mean) ** 2, axis=axis) / n)
+
+
+#: The former name of :func:`rms_about_mean` (``jaxgear.rms`` warns and returns it).
+rms = rms_about_mean
 
 
 def motion_type(relative, half_backlash, mask=None, depth=GRAZING_DEPTH):
@@ -69,7 +74,7 @@ def steady_metrics(history, start: float | None = None) -> dict:
     fm = jnp.where(mask[:, None], f, jnp.nan)
     motion = motion_type(history.relative, history.half_backlash, mask)
     return {
-        "rms_um": (rms(q, mask) * 1e6).tolist(),
+        "rms_um": (rms_about_mean(q, mask) * 1e6).tolist(),
         "p2p_um": ((jnp.nanmax(qm, 0) - jnp.nanmin(qm, 0)) * 1e6).tolist(),
         "mean_force_n": jnp.nanmean(fm, 0).tolist(),
         "max_force_ratio": (jnp.nanmax(jnp.abs(fm), 0) / history.mean_force).tolist(),
