@@ -18,7 +18,7 @@ defaults here: the motion before t* is then the steady motion of the same system
 
 Metrics (:func:`transient_metrics`) count contact events with a hysteresis rule
 (:func:`contact_states`): a mesh is *in contact* with a flank once it is deeper than
-``depth`` (default :data:`jaxgear._metrics.GRAZING_DEPTH` = 5 nm) beyond the
+``depth`` (default :data:`jaxgear.analysis.metrics.GRAZING_DEPTH` = 5 nm) beyond the
 boundary, *in the backlash* once it is more than ``depth`` inside it, and otherwise
 keeps its previous state. An impact is an entry into contact from the backlash, so
 a grazing wiggle of a few nanometres about a boundary never counts.
@@ -29,6 +29,13 @@ motor torque, so every segment of a schedule sees the same e_j on both flanks
 (docs/model.md 4) and the carried state needs no shift for the paper's presets;
 :func:`_carry_state` still keeps q_j - e_j continuous for meshes built without a load.
 
+This module holds the runs (:func:`run_transient`, :func:`scan_reversal_phase`); the
+pieces live in modules of their own and are imported back here: the schedules in
+:mod:`jaxgear.analysis.scenarios`, the starting states in
+:mod:`jaxgear.analysis.transient_start`, the result in :mod:`jaxgear.analysis.transient_result`,
+the signal tools in :mod:`jaxgear.analysis.signals` and the metrics in
+:mod:`jaxgear.analysis.transient_metrics`.
+
 Everything here is numerics: no files, plots or printing. Units are SI.
 """
 
@@ -36,323 +43,24 @@ from __future__ import annotations
 
 import math
 
-import equinox as eqx
-import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, SolverError, check_finite, check_positive, check_speed
-from ..model.excitation import rpm_to_rad_s
-from ..analysis.metrics import GRAZING_DEPTH, MOTION_NAMES, motion_type
-from ..model.equations import GearTrainModel, excitation, prepare
-from ..model.graph import as_train
-from ..model.linear_form import static_forces
-from ..model.params import Drivetrain
-from ..analysis.simulate import TimeHistory, default_sample_rate, simulate
-
-#: Pinion velocity kicks q1' (m/s) tried in turn by :func:`steady_start` to reach the
-#: impacting (upper) branch. At 6800 rpm, That = 0.3 (train A, 200 N m, 3-DOF) the
-#: first that works is 0.3 m/s with the transient damping and 3 m/s with the steady
-#: damping (whose basin is smaller; 1.5 m/s works for some phases of the kick).
-DEFAULT_KICKS = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0)
-
-#: Default settling time (s) before the recorded history: four time constants of
-#: the gear modes with the transient damping (zeta ~ 1.4% at 1.48 kHz: 0.08 s).
-DEFAULT_SETTLE_S = 0.3
-
-
-# ---- scenarios --------------------------------------------------------------------
-class Scenario(eqx.Module):
-    """A schedule of mean motor torques with one or two reversals (Eq. 10).
-
-    The mean torque is ``torques[0]`` for ``t < times[0]``, goes linearly to
-    ``torques[1]`` over ``[times[0], times[0] + ramp]`` and, when a third torque is
-    given, to ``torques[2]`` over ``[times[1], times[1] + ramp]``. The ripple of
-    Eq. (1) multiplies the running mean torque, so its amplitude follows the
-    reversal: ``Te = T(t) (1 + That sin(w_e t))`` as in Eq. (10).
-
-    Attributes:
-        torques: mean torques (N m), 2 or 3 values, none zero, each of the opposite
-            sign to the one before (drive > 0, regen < 0).
-        times: reversal instants t* (s), one fewer than ``torques``, ascending, at
-            least ``ramp`` apart.
-        ramp: reversal duration (s); 0 for the step of Eq. (10).
-        ripple: ripple ratio That = Ta/Tbar of the first harmonic, or None to keep
-            the system's ripple.
-    """
-
-    torques: tuple
-    times: tuple
-    ramp: float = 0.0
-    ripple: float | None = None
-
-    def __check_init__(self):
-        if len(self.torques) not in (2, 3) or len(self.times) != len(self.torques) - 1:
-            raise ParameterError(
-                f"scenario.torques = {self.torques}, scenario.times = {self.times}: give 2 or 3"
-                " torques and one reversal time fewer")
-        for i, tq in enumerate(self.torques):
-            check_finite(f"scenario.torques[{i}]", tq, "N m")
-            if float(tq) == 0.0:
-                raise ParameterError(f"scenario.torques[{i}] = 0.0 N m: a flank needs a load")
-        for i in range(1, len(self.torques)):
-            if np.sign(float(self.torques[i])) == np.sign(float(self.torques[i - 1])):
-                raise ParameterError(
-                    f"scenario.torques = {tuple(float(t) for t in self.torques)} N m: each torque must"
-                    " have the opposite sign of the one before (a reversal)")
-        for i, ts in enumerate(self.times):
-            check_finite(f"scenario.times[{i}]", ts, "s")
-        r = float(self.ramp)
-        if not math.isfinite(r) or r < 0:
-            raise ParameterError(f"scenario.ramp = {r!r} s: must be finite and non-negative")
-        if len(self.times) == 2 and float(self.times[1]) < float(self.times[0]) + r:
-            raise ParameterError(
-                f"scenario.times[1] = {float(self.times[1])!r} s: the second reversal must come after"
-                f" the first is complete, at t* + ramp = {float(self.times[0]) + r!r} s")
-        if self.ripple is not None:
-            v = float(self.ripple)
-            if not math.isfinite(v) or v < 0:
-                raise ParameterError(f"scenario.ripple = {v!r}: must be finite and non-negative")
-
-    @property
-    def flank_signs(self) -> tuple:
-        """+1 (drive flank) or -1 (coast flank) carrying each torque of the schedule."""
-        return tuple(int(np.sign(float(t))) for t in self.torques)
-
-    def phases(self, t_end: float) -> list[tuple[float, float, int, int]]:
-        """(t*, end of its window, old flank sign, new flank sign) for each reversal (s)."""
-        times = [float(t) for t in self.times] + [float(t_end)]
-        s = self.flank_signs
-        return [(times[i], times[i + 1], s[i], s[i + 1]) for i in range(len(self.times))]
-
-
-def reversal(drive_torque: float, regen_torque: float, t_star: float, *, ramp: float = 0.0,
-             ripple: float | None = None) -> Scenario:
-    """One torque reversal at ``t_star`` (s): a step (Eq. 10) or a ramp of ``ramp`` s.
-
-    Drive-to-regen is ``drive_torque > 0 > regen_torque`` (N m); regen-to-drive is the
-    other way round (``reversal(-200, 200, t)``).
-
-    Example:
-        >>> reversal(200.0, -200.0, 0.05)                 # Fig. 13, step
-        >>> reversal(200.0, -200.0, 0.05, ramp=5e-3)      # a 5 ms controller ramp
-    """
-    return Scenario(torques=(float(drive_torque), float(regen_torque)), times=(float(t_star),),
-                    ramp=float(ramp), ripple=ripple)
-
-
-def drive_regen_drive(drive_torque: float, regen_torque: float, t_star: float, t_back: float, *,
-                      ramp: float = 0.0, ripple: float | None = None) -> Scenario:
-    """Drive, regen from ``t_star``, drive again from ``t_back`` (s): two reversals (Eq. 10 twice)."""
-    return Scenario(torques=(float(drive_torque), float(regen_torque), float(drive_torque)),
-                    times=(float(t_star), float(t_back)), ramp=float(ramp), ripple=ripple)
-
-
-def with_ripple(system: Drivetrain, ripple: float | None) -> Drivetrain:
-    """``system`` with a single-harmonic ripple ratio That (phase kept), or unchanged if None."""
-    if ripple is None:
-        return system
-    phase = jnp.atleast_1d(system.motor.ripple_phase)[:1]
-    return eqx.tree_at(lambda s: (s.motor.ripple, s.motor.ripple_phase), system,
-                       (jnp.array([float(ripple)]), phase))
-
-
-def segment_system(system: Drivetrain, scenario: Scenario, index: int) -> Drivetrain:
-    """The system whose :class:`Motor` runs reversal ``index`` of ``scenario`` (Eq. 10).
-
-    ``torque = torques[index]``, ``regen_torque = torques[index + 1]``,
-    ``t_star = times[index]``, ``ramp = scenario.ramp``; the ripple set by the scenario.
-    """
-    return _with_schedule(with_ripple(system, scenario.ripple), scenario.torques[index],
-                          scenario.torques[index + 1], scenario.times[index], scenario.ramp)
-
-
-def steady_system(system: Drivetrain, torque: float, ripple: float | None = None) -> Drivetrain:
-    """``system`` at constant mean torque ``torque`` (N m): no reversal (t* = inf)."""
-    return _with_schedule(with_ripple(system, ripple), torque, torque, float("inf"), 0.0)
-
-
-def _with_schedule(system, torque, regen_torque, t_star, ramp):
-    # 0-d arrays, not Python floats: jit then traces them, and runs that differ only
-    # in the schedule share one compilation
-    vals = tuple(jnp.asarray(float(v), float) for v in (torque, regen_torque, t_star, ramp))
-    return eqx.tree_at(
-        lambda s: (s.motor.torque, s.motor.regen_torque, s.motor.t_star, s.motor.ramp), system, vals)
-
-
-# ---- steady starting states ---------------------------------------------------------
-def excitation_offset(model: GearTrainModel, system, t, rpm):
-    """(o_j(t), o_j'(t)) of every mesh (m, m/s): the offsets ``e_j + eps_j`` of Eqs. (4),
-    (6)-(7), so that ``(Q x)_j - o_j = q_j - e_j`` is the argument of the backlash law."""
-    w1 = rpm_to_rad_s(jnp.asarray(rpm, float))
-    exc = excitation(model, as_train(system), jnp.asarray(t, float), w1)
-    return exc.offset, exc.offset_rate
-
-
-def flank_equilibrium(model: GearTrainModel, system, rpm: float, t: float = 0.0):
-    """Static state on the flank that carries the mean motor torque ``system.motor.torque``.
-
-    ``q_j - e_j(t) = s b_j + Fbar_j / kbar_j`` with ``s = sign(Tbar)`` (drive +1,
-    coast -1) and ``Fbar_j`` the static mesh forces (negative for regen), every shaft
-    twisted by its static torque, rates equal to those of the offsets (so that the
-    mesh dampers are at rest). For a positive torque and NTI this is
-    :func:`jaxgear.static_equilibrium` up to the harmonics of q_s. Returns y (SI).
-    """
-    _need_3dof(model)
-    train, form = prepare(model, system)
-    tq = float(np.asarray(train.motor.torque))
-    sign = 1.0 if tq > 0 else -1.0
-    e, er = excitation_offset(model, train, t, rpm)
-    o = jnp.concatenate([e + sign * train.half_backlash, jnp.zeros(form.shaft_k.shape[0])])
-    _, x = static_forces(train, True, train.motor.torque, o)
-    rates = jnp.concatenate([er, jnp.zeros(form.shaft_k.shape[0])])
-    v = rates if form.identity_q else jnp.linalg.lstsq(form.q, rates)[0]
-    return jnp.concatenate([x, v])
-
-
-class SteadyStart(eqx.Module):
-    """A steady state to start a transient from.
-
-    Attributes:
-        y0: state (q1, q2, xi, q1', q2', xi') (m, m, rad, m/s, m/s, rad/s) at ``t0``.
-        t0: its time (s); excitations are phased from t = 0.
-        branch: "lower", "upper" or "given".
-        kick: pinion velocity kick q1' (m/s) that reached the branch (0 for lower).
-        motion: settled motion type per mesh before the reversal ("NI", "SSI", "DSI"),
-            relative to the loaded flank; empty when not checked.
-    """
-
-    y0: jnp.ndarray
-    t0: float = 0.0
-    branch: str = eqx.field(static=True, default="given")
-    kick: float = 0.0
-    motion: tuple = eqx.field(static=True, default=())
-
-
-def _grid_duration(duration: float, rate: float) -> tuple[int, float]:
-    """(k, d): k intervals of 1/rate covering ``duration``; d makes simulate save k + 1
-    samples whose last one is exactly at t0 + k / rate."""
-    k = max(int(round(duration * rate)), 1)
-    return k, (k + 0.5) / rate
-
-
-def _settle(system, model, rpm, y0, settle, rate, rtol, atol, max_steps):
-    k, d = _grid_duration(settle, rate)
-    t0 = -(k / rate)
-    return simulate(system, model, rpm, d, y0=y0, t0=t0, sample_rate_hz=rate,
-                    rtol=rtol, atol=atol, max_steps=max_steps)
-
-
-def _need_3dof(model: GearTrainModel) -> None:
-    if not model.grounded:
-        raise ParameterError(
-            f"model = {model.name!r}: transients need the general (3-DOF) model (make_model('3dof')), where"
-            " a shaft to ground carries the load; the drive-mode model holds the output torque at its"
-            " drive value")
-
-
-def steady_start(system: Drivetrain, model: GearTrainModel, rpm: float, branch: str = "lower", *,
-                 torque: float | None = None, ripple: float | None = None,
-                 settle: float = DEFAULT_SETTLE_S, kicks=DEFAULT_KICKS, check_window: float = 0.05,
-                 depth: float = GRAZING_DEPTH, rtol: float = 1e-8, atol: float = 1e-8,
-                 max_steps: int = 4_000_000) -> SteadyStart:
-    """Settle a steady motion at constant mean torque and return its state at t = 0.
-
-    The run covers ``[-settle, 0]`` from :func:`flank_equilibrium` on the flank that
-    carries ``torque``. ``branch = "lower"``: no kick (the no-impact motion where one
-    exists; its motion type is reported, not enforced). ``branch = "upper"``: the
-    kicks q1' (m/s) in ``kicks`` are tried in turn, and the first whose settled
-    motion (last ``check_window`` s) has mesh 1 separating (SSI or DSI, relative to
-    the loaded flank) is accepted: the impacting upper branch of Fig. 2.
-
-    Args:
-        system, model: drivetrain and the 3-DOF model.
-        rpm: input speed Omega1 (rev/min).
-        branch: "lower" or "upper".
-        torque: mean torque (N m) of the steady motion; default ``system.motor.torque``.
-        ripple: ripple ratio That, or None for the system's.
-        settle: settling time (s).
-        kicks: q1' kicks (m/s) tried for the upper branch, in order.
-        check_window: final part of the settling run (s) whose motion type decides.
-        depth: grazing depth (m) of :func:`jaxgear.motion_type`.
-
-    Raises:
-        ParameterError: bad arguments, or ``branch = "upper"`` and no kick reached an
-            impacting motion (the speed may be outside the two-motion range).
-        SolverError: a settling run failed.
-    """
-    _need_3dof(model)
-    if branch not in ("lower", "upper"):
-        raise ParameterError(f"branch = {branch!r}: choose 'lower' or 'upper'")
-    check_speed("rpm", rpm)
-    check_positive("settle", settle, "s")
-    check_positive("check_window", check_window, "s")
-    tq = float(np.asarray(system.motor.torque)) if torque is None else float(torque)
-    s = steady_system(system, tq, ripple)
-    sign = 1.0 if tq > 0 else -1.0
-    rate = default_sample_rate(s, float(rpm))
-    y_eq = flank_equilibrium(model, s, rpm, t=-_grid_duration(settle, rate)[0] / rate)
-    tried = (0.0,) if branch == "lower" else tuple(float(k) for k in kicks)
-    if not tried:
-        raise ParameterError("kicks = (): the upper-branch search needs at least one kick (m/s)")
-    for kick in tried:
-        h = _settle(s, model, rpm, y_eq.at[y_eq.shape[0] // 2].add(sign * kick), settle, rate, rtol, atol, max_steps)
-        mask = h.t >= h.t[-1] - check_window
-        mt = motion_type(sign * h.relative, h.half_backlash, mask, depth)
-        names = tuple(MOTION_NAMES[int(i)] for i in np.asarray(mt))
-        if branch == "lower" or names[0] != "NI":
-            y0 = h.final_state
-            t_end = float(h.t[-1])          # 0 up to rounding of the sample grid
-            return SteadyStart(y0=y0, t0=0.0 if abs(t_end) < 1e-12 else t_end, branch=branch,
-                               kick=kick, motion=names)
-    raise ParameterError(
-        f"branch = 'upper' at rpm = {float(rpm)!r} rev/min: no impacting motion found; kicks q1' ="
-        f" {', '.join(f'{k:g}' for k in tried)} m/s all settled to no impact on mesh 1 (the speed may"
-        " lie outside the two-motion range, or the torque ripple is too small); pass y0 to start"
-        " from a known state")
+from .._errors import ParameterError, SolverError, check_positive, check_speed
+from ..model.equations import GearTrainModel, prepare
+from ..model.graph import GearTrain, as_train
+from ..model.params import Drivetrain, validate
+from .scenarios import (Scenario, _with_schedule, drive_regen_drive, reversal,  # noqa: F401
+                        segment_system, steady_system, with_ripple)
+from .signals import contact_states, dominant_frequency, flank_switches, impact_times, spectrogram  # noqa: F401
+from .simulate import TimeHistory, default_sample_rate, simulate
+from .transient_metrics import JSON_KEYS, reversal_metrics, transient_metrics  # noqa: F401
+from .transient_result import TransientResult, driveline_column  # noqa: F401
+from .transient_start import (DEFAULT_KICKS, DEFAULT_SETTLE_S, SteadyStart, _grid_duration,  # noqa: F401
+                              _need_3dof, _settle, excitation_offset, flank_equilibrium, steady_start)
 
 
 # ---- runs ----------------------------------------------------------------------------
-class TransientResult(eqx.Module):
-    """A transient run: the history, the schedule and where it started.
-
-    Attributes:
-        history: the :class:`jaxgear.TimeHistory` over ``[start.t0, start.t0 + duration]``;
-            ``mean_force`` holds the static mesh forces of the first torque (N).
-        scenario: the :class:`Scenario`.
-        start: the :class:`SteadyStart`.
-        reference_force: |Fbar_j| (N) at the larger of the scheduled |torques|, the
-            steady mesh force that the peak-force ratios compare with, shape (2,).
-        driveline: name of the shaft whose twist is the driveline coordinate xi: the
-            load shaft (:attr:`jaxgear.model.graph.GearTrain.load_shaft`, the shaft
-            that carries the load to ground; "driveline" on the paper's train), or None.
-    """
-
-    history: TimeHistory
-    scenario: Scenario
-    start: SteadyStart
-    reference_force: np.ndarray
-    driveline: str | None = eqx.field(static=True, default=None)
-
-    @property
-    def driveline_index(self) -> int | None:
-        """Column of :attr:`driveline` in ``history.q`` (meshes, then shafts), or None."""
-        return driveline_column(self.history, self.driveline)
-
-
-def driveline_column(history: TimeHistory, driveline: str | None = None) -> int | None:
-    """Column of the driveline twist xi in ``history.q``: the shaft named ``driveline``
-    (the load shaft), or the first shaft when ``driveline`` is None; None for a history
-    without shafts (the drive-mode model)."""
-    n_mesh = np.shape(history.half_backlash)[0]
-    if np.shape(history.q)[1] <= n_mesh:
-        return None
-    names = tuple(history.names)
-    if driveline is not None and driveline in names[n_mesh:]:
-        return n_mesh + names[n_mesh:].index(driveline)
-    return n_mesh
-
-
 def _carry_state(model, old, new, t, y, rpm):
     """State for ``new`` at time t that keeps q_j - e_j and its rate from ``old``.
 
@@ -421,8 +129,6 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
     check_positive("duration", duration, "s")
     if not isinstance(scenario, Scenario):
         raise ParameterError(f"scenario = {scenario!r}: build one with reversal() or drive_regen_drive()")
-    from ..model.params import validate
-
     for i in range(len(scenario.times)):       # each reversal within the tables' torque band
         validate(segment_system(system, scenario, i))
     first = steady_system(system, scenario.torques[0], scenario.ripple)
@@ -471,7 +177,7 @@ def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenari
                            driveline=as_train(system).load_shaft)
 
 
-def scan_reversal_phase(system: Drivetrain, model: GearTrainModel, rpm: float, torques, t_star: float,
+def scan_reversal_phase(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: float, torques, t_star: float,
                         duration: float, *, start, phases: int = 8, ramp: float = 0.0,
                         stop_at_lower: bool = True, progress=None,
                         **kwargs) -> list[tuple[float, TransientResult, dict]]:
@@ -513,225 +219,6 @@ def scan_reversal_phase(system: Drivetrain, model: GearTrainModel, rpm: float, t
             break
     return out
 
-
-# ---- metrics -------------------------------------------------------------------------
-def contact_states(relative, half_backlash, depth: float = GRAZING_DEPTH) -> np.ndarray:
-    """Contact state per sample and mesh with hysteresis: +1 drive, 0 backlash, -1 coast.
-
-    A sample is +1 if ``q - e > b + depth``, -1 if ``q - e < -b - depth``, 0 if
-    ``|q - e| < b - depth``; inside the +-depth bands about a boundary it keeps the
-    previous state (leading band samples count as touching that flank). Excursions that stay
-    within ``depth`` of a boundary therefore never change the state.
-
-    Args:
-        relative: q_j - e_j (m), shape (N, 2) (or (N,)).
-        half_backlash: b_j (m), shape (2,) (or scalar).
-        depth: hysteresis half-width (m), >= 0.
-    """
-    x = np.asarray(relative, float)
-    b = np.asarray(half_backlash, float)
-    if depth < 0 or not math.isfinite(depth):
-        raise ParameterError(f"depth = {depth!r} m: must be finite and non-negative")
-    one = x.ndim == 1
-    if one:
-        x = x[:, None]
-        b = np.atleast_1d(b)
-    st = np.full(x.shape, 2, dtype=np.int8)   # 2: undetermined (inside a band)
-    st[x > b + depth] = 1
-    st[x < -b - depth] = -1
-    st[np.abs(x) < b - depth] = 0
-    nearest = np.where(x > 0, 1, -1).astype(np.int8)   # a band sample touches that flank
-    out = np.empty_like(st)
-    for j in range(x.shape[1]):
-        col = st[:, j]
-        known = col != 2
-        idx = np.where(known, np.arange(col.size), 0)
-        np.maximum.accumulate(idx, out=idx)
-        filled = col[idx]
-        before_first = ~np.maximum.accumulate(known)
-        filled[before_first] = nearest[before_first, j]
-        out[:, j] = filled
-    return out[:, 0] if one else out
-
-
-def impact_times(states, t, flank: int | None = None) -> np.ndarray:
-    """Times (s) of the entries into contact (impacts) in a state sequence of
-    :func:`contact_states` for one mesh: state 0 followed by +-1 (or ``flank`` only).
-    Returns the time of the first sample in contact."""
-    s = np.asarray(states)
-    t = np.asarray(t)
-    prev, cur = s[:-1], s[1:]
-    hit = (cur != 0) & (cur != prev)
-    if flank is not None:
-        hit &= cur == flank
-    return t[1:][hit]
-
-
-def flank_switches(states, flank: int) -> int:
-    """Number of times a state sequence of :func:`contact_states` (one mesh) arrives on
-    ``flank`` having last touched the other flank: the visits to ``flank``, however
-    many impacts (rattle) each visit holds. After the first arrival on the new flank
-    these are the double-sided impact cycles."""
-    s = np.asarray(states)
-    touched = s[s != 0]
-    if touched.size < 2:
-        return 0
-    return int(np.sum((touched[1:] == flank) & (touched[:-1] == -flank)))
-
-
-def dominant_frequency(x, dt: float, *, pad: int = 8) -> float:
-    """Frequency (Hz) of the largest peak of the Hann-windowed amplitude spectrum of x
-    (mean and linear trend removed, zero-padded ``pad`` times, parabolic peak
-    interpolation); NaN when that peak lies below two cycles of the record (f < 2 / T):
-    no oscillation is resolved there (an overdamped decay after the reversal put its
-    peak at 0.96 Hz in a 0.4 s record, whose resolution is 2.5 Hz)."""
-    x = np.asarray(x, float)
-    if x.size < 8:
-        return float("nan")
-    n = np.arange(x.size)
-    x = x - np.polyval(np.polyfit(n, x, 1), n)
-    nfft = int(2 ** math.ceil(math.log2(x.size * pad)))
-    amp = np.abs(np.fft.rfft(x * np.hanning(x.size), nfft))
-    k = int(np.argmax(amp[1:])) + 1
-    if 1 <= k < amp.size - 1:
-        a, b_, c = np.log(amp[k - 1:k + 2] + 1e-300)
-        den = a - 2 * b_ + c
-        k = k + (0.5 * (a - c) / den if den != 0 else 0.0)
-    f = float(k / (nfft * dt))
-    return f if f >= 2.0 / (x.size * dt) else float("nan")
-
-
-def spectrogram(x, dt: float, *, window_s: float, overlap: float = 0.75):
-    """Short-time amplitude spectrum of x (Hann windows of ``window_s`` s).
-
-    Returns (times s: window centres, frequencies Hz, amplitudes (n_freq, n_time) in
-    the unit of x, a pure sine of amplitude A showing a peak close to A).
-    """
-    x = np.asarray(x, float)
-    check_positive("window_s", window_s, "s")
-    if not 0 <= overlap < 1:
-        raise ParameterError(f"overlap = {overlap!r}: must be in [0, 1)")
-    n = max(int(round(window_s / dt)), 8)
-    if x.size < n:
-        raise ParameterError(f"window_s = {window_s!r} s is longer than the signal ({x.size * dt:g} s)")
-    hop = max(int(n * (1 - overlap)), 1)
-    starts = np.arange(0, x.size - n + 1, hop)
-    w = np.hanning(n)
-    frames = np.stack([x[s:s + n] - x[s:s + n].mean() for s in starts]) * w
-    amp = np.abs(np.fft.rfft(frames, axis=1)).T * 2.0 / w.sum()
-    return (starts + n / 2) * dt, np.fft.rfftfreq(n, dt), amp
-
-
-def reversal_metrics(history: TimeHistory, t_star: float, t_end: float, old_sign: int, new_sign: int,
-                     reference_force, *, depth: float = GRAZING_DEPTH,
-                     window: float | None = None, driveline: str | None = None) -> dict:
-    """Metrics of one reversal from flank ``old_sign`` to ``new_sign`` (+1 drive, -1 coast).
-
-    Over ``[t_star, t_end)`` per mesh j:
-
-    - ``impacts``: entries into contact with either flank (:func:`impact_times`);
-    - ``drive_side_returns``: double-sided impact cycles, the returns to the old
-      flank (the drive flank for drive-to-regen) after the first arrival on the new
-      one, each counted once however many impacts the visit holds
-      (:func:`flank_switches`);
-    - ``peak_force_ratio``: max |F_j| / ``reference_force[j]``;
-    - ``settle_time_s``: time from t* to the last sample off the new flank, or None
-      if the mesh is still off it during the final ``window`` s (not settled, or an
-      impacting steady motion);
-    - ``arrival_time_s``: time from t* to the first contact with the new flank, or None;
-    - ``motion_before`` / ``motion_after``: :func:`jaxgear.motion_type` ("NI", "SSI",
-      "DSI") relative to the old flank over the ``window`` s before t*, and relative
-      to the new flank over the final ``window`` s;
-
-    and ``xi_dominant_hz``: :func:`dominant_frequency` of xi over ``[t_star, t_end)``
-    (Hz; the driveline mode fd, 45 Hz in the paper, when it dominates), None for a
-    2-DOF history or where no oscillation is resolved (under two cycles after t*).
-
-    Args:
-        window: seconds (default a quarter of ``t_end - t_star``).
-        driveline: name of the shaft whose twist is xi (the load shaft,
-            :attr:`TransientResult.driveline`); None: the first shaft.
-    """
-    t = np.asarray(history.t)
-    rel = np.asarray(history.relative)
-    b = np.asarray(history.half_backlash)
-    force = np.asarray(history.force)
-    ref = np.asarray(reference_force, float)
-    if window is None:
-        window = 0.25 * (t_end - t_star)
-    check_positive("window", window, "s")
-    after = (t >= t_star) & (t < t_end)
-    if not np.any(after):
-        raise ParameterError(f"t_star = {t_star!r} s: no samples after it in the history")
-    last = t[after][-1]
-    final = after & (t >= last - window)
-    before = (t < t_star) & (t >= t_star - window)
-    states = contact_states(rel, b, depth)
-    out = {k: [] for k in ("peak_force_ratio", "impacts", "drive_side_returns", "settle_time_s",
-                           "arrival_time_s", "motion_before", "motion_after")}
-    for j in range(rel.shape[1]):
-        # include the last sample before t* so that a contact change at t* is seen
-        i0 = max(int(np.argmax(after)) - 1, 0)
-        sl = slice(i0, int(np.nonzero(after)[0][-1]) + 1)
-        sj, tj = states[sl, j], t[sl]
-        hits = impact_times(sj, tj)
-        hits = hits[hits >= t_star]
-        arrivals = impact_times(sj, tj, flank=new_sign)
-        arrivals = arrivals[arrivals >= t_star]
-        if arrivals.size:
-            first = arrivals[0]
-            returns = flank_switches(sj[tj >= first], old_sign)
-            arrival = float(first - t_star)
-        else:
-            returns, arrival = 0, None
-        off = after & (states[:, j] != new_sign)
-        if np.any(off & final):
-            settle = None
-        elif np.any(off):
-            settle = float(t[off][-1] - t_star)
-        else:
-            settle = 0.0
-        out["impacts"].append(int(hits.size))
-        out["drive_side_returns"].append(returns)
-        out["settle_time_s"].append(settle)
-        out["arrival_time_s"].append(arrival)
-        out["peak_force_ratio"].append(float(np.max(np.abs(force[after, j])) / ref[j]))
-    mb = motion_type(jnp.asarray(old_sign * rel), jnp.asarray(b), jnp.asarray(before), depth) \
-        if np.any(before) else None
-    ma = motion_type(jnp.asarray(new_sign * rel), jnp.asarray(b), jnp.asarray(final), depth)
-    out["motion_before"] = [MOTION_NAMES[int(i)] for i in np.asarray(mb)] if mb is not None else [None] * rel.shape[1]
-    out["motion_after"] = [MOTION_NAMES[int(i)] for i in np.asarray(ma)]
-    q = np.asarray(history.q)
-    col = driveline_column(history, driveline)
-    if col is not None:            # the load shaft's twist (the paper's driveline xi)
-        f = dominant_frequency(q[after, col], float(t[1] - t[0]))
-        out["xi_dominant_hz"] = f if np.isfinite(f) else None     # None: none resolved
-    else:
-        out["xi_dominant_hz"] = None
-    return out
-
-
-def transient_metrics(result: TransientResult, *, depth: float = GRAZING_DEPTH,
-                      window: float | None = None) -> dict:
-    """Metrics of a :class:`TransientResult` (see :func:`reversal_metrics`).
-
-    Returns the first reversal's metrics at the top level, and when the scenario has
-    two reversals also ``"reversals"``: the list of both, each over the time up to
-    the next reversal (or the end of the record).
-    """
-    h = result.history
-    t_end = float(h.t[-1] + (h.t[1] - h.t[0]))   # the window includes the last sample
-    per = [reversal_metrics(h, ts, te, so, sn, result.reference_force, depth=depth, window=window,
-                            driveline=result.driveline)
-           for ts, te, so, sn in result.scenario.phases(t_end)]
-    out = dict(per[0])
-    if len(per) > 1:
-        out["reversals"] = per
-    return out
-
-
-JSON_KEYS = ("peak_force_ratio", "impacts", "drive_side_returns", "settle_time_s", "xi_dominant_hz",
-             "motion_before", "motion_after")
 
 __all__ = [
     "Scenario", "reversal", "drive_regen_drive", "SteadyStart", "steady_start", "flank_equilibrium",
