@@ -14,8 +14,9 @@ from .._errors import ParameterError, SolverError
 from ..model.forcelaw import ExactBacklash
 from ..model.graph import GearTrain
 from ..model.params import Drivetrain
-from .design import check_names, get_param, is_modification, set_params
+from .contact_design import is_modification
 from .objectives import Objective, Response
+from .parameters import check_names, get_param, set_params
 
 
 # ---- named values -> a system --------------------------------------------------------

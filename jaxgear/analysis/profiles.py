@@ -13,9 +13,9 @@ from ..model.equations import GearTrainModel
 from ..model.graph import GearTrain
 from ..model.params import Drivetrain
 from .derivatives import _apply, _central_differences, _response
-from .design import check_names, get_param, set_params
 from .objective_starts import starts_from_equilibrium, starts_from_sweep
 from .objectives import Objective, gradient_windows
+from .parameters import check_names, get_param, set_params
 from .windows import Windows, check_rpm_grid, choose_windows
 
 
