@@ -148,7 +148,7 @@ def check_names(names) -> list[str]:
     return names
 
 
-def get_param(system: Drivetrain, name: str):
+def get_param(system: Drivetrain | GearTrain, name: str):
     """Value of the named parameter (SI units), a 0-d array (``crown``: a float)."""
     if _graph(system) and name != "crown":         # the graph's own names (dotted or short)
         return jnp.asarray(get_value(system, name), float)
@@ -177,7 +177,7 @@ def get_params(system: Drivetrain, names) -> dict:
     return {n: np.float64(np.asarray(get_param(system, n))) for n in check_names(names)}
 
 
-def set_param(system: Drivetrain, name: str, value) -> Drivetrain:
+def set_param(system: Drivetrain | GearTrain, name: str, value) -> Drivetrain | GearTrain:
     """``system`` with the named parameter set to ``value`` (SI units); traceable.
 
     Concrete values are checked (positive where physical, the crown scale in [0, 2]);
@@ -219,7 +219,7 @@ def set_params(system: Drivetrain, values: dict) -> Drivetrain:
     return validate(system)
 
 
-def bounds(system: Drivetrain, name: str) -> tuple[float, float]:
+def bounds(system: Drivetrain | GearTrain, name: str) -> tuple[float, float]:
     """Default design bounds (lo, hi) of a parameter, SI units.
 
     Relative parameters are bounded by multiples of their value in ``system``
