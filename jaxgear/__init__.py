@@ -80,7 +80,7 @@ _EXPORTS = {
     "campbell": ".analysis.campbell:campbell",
     # metrics
     "motion_type": ".analysis.metrics:motion_type",
-    "rms": ".analysis.metrics:rms",
+    "rms_about_mean": ".analysis.metrics:rms_about_mean",
     "steady_metrics": ".analysis.metrics:steady_metrics",
     # simulation, sweeps, transients (diffrax loads with simulate/transient)
     "TimeHistory": ".analysis.simulate:TimeHistory",
@@ -120,7 +120,7 @@ _EXPORTS = {
     # sensitivities and design parameters
     "Objective": ".analysis.sensitivity:Objective",
     "make_objective": ".analysis.sensitivity:make_objective",
-    "evaluate": ".analysis.sensitivity:evaluate",
+    "evaluate_objective": ".analysis.sensitivity:evaluate_objective",
     "value_and_gradient": ".analysis.sensitivity:value_and_gradient",
     "finite_differences": ".analysis.sensitivity:finite_differences",
     "elasticities": ".analysis.sensitivity:elasticities",
@@ -135,7 +135,7 @@ _EXPORTS = {
     "GraphContactDesign": ".analysis.design:GraphContactDesign",
     "with_crown": ".analysis.design:with_crown",
     "reflected_inertia": ".analysis.design:reflected_inertia",
-    "separation": ".analysis.sensitivity:separation",
+    "leaves_drive_flank": ".analysis.sensitivity:leaves_drive_flank",
     "check_profile": ".analysis.sensitivity:check_profile",
     # bounded design optimisation
     "minimise": ".analysis.optimise:minimise",
@@ -202,6 +202,9 @@ _DEPRECATED: dict[str, str] = {
     "march": "march_periods",
     "sample_designs": "sample_study_designs",
     "sobol_indices": "study_sobol_indices",
+    "evaluate": "evaluate_objective",
+    "rms": "rms_about_mean",
+    "separation": "leaves_drive_flank",
 }
 
 __all__ = sorted(_EXPORTS)
