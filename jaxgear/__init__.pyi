@@ -9,16 +9,16 @@ from ._errors import SolverError as SolverError
 from .model.forcelaw import AbstractBacklash as AbstractBacklash
 from .model.forcelaw import ExactBacklash as ExactBacklash
 from .model.forcelaw import SmoothBacklash as SmoothBacklash
-from .model.params import Drivetrain as Drivetrain
-from .model.params import MeshExcitation as MeshExcitation
-from .model.params import Motor as Motor
-from .model.params import paper_ripple_map as paper_ripple_map
-from .model.params import base_radius as base_radius
-from .model.graph import GROUND as GROUND
-from .model.graph import Body as Body
+from .model.drivetrain import Drivetrain as Drivetrain
+from .model.mesh_excitation import MeshExcitation as MeshExcitation
+from .model.motor import Motor as Motor
+from .model.motor import paper_ripple_map as paper_ripple_map
+from .model.drivetrain import base_radius as base_radius
+from .model.parts import GROUND as GROUND
+from .model.parts import Body as Body
 from .model.graph import GearTrain as GearTrain
-from .model.graph import Mesh as Mesh
-from .model.graph import Shaft as Shaft
+from .model.parts import Mesh as Mesh
+from .model.parts import Shaft as Shaft
 from .model.graph import as_train as as_train
 from .model.graph import paper_graph as paper_graph
 from .model.planetary import planetary_stage as planetary_stage
@@ -39,7 +39,7 @@ from .analysis.linear import linear_sweep as linear_sweep
 from .analysis.campbell import CampbellResult as CampbellResult
 from .analysis.campbell import campbell as campbell
 from .analysis.metrics import motion_type as motion_type
-from .analysis.metrics import rms as rms
+from .analysis.metrics import rms_about_mean as rms_about_mean
 from .analysis.metrics import steady_metrics as steady_metrics
 from .analysis.simulate import TimeHistory as TimeHistory
 from .analysis.simulate import simulate as simulate
@@ -67,12 +67,16 @@ from .contact.ltca import solve_contact as solve_contact
 from .contact.ltca import with_ltca_excitations as with_ltca_excitations
 from .contact.ltca import calibrate_stiffness_scale as calibrate_stiffness_scale
 from .contact.ltca import calibrated_pair as calibrated_pair
+from .contact.hertz import AbstractHertz as AbstractHertz
+from .contact.hertz import LinearHertz as LinearHertz
+from .contact.hertz import WeberHertz as WeberHertz
+from .contact.face import AbstractFace as AbstractFace
 from .contact.face import CoupledSlices as CoupledSlices
 from .contact.face import IndependentSlices as IndependentSlices
 from .contact.te_import import read_excitation_csv as read_excitation_csv
 from .analysis.sensitivity import Objective as Objective
 from .analysis.sensitivity import make_objective as make_objective
-from .analysis.sensitivity import evaluate as evaluate
+from .analysis.sensitivity import evaluate_objective as evaluate_objective
 from .analysis.sensitivity import value_and_gradient as value_and_gradient
 from .analysis.sensitivity import finite_differences as finite_differences
 from .analysis.sensitivity import elasticities as elasticities
@@ -82,55 +86,55 @@ from .analysis.sensitivity import gradient_windows as gradient_windows
 from .analysis.sensitivity import steady_response as steady_response
 from .analysis.design import get_params as get_params
 from .analysis.design import set_params as set_params
-from .model.params import validate as validate
+from .model.validation import validate as validate
 from .analysis.design import ContactDesign as ContactDesign
 from .analysis.design import GraphContactDesign as GraphContactDesign
 from .analysis.design import with_crown as with_crown
 from .analysis.design import reflected_inertia as reflected_inertia
-from .analysis.sensitivity import separation as separation
+from .analysis.sensitivity import leaves_drive_flank as leaves_drive_flank
 from .analysis.sensitivity import check_profile as check_profile
 from .analysis.optimise import minimise as minimise
 from .analysis.optimise import Budget as Budget
 from .analysis.optimise import OptimisationHistory as OptimisationHistory
-from .analysis.optimise import BandObjective as BandObjective
-from .analysis.optimise import band_speeds as band_speeds
+from .analysis.band_objective import BandObjective as BandObjective
+from .analysis.band_objective import band_speeds as band_speeds
 from .analysis.optimise import mesh_orders as mesh_orders
 from .analysis.optimise import mesh_order_penalty as mesh_order_penalty
-from .analysis.optimise import resonance_speeds as resonance_speeds
-from .analysis.periodic import AbstractPeriodicProblem as AbstractPeriodicProblem
-from .analysis.periodic import excitation_only as excitation_only
-from .analysis.periodic import scale_excitation as scale_excitation
-from .analysis.periodic import period_revolutions as period_revolutions
-from .analysis.shooting import Shooting as Shooting
-from .analysis.shooting import shooting as shooting
-from .analysis.hbm import HarmonicBalance as HarmonicBalance
-from .analysis.hbm import harmonic_balance as harmonic_balance
-from .analysis.hbm import torus_balance as torus_balance
-from .analysis.hbm import combination_harmonics as combination_harmonics
-from .analysis.hbm import solve_hbm as solve_hbm
-from .analysis.continuation import Orbit as Orbit
-from .analysis.continuation import OrbitBranch as OrbitBranch
-from .analysis.continuation import Bifurcation as Bifurcation
-from .analysis.continuation import periodic_orbit as periodic_orbit
-from .analysis.continuation import continue_orbits as continue_orbits
-from .analysis.continuation import switch_branch as switch_branch
-from .analysis.response import frequency_response as frequency_response
-from .analysis.response import FrequencyResponse as FrequencyResponse
-from .analysis.response import middle_orbit as middle_orbit
-from .analysis.continuation import march as march
-from .analysis.folds import fold_gradient as fold_gradient
-from .analysis.folds import locate_fold as locate_fold
-from .analysis.folds import FoldCurve as FoldCurve
-from .analysis.folds import fold_curve as fold_curve
+from .analysis.campbell import resonance_speeds as resonance_speeds
+from .analysis.periodic.problem import AbstractPeriodicProblem as AbstractPeriodicProblem
+from .analysis.periodic.problem import excitation_only as excitation_only
+from .analysis.periodic.problem import scale_excitation as scale_excitation
+from .analysis.periodic.problem import period_revolutions as period_revolutions
+from .analysis.periodic.shooting import Shooting as Shooting
+from .analysis.periodic.shooting import shooting as shooting
+from .analysis.periodic.harmonic import HarmonicBalance as HarmonicBalance
+from .analysis.periodic.harmonic import harmonic_balance as harmonic_balance
+from .analysis.periodic.torus import torus_balance as torus_balance
+from .analysis.periodic.harmonic import combination_harmonics as combination_harmonics
+from .analysis.periodic.newton import solve_hbm as solve_hbm
+from .analysis.periodic.orbit import Orbit as Orbit
+from .analysis.periodic.continuation import OrbitBranch as OrbitBranch
+from .analysis.periodic.continuation import Bifurcation as Bifurcation
+from .analysis.periodic.orbit import periodic_orbit as periodic_orbit
+from .analysis.periodic.continuation import continue_orbits as continue_orbits
+from .analysis.periodic.continuation import switch_branch as switch_branch
+from .analysis.periodic.response import frequency_response as frequency_response
+from .analysis.periodic.response import FrequencyResponse as FrequencyResponse
+from .analysis.periodic.response import middle_orbit as middle_orbit
+from .analysis.periodic.orbit import march_periods as march_periods
+from .analysis.periodic.folds import fold_gradient as fold_gradient
+from .analysis.periodic.folds import locate_fold as locate_fold
+from .analysis.periodic.folds import FoldCurve as FoldCurve
+from .analysis.periodic.folds import fold_curve as fold_curve
 from .study.spec import StudySpec as StudySpec
 from .study.spec import read_spec as read_study_spec
 from .study.spec import parse_spec as parse_study_spec
-from .study.sampling import sample_designs as sample_designs
+from .study.sampling import sample_designs as sample_study_designs
 from .study.runner import run_study as run_study
 from .study.runner import StudyRun as StudyRun
 from .study.store import open_store as open_study
 from .study.report import summaries as study_summaries
-from .study.report import sobol_indices as sobol_indices
+from .study.report import sobol_indices as study_sobol_indices
 from .study.report import report as study_report
 from .study.report import figures as study_figures
 from .study.report import write_report as write_study_report
@@ -138,6 +142,8 @@ from . import config as config
 
 __all__ = [
     'AbstractBacklash',
+    'AbstractFace',
+    'AbstractHertz',
     'AbstractPeriodicProblem',
     'AbstractStiffness',
     'BandObjective',
@@ -159,6 +165,7 @@ __all__ = [
     'GraphContactDesign',
     'HarmonicBalance',
     'IndependentSlices',
+    'LinearHertz',
     'LinearResponse',
     'MeanStiffness',
     'Mesh',
@@ -182,6 +189,7 @@ __all__ = [
     'TimeHistory',
     'TimeVaryingStiffness',
     'TransientResult',
+    'WeberHertz',
     'Windows',
     'as_train',
     'band_speeds',
@@ -197,7 +205,7 @@ __all__ = [
     'continue_orbits',
     'drive_regen_drive',
     'elasticities',
-    'evaluate',
+    'evaluate_objective',
     'excitation_only',
     'finite_differences',
     'fold_curve',
@@ -207,13 +215,14 @@ __all__ = [
     'gradient_model',
     'gradient_windows',
     'harmonic_balance',
+    'leaves_drive_flank',
     'linear_response',
     'linear_sweep',
     'locate_fold',
     'ltca_excitation',
     'make_model',
     'make_objective',
-    'march',
+    'march_periods',
     'mesh_order_penalty',
     'mesh_orders',
     'mesh_state',
@@ -237,17 +246,15 @@ __all__ = [
     'reflected_inertia',
     'resonance_speeds',
     'reversal',
-    'rms',
+    'rms_about_mean',
     'run_study',
     'run_transient',
-    'sample_designs',
+    'sample_study_designs',
     'scale_excitation',
     'sensitivity_profile',
-    'separation',
     'set_params',
     'shooting',
     'simulate',
-    'sobol_indices',
     'solve_contact',
     'solve_hbm',
     'static_equilibrium',
@@ -256,6 +263,7 @@ __all__ = [
     'steady_start',
     'study_figures',
     'study_report',
+    'study_sobol_indices',
     'study_summaries',
     'sweep_continuation',
     'sweep_parallel',

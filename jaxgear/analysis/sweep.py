@@ -27,7 +27,6 @@ before.
 
 from __future__ import annotations
 
-import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -37,6 +36,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._progress import progress_bar
 from .._errors import ParameterError, SolverError, check_positive
 from .._runtime import compile_seconds
 from ..model.equations import GearTrainModel, coordinate_count, static_equilibrium
@@ -413,19 +413,7 @@ def coexistence(result: SweepResult, coordinate: int = 0, rtol: float = 0.1):
 
 
 def terminal_progress(label: str = "sweep", stream=None):
-    """A progress-bar callback that draws on ``stream`` (stderr) when it is a terminal."""
-    stream = stream or sys.stderr
-    if not stream.isatty():
-        return None
-    t0 = time.perf_counter()
-
-    def show(done, total):
-        width = 30
-        full = int(width * done / total)
-        el = time.perf_counter() - t0
-        stream.write(f"\r{label} [{'#' * full}{'.' * (width - full)}] {done}/{total} speeds {el:5.1f} s")
-        if done >= total:
-            stream.write("\n")
-        stream.flush()
-
-    return show
+    """A progress-bar callback ``(done, total)`` over the speeds of a sweep, drawn on ``stream``
+    (stderr) when it is a terminal, else None: :func:`jaxgear._progress.progress_bar` (the
+    one progress bar of the package, on tqdm)."""
+    return progress_bar(label, stream, unit=" speeds")
