@@ -286,3 +286,20 @@ def test_step_rule_leaves_stable_steps_alone(train_a200):
     assert jg.choose_windows(train_a200, [1000.0, 20000.0]).steps_per_rev == 320
     w = jg.choose_windows(train_a200, [500.0, 20000.0])
     assert w.steps_per_rev > 320 and "raised from 320" in w.note
+
+
+def test_a_sweep_converts_the_paper_system_to_its_graph_once(train_a200, monkeypatch):
+    """Data flows one way (issue 26): the paper's Drivetrain becomes its GearTrain at the
+    entrance of a sweep, and the windows, the excitation table, the start state and both
+    lanes take that train (each used to convert it again: ten conversions per sweep)."""
+    from jaxgear.model import graph
+
+    calls = []
+    real = graph.paper_graph
+    monkeypatch.setattr(graph, "paper_graph", lambda s: calls.append(s) or real(s))
+    model = jg.make_model("nti")
+    res = jg.sweep_continuation(train_a200, model, [6000.0, 6100.0], direction="both")
+    assert len(calls) == 1
+    par = jg.sweep_parallel(train_a200, model, [6000.0, 6100.0], windows=res.windows)
+    assert len(calls) == 2
+    assert np.all(np.isfinite(res["up"].rms)) and np.all(np.isfinite(par["equilibrium"].rms))

@@ -182,6 +182,7 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
         a per-speed ``initial_states`` follow ``rpm`` as given, then are sorted with it).
     """
     rpm = check_rpm_grid(rpm)
+    system = as_train(system)        # converted once here: everything below takes the train
     windows = windows or choose_windows(system, rpm)
     if initial_states is None:
         initial_states = {"equilibrium": static_equilibrium(model, system)}
@@ -205,7 +206,7 @@ def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_state
         thetas, states, stats = _parallel(model, system, w1, ys, th, windows,
                                           _aligned(th, windows.steps_per_rev))
         out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash,
-                            as_train(system).coordinate_names(model.grounded)).sorted()
+                            system.coordinate_names(model.grounded)).sorted()
     return SweepResult(branches=out, windows=windows, model=model.name,
                        timing_s={"total": time.perf_counter() - t, "compile": compile_seconds() - c0})
 
@@ -291,6 +292,7 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
     rpm = np.sort(check_rpm_grid(rpm))
     if direction not in ("up", "down", "both"):
         raise ParameterError(f"direction = {direction!r}: choose up, down or both")
+    system = as_train(system)        # converted once here: everything below takes the train
     windows = windows or choose_windows(system, rpm)
     labels = ["up", "down"] if direction == "both" else [direction]
     grids = [rpm if lab == "up" else rpm[::-1] for lab in labels]
@@ -341,7 +343,7 @@ def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direct
         thetas = np.concatenate([np.asarray(p[1]) for p in pieces])[:n]
         stats = {key: np.concatenate([np.asarray(p[2][key]) for p in pieces])[:n] for key in pieces[0][2]}
         branches[lab] = _branch(lab, grids[i], stats, states, thetas, system.half_backlash,
-                                as_train(system).coordinate_names(model.grounded)).sorted()
+                                system.coordinate_names(model.grounded)).sorted()
     total = time.perf_counter() - t_start
     # JAX's own trace + lower + compile time (or persistent-cache load), in this thread and
     # in each lane's thread (jaxgear._runtime.compile_seconds), whatever the grid size
@@ -376,6 +378,7 @@ def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm
     shape (S, N, meshes).
     """
     rpm = check_rpm_grid(rpm)
+    system = as_train(system)        # converted once here
     idx = [branch.at(r) for r in rpm]
     speeds = branch.rpm[idx]
     revs = windows.measure_revs if revs is None else revs
