@@ -7,6 +7,7 @@ moved or renamed fails here instead of misleading a reader.
 import importlib
 import pathlib
 import re
+import warnings
 
 import pytest
 
@@ -51,7 +52,13 @@ def test_there_are_references_to_check():
 
 @pytest.mark.parametrize("ref", sorted(REFS))
 def test_reference_resolves(ref):
-    assert resolves(ref), f"{REFS[ref]}: {ref} does not exist"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)     # a deprecated name is stale too
+        try:
+            ok = resolves(ref)
+        except DeprecationWarning as w:
+            pytest.fail(f"{REFS[ref]}: {ref} is deprecated ({w})")
+    assert ok, f"{REFS[ref]}: {ref} does not exist"
 
 
 def test_a_stale_reference_is_seen():

@@ -137,7 +137,7 @@ from .series import excitation_from_contact, fourier_coefficients, ltca_excitati
 from .solve import DEFINITIONS, ContactSolution, contact_grid, slice_contact, solve_contact
 from .trains import paper_train_ltca, with_ltca_excitations
 
-#: The old names: ``separation`` (the contact one; :func:`jaxgear.separation` is a
+#: The old names: ``separation`` (the contact one; :func:`jaxgear.leaves_drive_flank`, formerly ``jaxgear.separation``, is a
 #: sensitivity function) and ``_slice_contact``.
 separation = modification_separation
 _slice_contact = slice_contact

@@ -70,7 +70,7 @@ def modification_separation(pair: GearPair, mods: Modifications, s, z):
 
     The separation that the micro-geometry ``mods`` opens between the flanks of
     ``pair`` before any load (importable from :mod:`jaxgear.contact.ltca` as
-    ``separation`` too; not :func:`jaxgear.separation`, a sensitivity function)."""
+    ``separation`` too; not :func:`jaxgear.leaves_drive_flank`, formerly ``jaxgear.separation``, a sensitivity function)."""
     s_a, s_e = pair.path
     half = (s_e - s_a) / 2
     g = mods.profile_crown_m * ((s - (s_a + half)) / half) ** 2
