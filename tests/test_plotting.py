@@ -90,6 +90,20 @@ def test_simulate_figure_draws_the_backlash_where_the_motion_reaches_it():
     assert lo < 0.0 < hi
 
 
+def test_simulate_zoom_without_mesh_frequencies_reads_the_signals_own_line():
+    """With no mesh frequencies given, the zoom's frequency is the one estimate of the
+    package (analysis.signals.dominant_frequency, between the bins): 1666.7 and 670.7 Hz
+    to 0.1 %, where the spectrum's bins of this 0.05 s record are 20 Hz apart."""
+    import re
+
+    fig = P.time_history_figure(_history(), mesh_frequencies_hz=None)
+    titles = [a.get_title(loc="left") for a in fig.axes]
+    for j in range(2):
+        (zoom,) = [t for t in titles if t.startswith(f"(b{j + 1})")]
+        f = float(re.search(r"\(([0-9.]+) Hz", zoom).group(1))
+        assert f == pytest.approx(FM[j], rel=1e-3)
+
+
 @pytest.mark.parametrize("given", [True, False])
 def test_simulate_spectrum_range_set_by_the_mesh_frequencies(given):
     h = _history()

@@ -1,37 +1,16 @@
-"""Reading an amplitude spectrum (frequencies Hz, amplitudes; e.g. :func:`jaxgear.output.spectrum`):
-its strongest bin, its lowest strong line, and the top of the band that holds its content.
+"""Reading an amplitude spectrum (frequencies Hz, amplitudes; e.g. :func:`jaxgear.io.output.spectrum`):
+its lowest strong line, and the top of the band that holds its content.
 
 Numbers only: the figure of a simulated run (:func:`jaxgear.plotting.time_history_figure`)
-and the paper's point figures set their zoom and their frequency axes with these.
-
-Two estimates of "the" frequency of a signal exist, on purpose:
-
-* :func:`peak_bin_hz`: the frequency of the spectrum's largest bin, to the bin spacing
-  1 / T of a record of T s (no interpolation, no detrending): what a drawn spectrum
-  shows as its highest line, so that a figure's title and its spectrum panel agree;
-* :func:`jaxgear.analysis.transient.dominant_frequency`: the same peak found between the
-  bins (linear trend removed, zero-padded, parabolic interpolation), NaN where it lies
-  below two cycles of the record: a measured number (``xi_dominant_hz``).
-
-On a 0.05 s record of a 1666.7 Hz sine the first gives 1660 Hz, the second 1666.7 Hz.
+and the paper's point figures set their zoom and their frequency axes with these. The
+frequency of a signal's strongest line is :func:`jaxgear.analysis.signals.dominant_frequency`
+(one estimate for the whole package: the peak found between the bins, NaN below two
+cycles of the record).
 """
 
 from __future__ import annotations
 
 import numpy as np
-
-
-def peak_bin_hz(freqs_hz, amps) -> float:
-    """Frequency (Hz) of the largest amplitude above the first bin (0 Hz) of a spectrum,
-    to the bin spacing; 0.0 for a spectrum of one bin.
-
-    Args:
-        freqs_hz: the spectrum's frequencies (Hz), increasing from 0.
-        amps: its amplitudes, shape (F,).
-    """
-    fr = np.asarray(freqs_hz)
-    a = np.asarray(amps)
-    return float(fr[1 + int(np.argmax(a[1:]))]) if fr.size > 1 else 0.0
 
 
 def lowest_strong_line_hz(freqs_hz, amps, rel: float = 0.1):
@@ -78,4 +57,4 @@ def spectrum_limit_hz(freqs_hz, amps, mesh_frequencies_hz=None, *, factor: float
     return float(min(nyq, max(top, 10.0 * df)))
 
 
-__all__ = ["lowest_strong_line_hz", "peak_bin_hz", "spectrum_limit_hz"]
+__all__ = ["lowest_strong_line_hz", "spectrum_limit_hz"]

@@ -8,7 +8,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..analysis.spectrum_lines import lowest_strong_line_hz, peak_bin_hz, spectrum_limit_hz
+from ..analysis.signals import dominant_frequency
+from ..analysis.spectrum_lines import lowest_strong_line_hz, spectrum_limit_hz
 from ..output import spectrum
 from .labels import mesh_marks, mesh_names_of, mesh_text, panel_letter, paper_notation
 from .layout import legend_outside, mesh_grid
@@ -28,10 +29,10 @@ def _envelope(t, y, bins=600):
 
 
 def _dominant_hz(x, dt):
-    """Frequency (Hz) of the largest bin of the spectrum of ``x``, to the bin spacing: the
-    highest line a drawn spectrum shows (:func:`jaxgear.analysis.spectrum_lines.peak_bin_hz`;
-    not the interpolated :func:`jaxgear.analysis.transient.dominant_frequency`)."""
-    return peak_bin_hz(*spectrum(x, dt))
+    """Frequency (Hz) of the strongest line of ``x``
+    (:func:`jaxgear.analysis.signals.dominant_frequency`), 0 where none is resolved."""
+    f = dominant_frequency(x, dt)
+    return f if np.isfinite(f) else 0.0
 
 
 def _backlash_lines(ax, b_um, lo, hi, *, labelled=True):
@@ -72,7 +73,7 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
             paper's train ``np.asarray(system.mesh_orders) * rpm / 60``). They set the
             zoom (``cycles`` periods of f_mj) and the spectrum's range (3.5 x the
             highest, :func:`spectrum_limit_hz`) and are marked on the spectrum; if
-            not given, the strongest spectrum bin of each F_j (:func:`_dominant_hz`)
+            not given, the strongest line of each F_j (:func:`jaxgear.analysis.signals.dominant_frequency`)
             and the spectrum's content are used instead.
         cycles: mesh cycles in the zoomed panels.
 
@@ -143,7 +144,8 @@ def time_history_figure(history, title: str = "", start: float | None = None, *,
         strongest = "F" if not paper_notation(names, j) else f"F{j + 1}"
         a.set_title(f"{panel_letter(1, 4, tag)} last {span * fj[j]:.3g} "
                     + ("mesh cycles" if fm is not None else "cycles")
-                    + f" ({fj[j]:.5g} Hz" + (")" if fm is not None else f", the strongest line of {strongest})"),
+                    + (f" ({fj[j]:.5g} Hz" + (")" if fm is not None else f", the strongest line of {strongest})")
+                       if fj[j] > 0 else f" (no line of {strongest} resolved)"),
                     loc="left", fontsize=8)
         a.set_ylabel(mesh_text(names, j, "q{j} - b{j} (um)"))
         a.set_xlabel(f"t - {t0:.4g} s (ms)")
