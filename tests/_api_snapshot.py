@@ -38,10 +38,16 @@ _ADDRESS = re.compile(r" at 0x[0-9a-f]+")
 
 
 def _signature(obj) -> str | None:
+    """The call signature: parameter names, kinds and defaults. Annotations are left out: a
+    type hint made truer (``Drivetrain`` -> ``Drivetrain | GearTrain``) changes no call."""
     try:
-        return _ADDRESS.sub("", str(inspect.signature(obj)))
+        sig = inspect.signature(obj)
     except (TypeError, ValueError):
         return None
+    bare = sig.replace(parameters=[q.replace(annotation=inspect.Parameter.empty)
+                                   for q in sig.parameters.values()],
+                       return_annotation=inspect.Signature.empty)
+    return _ADDRESS.sub("", str(bare))
 
 
 def public_api() -> dict:

@@ -1,6 +1,8 @@
 """The public surface survives the reorganisation (issue 26): every name exported before
 it, with the same kind and call signature, every module path the notebooks, docs and
-benchmarks import from, and the ``--help`` of every command, word for word.
+benchmarks import from, and the ``--help`` of every command, word for word. A signature is
+its parameters' names, kinds and defaults (type hints left out: making a hint truer changes
+no call).
 
 The record, ``tests/data/api_snapshot.json``, was written by ``tests/_api_snapshot.py``
 from the package as it stood before the move (commit b6050c5). A name renamed for clarity
@@ -43,6 +45,6 @@ def test_cli_help_unchanged(command):
 def test_the_check_fails_on_a_change(now):
     # the comparison is not vacuous: a dropped default or a changed kind is seen
     changed = dict(RECORD["api"]["sweep_continuation"])
-    changed["signature"] = changed["signature"].replace("direction", "way", 1)
+    changed["signature"] = changed["signature"].replace("direction", "way", 1)   # a renamed keyword
     assert changed != now["sweep_continuation"]
     assert {"kind": "module"} != now["simulate"]

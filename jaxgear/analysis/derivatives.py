@@ -79,7 +79,7 @@ def _check_finite(what: str, value, gradient=None):
         raise SolverError(f"{what}: the derivative with respect to {', '.join(bad)} is non-finite")
 
 
-def evaluate_objective(objective: Objective, system: Drivetrain) -> float:
+def evaluate_objective(objective: Objective, system: Drivetrain | GearTrain) -> float:
     """The objective's value at ``system`` (compiled once per objective structure).
 
     Raises:
@@ -90,7 +90,7 @@ def evaluate_objective(objective: Objective, system: Drivetrain) -> float:
     return v
 
 
-def value_and_gradient(objective: Objective, system: Drivetrain, names, *, mode: str = "reverse",
+def value_and_gradient(objective: Objective, system: Drivetrain | GearTrain, names, *, mode: str = "reverse",
                        strict: bool = True, design=None):
     """Objective value and its derivatives with respect to the named parameters.
 
@@ -214,7 +214,7 @@ def _central_differences(batched, objective, system, names, steps, rel_step, des
     return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
 
 
-def finite_differences(objective: Objective, system: Drivetrain, names, steps: dict | None = None,
+def finite_differences(objective: Objective, system: Drivetrain | GearTrain, names, steps: dict | None = None,
                        *, rel_step: float = 1e-4, design=None) -> dict:
     """Central differences ``(J(p + h) - J(p - h)) / 2h`` per named parameter.
 
@@ -225,7 +225,7 @@ def finite_differences(objective: Objective, system: Drivetrain, names, steps: d
     return {n: float(v) for n, v in fd.items()}
 
 
-def elasticities(value: float, gradient: dict, system: Drivetrain, *, design=None) -> dict:
+def elasticities(value: float, gradient: dict, system: Drivetrain | GearTrain, *, design=None) -> dict:
     """``d ln J / d ln p = (p / J) dJ/dp`` per parameter (0 where p = 0)."""
     return {n: float(np.asarray(_get(design, system, n))) * g / value for n, g in gradient.items()}
 

@@ -101,7 +101,7 @@ def gradient_model(name: str = "nti", width: float = GRADIENT_WIDTH, **kwargs) -
     return make_model(name, "smooth", width=width, **kwargs)
 
 
-def gradient_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = GRADIENT_STEPS_PER_CYCLE,
+def gradient_windows(system: Drivetrain | GearTrain, rpm, *, steps_per_cycle: int = GRADIENT_STEPS_PER_CYCLE,
                      settle_time_constants: float = 12.0, start_time_constants: float = 20.0,
                      measure_revs: float = 8.0, ze: float | None = None) -> Windows:
     """Windows for objectives: :func:`jaxgear.choose_windows` with gradient-grade defaults.
@@ -191,7 +191,7 @@ def _phase_referenced(system, ze_ref, theta_ref):
     return eqx.tree_at(lambda s: s.motor.ripple_phase, system, gamma)
 
 
-def steady_response(system: Drivetrain, model: GearTrainModel, starts: Starts, windows: Windows, *,
+def steady_response(system: Drivetrain | GearTrain, model: GearTrainModel, starts: Starts, windows: Windows, *,
                     temperature: float = FORCE_TEMPERATURE, checkpoint: bool = False) -> Response:
     """Settle and measure every start (vmapped); differentiable in ``system``.
 
@@ -287,7 +287,7 @@ class Objective(eqx.Module):
         return self.reduce(self.response(system))
 
 
-def make_objective(kind: str, system: Drivetrain, model: GearTrainModel | None = None, rpm=None, *,
+def make_objective(kind: str, system: Drivetrain | GearTrain, model: GearTrainModel | None = None, rpm=None, *,
                    coordinate: int = 0, branch: str = "up", at=None, starts: Starts | None = None,
                    windows: Windows | None = None, sweep_windows: Windows | None = None,
                    exponent: float = PEAK_EXPONENT, temperature: float = FORCE_TEMPERATURE,

@@ -166,7 +166,7 @@ def get_param(system: Drivetrain | GearTrain, name: str):
     return jnp.asarray(crown_of(system), float)
 
 
-def get_params(system: Drivetrain, names) -> dict:
+def get_params(system: Drivetrain | GearTrain, names) -> dict:
     """{name: value} of the named parameters, NumPy ``float64`` scalars (SI units).
 
     A result, so NumPy (the package's convention for results): the values print, compare
@@ -210,7 +210,7 @@ def set_param(system: Drivetrain | GearTrain, name: str, value) -> Drivetrain | 
     return with_crown(system, value)
 
 
-def set_params(system: Drivetrain, values: dict) -> Drivetrain:
+def set_params(system: Drivetrain | GearTrain, values: dict) -> Drivetrain | GearTrain:
     """``system`` with every ``{name: value}`` set (in the order given), then checked
     as a whole (:func:`jaxgear.validate`: the ranges of docs/model.md, "Validity
     ranges"; traced values are skipped, so this works inside ``jit``/``grad``)."""

@@ -19,7 +19,7 @@ from .parameters import check_names, get_param, set_params
 from .windows import Windows, check_rpm_grid, choose_windows
 
 
-def sensitivity_profile(system: Drivetrain, model: GearTrainModel, rpm, names, *,
+def sensitivity_profile(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, names, *,
                         coordinate: int = 0, branch: str = "up", windows: Windows | None = None,
                         mode: str = "forward"):
     """rms of q_j at every speed and its derivatives, one objective per speed.
@@ -68,7 +68,7 @@ def profile_finite_differences(objective: Objective, system: Drivetrain | GearTr
 
 
 # ---- checks of a profile ------------------------------------------------------------
-def leaves_drive_flank(objective: Objective, system: Drivetrain) -> np.ndarray:
+def leaves_drive_flank(objective: Objective, system: Drivetrain | GearTrain) -> np.ndarray:
     """Whether mesh j leaves its drive flank in run i of ``objective``: the measuring window's
     minimum of ``q_j - e_j`` is below ``b_j`` (m). NumPy bool, shape (S, meshes).
 
@@ -78,7 +78,7 @@ def leaves_drive_flank(objective: Objective, system: Drivetrain) -> np.ndarray:
     return np.asarray(r.min_relative) < np.asarray(system.half_backlash)[None, :]
 
 
-def check_profile(objective: Objective, system: Drivetrain, names, gradient: dict, *, at=None,
+def check_profile(objective: Objective, system: Drivetrain | GearTrain, names, gradient: dict, *, at=None,
                   rel_step: float = 1e-4, threshold: float = 1e-3) -> dict:
     """Automatic derivatives of a :func:`sensitivity_profile` against central differences.
 

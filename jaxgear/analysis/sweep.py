@@ -41,7 +41,7 @@ from .._errors import ParameterError, SolverError, check_positive
 from .._runtime import compile_seconds
 from ..model.equations import GearTrainModel, coordinate_count, static_equilibrium
 from ..model.excitation import rpm_to_rad_s
-from ..model.graph import as_train
+from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .integrator import (MAX_TABLE_ENTRIES, _advance, _aligned, _blocks, _measure, _packed,  # noqa: F401
                          rk4_steps, sweep_table)
@@ -166,7 +166,7 @@ def _parallel(model, system, w1s, y0s, theta0s, windows, tabulate):
     return jax.vmap(one)(w1s, y0s, theta0s)
 
 
-def sweep_parallel(system: Drivetrain, model: GearTrainModel, rpm, initial_states=None, *,
+def sweep_parallel(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, initial_states=None, *,
                    windows: Windows | None = None, theta0: float = 0.0) -> SweepResult:
     """Every speed at once from each initial state (vmap over speeds and states).
 
@@ -266,7 +266,7 @@ def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, fir
     return pieces, timing
 
 
-def sweep_continuation(system: Drivetrain, model: GearTrainModel, rpm, *, direction: str = "both",
+def sweep_continuation(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, *, direction: str = "both",
                        windows: Windows | None = None, y0=None, chunk: int = 23,
                        progress=None) -> SweepResult:
     """Up and/or down sweeps with continuation, as in the paper (Sec. 2.2).
@@ -364,7 +364,7 @@ def _record(model, system, w1, y, theta, n_blocks, steps_per_rev, tabulate):
     return jax.vmap(one)(w1, y, theta)
 
 
-def record_steady(system: Drivetrain, model: GearTrainModel, branch: Branch, rpm, *,
+def record_steady(system: Drivetrain | GearTrain, model: GearTrainModel, branch: Branch, rpm, *,
                   windows: Windows, revs: float | None = None):
     """Time histories that continue a sweep's steady states at the speeds ``rpm``.
 

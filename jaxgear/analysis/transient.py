@@ -91,7 +91,7 @@ def _concat(histories, mean_force):
                        final_state=histories[-1].final_state)
 
 
-def run_transient(system: Drivetrain, model: GearTrainModel, rpm: float, scenario: Scenario,
+def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: float, scenario: Scenario,
                   duration: float, *, start="lower", settle: float = DEFAULT_SETTLE_S,
                   kicks=DEFAULT_KICKS, sample_rate_hz: float | None = None, rtol: float = 1e-8,
                   atol: float = 1e-8, max_steps: int = 10_000_000) -> TransientResult:

@@ -99,7 +99,7 @@ def _need_3dof(model: GearTrainModel) -> None:
             " drive value")
 
 
-def steady_start(system: Drivetrain, model: GearTrainModel, rpm: float, branch: str = "lower", *,
+def steady_start(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: float, branch: str = "lower", *,
                  torque: float | None = None, ripple: float | None = None,
                  settle: float = DEFAULT_SETTLE_S, kicks=DEFAULT_KICKS, check_window: float = 0.05,
                  depth: float = GRAZING_DEPTH, rtol: float = 1e-8, atol: float = 1e-8,

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._errors import ParameterError, check_positive, check_speed
-from ..model.graph import as_train
+from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .modes import modes
 
@@ -80,7 +80,7 @@ def check_rpm_grid(rpm) -> np.ndarray:
     return rpm
 
 
-def choose_windows(system: Drivetrain, rpm, *, steps_per_cycle: int = 16,
+def choose_windows(system: Drivetrain | GearTrain, rpm, *, steps_per_cycle: int = 16,
                    settle_time_constants: float = 6.0, start_time_constants: float = 10.0,
                    max_measure_revs: float = 8.0, measure_revs: float | None = None) -> Windows:
     """Windows from the physics of ``system`` over the speed grid ``rpm`` (rev/min).
