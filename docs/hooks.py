@@ -23,13 +23,9 @@ from mkdocs.structure.files import File
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = ROOT / "notebooks"
 
-#: Docstring slips that griffe warns about (and strict mode would fail on) in files this
-#: site does not own, each with its fix; remove an entry once its fix is in.
-#: - jaxgear/model/planetary.py, planetary_stage, "Raises:": the description's continuation
-#:   lines need four more spaces of indent (griffe reads each as a new exception).
-KNOWN_DOCSTRING_WARNINGS = (
-    re.compile(r"jaxgear/model/planetary\.py:\d+: Failed to get 'exception: description' pair"),
-)
+#: Docstring slips that griffe warns about (and strict mode would fail on), as patterns of
+#: its messages to let pass while their fix is pending; none now: fix the docstring instead.
+KNOWN_DOCSTRING_WARNINGS: tuple = ()
 
 
 def _not_known(record: logging.LogRecord) -> bool:

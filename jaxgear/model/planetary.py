@@ -121,9 +121,9 @@ def planetary_stage(name, *, sun, ring, carrier, planets, teeth_sun, teeth_plane
 
     Raises:
         ParameterError: inconsistent tooth counts (Zr != Zs + 2 Zp), N < 1, equally spaced
-        planets that cannot be assembled ((Zs + Zr) / N not an integer), planets whose tip
-        circles overlap, bad angles, members named twice, or a ``sun_tooth`` or
-        ``ring_tooth`` table whose base radii or centre distance differ from the stage's.
+            planets that cannot be assembled ((Zs + Zr) / N not an integer), planets whose
+            tip circles overlap, bad angles, members named twice, or a ``sun_tooth`` or
+            ``ring_tooth`` table whose base radii or centre distance differ from the stage's.
     """
     where = f"planetary stage {name!r}"
     n_pl = _int(where, "planets", planets)

@@ -4,13 +4,13 @@ written all at once (:func:`write_report`)."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from .._errors import ParameterError
+from ..io.files import check_out_dir
 from ..output import csv_bytes, figure_bytes, write_all
 from .analysed import AnalysedStudy
 from .numbers import report_of
@@ -42,16 +42,10 @@ def summary_columns(a_or_ds, **kw) -> dict:
 
 
 def _check_out_dir(path) -> None:
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise ParameterError(f"out_dir = {str(path)!r}: exists and is not a directory")
-    q = p
-    while not q.exists() and q.parent != q:
-        q = q.parent
-    if q.exists() and not q.is_dir():
-        raise ParameterError(f"out_dir = {str(path)!r}: {q} is a file, so the directory cannot be made")
-    if q.exists() and not os.access(q, os.W_OK | os.X_OK):
-        raise ParameterError(f"out_dir = {str(path)!r}: {q} is not writable")
+    """The one ``--out`` check (:func:`jaxgear.io.files.check_out_dir`), naming ``out_dir``."""
+    if path is None:
+        raise ParameterError("out_dir = None: give the folder for the report")
+    check_out_dir(path, f"out_dir = {str(path)!r}")
 
 
 def write_report(store_or_ds, out_dir, **kw) -> list[str]:
