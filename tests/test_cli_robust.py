@@ -161,7 +161,8 @@ def no_work(monkeypatch):
 
     for mod, name in ((common, "build_system"), (common, "_build_tables_system"), (app, "build_system"),
                       (figures, "run_figure"), (transient, "run_transient_figure"),
-                      (ltca, "solve_contact")):
+                      (figures.FigureRunner, "run_figure"), (figures.FigureRunner, "run_case"),
+                      (figures.FigureRunner, "run_transient_figure"), (ltca, "solve_contact")):
         monkeypatch.setattr(mod, name, work)
 
 
