@@ -31,6 +31,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete
+from ..model.graph import PAPER_MESHES, GearTrain
 from ..model.params import Drivetrain, MeshExcitation
 from ..model.presets import EXCITATION_TABLES, N_PER_UM, UM
 
@@ -107,17 +108,41 @@ def crown_meshes(s) -> tuple:
     return tuple(meshes)
 
 
-def with_crown(system: Drivetrain, s) -> Drivetrain:
-    """``system`` with both mesh excitations replaced by the crown family at s."""
+def with_crown(system: Drivetrain | GearTrain, s) -> Drivetrain | GearTrain:
+    """``system`` with both mesh excitations replaced by the crown family at s.
+
+    On a :class:`GearTrain` the train must have the paper's two meshes ``m1``, ``m2``
+    (e.g. :func:`jaxgear.paper_graph` of a Drivetrain); their excitations are replaced,
+    as on the Drivetrain.
+    """
+    if isinstance(system, GearTrain):
+        _check_paper_meshes(system)
     _check_crown_torque(system)
     sc = _concrete(s)
     if sc is not None and not (CROWN_RANGE[0] <= float(sc) <= CROWN_RANGE[1]):
         raise ParameterError(f"crown = {float(sc)!r}: the crown scale must lie in [0, 2]"
                              " (0 = train A, 1 = B, 2 = C)")
+    if isinstance(system, GearTrain):
+        return eqx.tree_at(lambda t: tuple(m.excitation for m in t.meshes), system, crown_meshes(s))
     return eqx.tree_at(lambda t: t.meshes, system, crown_meshes(s))
 
 
-def crown_of(system: Drivetrain) -> float:
+def _check_paper_meshes(train: GearTrain) -> None:
+    names = tuple(m.name for m in train.meshes)
+    if names != PAPER_MESHES:
+        raise ParameterError(f"crown: the crown family (Table 3) is the paper's two meshes"
+                             f" {', '.join(PAPER_MESHES)}; {train.name} has meshes {', '.join(names)}")
+
+
+def _excitations(system) -> tuple:
+    """The mesh excitations (:class:`MeshExcitation`) of a Drivetrain or a GearTrain."""
+    if isinstance(system, GearTrain):
+        _check_paper_meshes(system)
+        return tuple(m.excitation for m in system.meshes)
+    return tuple(system.meshes)
+
+
+def crown_of(system: Drivetrain | GearTrain) -> float:
     """The crown scale s whose family member equals ``system``'s meshes.
 
     The family's (kbar, dbar, a cos p, a sin p) are quadratic polynomials in s, so the
@@ -126,8 +151,9 @@ def crown_of(system: Drivetrain) -> float:
     not on the family (an entry off by more than 1e-9 of its scale: 100 N/um for
     kbar, 10 um for dbar, 10 N/um and 0.1 um for the harmonics).
     """
+    meshes = _excitations(system)
     _check_crown_torque(system)
-    target = np.asarray(_mesh_vector(system.meshes), float)
+    target = np.asarray(_mesh_vector(meshes), float)
     coef, scale = _family_polynomials()                  # (3, n): c0 + c1 s + c2 s^2
     r = (coef - np.stack([target, 0 * target, 0 * target])) / scale
     quartic = np.zeros(5)                                # sum of (r0 + r1 s + r2 s^2)^2
