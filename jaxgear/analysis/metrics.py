@@ -43,9 +43,15 @@ def motion_type(relative, half_backlash, mask=None, depth=GRAZING_DEPTH):
     """
     if mask is None:
         mask = jnp.ones(relative.shape[0], bool)
-    m = mask[:, None]
-    separated = jnp.any(m & (relative < half_backlash - depth), axis=0)
-    coast = jnp.any(m & (relative < -half_backlash - depth), axis=0)
+    lowest = jnp.min(jnp.where(mask[:, None], relative, jnp.inf), axis=0)
+    return motion_from_minimum(lowest, half_backlash, depth)
+
+
+def motion_from_minimum(min_relative, half_backlash, depth=GRAZING_DEPTH):
+    """:func:`motion_type` from the minimum over the record of q_j - e_j (m) per mesh (the
+    sweeps accumulate the minimum, not the samples): the one rule of NI, SSI and DSI."""
+    separated = min_relative < half_backlash - depth
+    coast = min_relative < -half_backlash - depth
     return jnp.where(coast, DSI, jnp.where(separated, SSI, NI))
 
 

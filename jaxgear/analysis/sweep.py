@@ -45,15 +45,14 @@ from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .integrator import (MAX_TABLE_ENTRIES, _advance, _aligned, _blocks, _measure, _packed,  # noqa: F401
                          rk4_steps, sweep_table)
-from .metrics import GRAZING_DEPTH, MOTION_NAMES
+from .metrics import GRAZING_DEPTH, MOTION_NAMES, motion_from_minimum
 from .windows import BLOCKS_PER_REV, MAX_STEP_ANGLE, Windows, check_rpm_grid, choose_windows  # noqa: F401
 
 
 # ---- results -------------------------------------------------------------------------
 def _motion_code(min_relative, half_backlash, depth=GRAZING_DEPTH):
-    sep = min_relative < half_backlash - depth
-    coast = min_relative < -half_backlash - depth
-    return np.where(coast, 2, np.where(sep, 1, 0))
+    """Motion codes (NumPy int) of a sweep's minima: :func:`jaxgear.analysis.metrics.motion_from_minimum`."""
+    return np.asarray(motion_from_minimum(min_relative, half_backlash, depth), dtype=np.int64)
 
 
 @dataclass
