@@ -20,7 +20,7 @@ from .analysis.metrics import MOTION_NAMES
 from .model.equations import make_model
 from .analysis.modes import modes
 from .analysis.sweep import choose_windows, coexistence, record_steady, sweep_continuation
-from .output import spectrum
+from .analysis.spectrum_lines import spectrum
 from .model.graph import as_train
 from .model.presets import INERTIAS, paper_train
 

@@ -1,5 +1,6 @@
-"""Reading an amplitude spectrum (frequencies Hz, amplitudes; e.g. :func:`jaxgear.io.output.spectrum`):
-its lowest strong line, and the top of the band that holds its content.
+"""The amplitude spectrum of a sampled signal (:func:`spectrum`) and how to read one
+(frequencies Hz, amplitudes): its lowest strong line, and the top of the band that holds
+its content.
 
 Numbers only: the figure of a simulated run (:func:`jaxgear.plotting.time_history_figure`)
 and the paper's point figures set their zoom and their frequency axes with these. The
@@ -11,6 +12,20 @@ cycles of the record).
 from __future__ import annotations
 
 import numpy as np
+
+
+def spectrum(x, dt):
+    """One-sided amplitude spectrum of ``x`` (mean removed, Hann window), sampled every
+    ``dt`` s.
+
+    Returns (frequencies Hz, amplitudes in the unit of x), scaled so that a pure
+    sine of amplitude A shows a peak close to A.
+    """
+    x = np.asarray(x, float)
+    x = x - x.mean()
+    w = np.hanning(x.size)
+    amp = np.abs(np.fft.rfft(x * w)) * 2.0 / w.sum()
+    return np.fft.rfftfreq(x.size, dt), amp
 
 
 def lowest_strong_line_hz(freqs_hz, amps, rel: float = 0.1):

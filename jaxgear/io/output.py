@@ -1,4 +1,4 @@
-"""Writing results: all-or-nothing file output, CSV tables, spectra and figures.
+"""Writing results: all-or-nothing file output, CSV tables and figures.
 
 Nothing here runs the numerics; it turns finished results into files.
 """
@@ -16,20 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.spectrum_lines import spectrum  # noqa: F401  (numerics: imported back, its old path)
 from ..model.graph import mesh_labels
-
-
-def spectrum(x, dt):
-    """One-sided amplitude spectrum of ``x`` (mean removed, Hann window).
-
-    Returns (frequencies Hz, amplitudes in the unit of x), scaled so that a pure
-    sine of amplitude A shows a peak close to A.
-    """
-    x = np.asarray(x, float)
-    x = x - x.mean()
-    w = np.hanning(x.size)
-    amp = np.abs(np.fft.rfft(x * w)) * 2.0 / w.sum()
-    return np.fft.rfftfreq(x.size, dt), amp
 
 
 def csv_bytes(columns: dict) -> bytes:

@@ -10,8 +10,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..io.output import spectrum
-from ..analysis.spectrum_lines import spectrum_limit_hz
+from ..analysis.spectrum_lines import spectrum, spectrum_limit_hz
 from .layout import legend_outside
 
 

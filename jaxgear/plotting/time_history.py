@@ -9,8 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..analysis.signals import dominant_frequency
-from ..analysis.spectrum_lines import lowest_strong_line_hz, spectrum_limit_hz
-from ..output import spectrum
+from ..analysis.spectrum_lines import lowest_strong_line_hz, spectrum, spectrum_limit_hz
 from .labels import mesh_marks, mesh_names_of, mesh_text, panel_letter, paper_notation
 from .layout import legend_outside, mesh_grid
 
