@@ -166,7 +166,8 @@ class BandObjective:
         self.coordinate = int(coordinate)
         self.exponent = float(PEAK_EXPONENT if exponent is None else exponent)
         if response == "linear":
-            self._grounded = is_grounded(as_train(system), dof)
+            self._train = as_train(system)           # converted once, for every evaluation
+            self._grounded = is_grounded(self._train, dof)
             self._w1s = jnp.asarray(rpm_to_rad_s(self.speeds))
             return
         self.model = gradient_model() if model is None else model
@@ -193,7 +194,7 @@ class BandObjective:
         """(J, {name: dJ/dp}) at ``params`` (floats, SI units)."""
         params = {n: params[n] for n in self.names}
         if self.response == "linear":
-            v, g = _linear_value_and_grad(self.system, {n: jnp.asarray(float(params[n])) for n in self.names},
+            v, g = _linear_value_and_grad(self._train, {n: jnp.asarray(float(params[n])) for n in self.names},
                                           self._w1s, self._grounded, self.coordinate, self.kind,
                                           self.exponent)
             return float(v), {n: float(g[n]) for n in self.names}

@@ -259,8 +259,8 @@ def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> Campb
         speed ``60 f_n / order`` lies in [rpm_min, rpm_max] (ends included).
     """
     lo, hi = _check_range(rpm_min, rpm_max)
-    orders = excitation_orders(system, harmonics)
     train = as_train(system)
+    orders = excitation_orders(train, harmonics)
     grounded = is_grounded(train, dof)
     m = modes(train, grounded)
     f = np.asarray(m.frequencies_hz, float)

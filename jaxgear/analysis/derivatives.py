@@ -12,7 +12,7 @@ import numpy as np
 
 from .._errors import ParameterError, SolverError
 from ..model.forcelaw import ExactBacklash
-from ..model.graph import GearTrain
+from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .contact_design import is_modification
 from .objectives import Objective, Response
@@ -32,6 +32,15 @@ def _names(design, names) -> list[str]:
 
 def _get(design, system, name):
     return get_param(system, name) if design is None else design.get(system, name)
+
+
+def _entrance(design, system):
+    """The train the runs take: the paper's Drivetrain converted to its :class:`GearTrain`
+    once, here, at the entrance (its parameter names, ``I1``, ``ripple``, ``crown``, ...,
+    resolve on the graph, :mod:`jaxgear.model.paths`), so the compiled program does not
+    convert it again per run; a design (:class:`jaxgear.analysis.design.ContactDesign`)
+    maps its values onto the system as given."""
+    return as_train(system) if design is None else system
 
 
 # ---- derivatives -------------------------------------------------------------------
@@ -66,7 +75,7 @@ def _response(objective, system):
 
 def response(objective: Objective, system: Drivetrain | GearTrain) -> Response:
     """The :class:`Response` (per-start statistics) of ``objective``'s runs at ``system`` (jitted)."""
-    return _response(objective, system)
+    return _response(objective, as_train(system))
 
 
 def _check_finite(what: str, value, gradient=None):
@@ -85,7 +94,7 @@ def evaluate_objective(objective: Objective, system: Drivetrain | GearTrain) -> 
     Raises:
         SolverError: the value is not finite.
     """
-    v = float(_value(objective, system))
+    v = float(_value(objective, as_train(system)))
     _check_finite(objective.kind, v)
     return v
 
@@ -125,9 +134,9 @@ def value_and_gradient(objective: Objective, system: Drivetrain | GearTrain, nam
     if "kt" in names and not objective.model.grounded:
         raise ParameterError("kt: the driveline stiffness enters the 3-DOF model only"
                              " (make_model('3dof', ...)); in the 2-DOF models dJ/dkt = 0")
-    p0 = {n: _get(design, system, n) for n in names}
+    p0 = {n: _get(design, system, n) for n in names}          # on the system given: its names
     fn = _value_and_grad_reverse if mode == "reverse" else _value_and_grad_forward
-    v, g = fn(objective, system, p0, design)
+    v, g = fn(objective, _entrance(design, system), p0, design)
     v, g = float(v), {n: float(g[n]) for n in names}
     _check_finite(objective.kind, v, g)
     return v, g
@@ -141,7 +150,7 @@ def exact_is_smooth(objective: Objective, system: Drivetrain | GearTrain, margin
     its derivative. Checked on the measuring window's minimum of ``q_j - e_j``
     against ``b_j + margin`` (m). Returns (ok, reason).
     """
-    r = _response(objective, system)
+    r = _response(objective, as_train(system))
     gap = np.asarray(r.min_relative) - np.asarray(system.half_backlash)[None, :] - margin
     if np.all(gap > 0):
         return True, "no separation"
@@ -210,7 +219,7 @@ def _central_differences(batched, objective, system, names, steps, rel_step, des
     rows = [{m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names}
             for n in names for sgn in (1.0, -1.0)]
     batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
-    vals = np.asarray(batched(objective, system, batch, design))
+    vals = np.asarray(batched(objective, _entrance(design, system), batch, design))
     return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
 
 

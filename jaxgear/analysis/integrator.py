@@ -21,7 +21,7 @@ import numpy as np
 
 from .._errors import _concrete
 from ..model.equations import (coordinates, dynamics, excitation_steps, excitation_table, mesh_forces,
-                               prepare, start_trig, static_coordinates, step_rotations)
+                               prepare, start_trig, static_coordinates_of, step_rotations)
 from ..model.graph import as_train
 from ..model.linear_form import apply_q
 from .windows import BLOCKS_PER_REV
@@ -216,8 +216,9 @@ def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
 
 def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
     """Integrate while accumulating the steady-state metrics of the window."""
-    train, form = prepare(model, system)
-    ref = static_coordinates(model, train)
+    prepared = prepare(model, system)
+    train, form = prepared
+    ref = static_coordinates_of(model, train, form)
     n, m = ref.shape[0], form.n_mesh
     b = train.half_backlash
 
@@ -242,7 +243,7 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
         return sums + block_sums, jnp.maximum(maxs, block_max), jnp.minimum(mins, block_min)
 
     acc0 = (jnp.zeros(int(cuts[-1]) + m), jnp.full(n + m, -jnp.inf), jnp.full(n + m, jnp.inf))
-    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
+    theta, y, acc = _blocks(model, prepared, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
                             table=table)
     sums, maxs, mins = acc
     s1, s2, f1, f2, t1, t2, nsep = jnp.split(sums, cuts)

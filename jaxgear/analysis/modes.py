@@ -15,9 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..model.graph import as_train
-from ..model.mechanics import (damping_matrix, driveline_stiffness_for_frequency, inverse_mass,
-                               is_grounded, stiffness_matrix)
-from ..model.linear_form import linear_form
+from ..model.mechanics import (driveline_stiffness_for_frequency, is_grounded, linear_matrices)
 
 
 class Modes(eqx.Module):
@@ -94,16 +92,13 @@ def modes(system, dof=None) -> Modes:
 def _modal_arrays(train, g) -> dict:
     """The arrays of :func:`modes` for a :class:`GearTrain` (one compiled program: a fresh
     process loads it from the compilation cache instead of dispatching ~100 small ops)."""
-    a = inverse_mass(train, g)
-    k = stiffness_matrix(train, g)
+    form, a, k, c = linear_matrices(train, g)                # the form built once
     lch = jnp.linalg.cholesky(0.5 * (a + a.T))
     s = lch.T @ k @ lch
     w2, psi = jnp.linalg.eigh(0.5 * (s + s.T))
     w = jnp.sqrt(w2)
     phi = lch @ psi                               # A K phi = w^2 phi, phi^T M phi = 1
-    c = damping_matrix(train, g)
     zeta = jnp.einsum("in,ij,jn->n", phi, c, phi) / (2.0 * w)
-    form = linear_form(train, g)
     z = form.q @ phi
     bodies = (form.t_rows.T @ jnp.linalg.solve(a, phi)) / form.inertia[:, None]
     i = jnp.argmax(jnp.abs(bodies), axis=0)

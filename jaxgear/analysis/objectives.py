@@ -76,7 +76,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, check_positive
-from ..model.equations import GearTrainModel, make_model, static_coordinates, static_equilibrium
+from ..model.equations import GearTrainModel, Prepared, make_model, prepare, static_coordinates_of, static_equilibrium
 from ..model.excitation import rpm_to_rad_s
 from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
@@ -154,15 +154,16 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
 
     Returns (theta, y, accumulators or None, the reference q of the sums).
     """
-    ref = jax.lax.stop_gradient(static_coordinates(model, system))
-    n, m_count = ref.shape[0], len(as_train(system).meshes)
+    prepared = prepare(model, system)             # the train and its form, built once here
+    ref = jax.lax.stop_gradient(static_coordinates_of(model, *prepared))
+    n, m_count = ref.shape[0], len(prepared.train.meshes)
     if not measure:
-        theta, y, _ = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev,
+        theta, y, _ = _blocks(model, prepared, w1, theta, y, n_blocks, steps_per_rev,
                               checkpoint=checkpoint, packed=False)
         return theta, y, None, ref
     block = steps_per_rev // BLOCKS_PER_REV
     n_total = n_blocks * block
-    fbar = as_train(system).mean_mesh_forces()
+    fbar = prepared.train.mean_mesh_forces()
 
     def accumulate(acc, kb, zs, ms, taus):
         i = kb * block + jnp.arange(1, block + 1, dtype=float)
@@ -179,7 +180,7 @@ def _run(model, system, w1, theta, y, n_blocks, steps_per_rev, measure, temperat
 
     z = jnp.zeros(n, y.dtype)
     acc0 = (z, z, jnp.zeros(m_count), jnp.zeros(m_count), jnp.zeros(m_count), jnp.full(m_count, jnp.inf))
-    theta, y, acc = _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
+    theta, y, acc = _blocks(model, prepared, w1, theta, y, n_blocks, steps_per_rev, accumulate, acc0,
                             checkpoint=checkpoint, packed=False)
     return theta, y, acc, ref
 
@@ -206,7 +207,8 @@ def steady_response(system: Drivetrain | GearTrain, model: GearTrainModel, start
     Returns:
         :class:`Response`.
     """
-    y0 = jax.lax.stop_gradient(starts.y0) + (static_equilibrium(model, system)
+    prepared = prepare(model, system)        # the train and its form, once for every run
+    y0 = jax.lax.stop_gradient(starts.y0) + (static_equilibrium(model, prepared)
                                               - jax.lax.stop_gradient(starts.eq_ref))
     th0 = jax.lax.stop_gradient(starts.theta0)
     w1s = rpm_to_rad_s(starts.rpm)
@@ -216,7 +218,8 @@ def steady_response(system: Drivetrain | GearTrain, model: GearTrainModel, start
     centre = 2 * jnp.pi * (settle + windows.measure_blocks / 2) / BLOCKS_PER_REV
 
     def one(w1, y, theta):
-        s = _phase_referenced(system, starts.ze_ref, theta + centre)
+        # the ripple phase does not enter the form: each run's train with the one form
+        s = Prepared(_phase_referenced(prepared.train, starts.ze_ref, theta + centre), prepared.form)
         theta, y, _, _ = _run(model, s, w1, theta, y, settle, spr, False, temperature, checkpoint)
         theta, y, acc, ref = _run(model, s, w1, theta, y, windows.measure_blocks, spr, True,
                                   temperature, checkpoint)
@@ -320,6 +323,7 @@ def make_objective(kind: str, system: Drivetrain | GearTrain, model: GearTrainMo
     """
     if kind not in OBJECTIVES:
         raise ParameterError(f"objective = {kind!r} is unknown (known: {', '.join(OBJECTIVES)})")
+    system = as_train(system)                      # converted once, here, for every run below
     model = gradient_model() if model is None else model
     if starts is None:
         if rpm is None:
@@ -327,8 +331,8 @@ def make_objective(kind: str, system: Drivetrain | GearTrain, model: GearTrainMo
         rpm = check_rpm_grid(rpm)
     else:
         rpm = np.unique(np.asarray(starts.rpm))
-    n_idx = (len(as_train(system).meshes) if kind == "force-peak"
-             else len(as_train(system).coordinate_names(model.grounded)))
+    n_idx = (len(system.meshes) if kind == "force-peak"
+             else len(system.coordinate_names(model.grounded)))
     if not (isinstance(coordinate, (int, np.integer)) and 0 <= coordinate < n_idx):
         what = "mesh" if kind == "force-peak" else "coordinate"
         raise ParameterError(f"{what} = {coordinate!r}: choose 0..{n_idx - 1}")

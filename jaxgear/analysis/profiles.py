@@ -10,7 +10,7 @@ import numpy as np
 
 from .._errors import ParameterError
 from ..model.equations import GearTrainModel
-from ..model.graph import GearTrain
+from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .derivatives import _apply, _central_differences, _response
 from .objective_starts import starts_from_equilibrium, starts_from_sweep
@@ -33,6 +33,8 @@ def sensitivity_profile(system: Drivetrain | GearTrain, model: GearTrainModel, r
     """
     names = check_names(names)
     rpm = check_rpm_grid(rpm)
+    p0 = {n: get_param(system, n) for n in names}           # on the system given: its names
+    system = as_train(system)                               # converted once, here
     windows = windows or gradient_windows(system, rpm)
     if branch == "equilibrium":
         starts = starts_from_equilibrium(system, model, rpm)
@@ -40,7 +42,6 @@ def sensitivity_profile(system: Drivetrain | GearTrain, model: GearTrainModel, r
         starts = starts_from_sweep(system, model, rpm, branch, windows=choose_windows(system, rpm))
     obj = Objective(kind="band-rms", model=model, starts=starts, windows=windows,
                     index=int(coordinate))
-    p0 = {n: get_param(system, n) for n in names}
     rms, jac = _profile(obj, system, p0, mode)
     return np.asarray(rms), {n: np.asarray(jac[n]) for n in names}, obj
 
@@ -74,7 +75,7 @@ def leaves_drive_flank(objective: Objective, system: Drivetrain | GearTrain) -> 
 
     (Formerly ``separation``: the mesh separates from its drive flank into the backlash;
     not the tooth separation of the contact model, :func:`jaxgear.contact.ltca.separation`.)"""
-    r = _response(objective, system)
+    r = _response(objective, as_train(system))
     return np.asarray(r.min_relative) < np.asarray(system.half_backlash)[None, :]
 
 
@@ -97,6 +98,9 @@ def check_profile(objective: Objective, system: Drivetrain | GearTrain, names, g
         {name: |AD - FD| / |FD|} and ``worst`` (the largest, float).
     """
     names = check_names(names)
+    for n in names:
+        get_param(system, n)                  # refused on the system given (e.g. a dotted name)
+    system = as_train(system)                 # converted once, here
     idx = np.arange(objective.starts.size)
     if at is not None:
         want = np.atleast_1d(np.asarray(at, float))

@@ -181,26 +181,27 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     if sample_rate_hz is None:
         sample_rate_hz = default_sample_rate(system, float(rpm))
     check_positive("sample_rate_hz", sample_rate_hz, "Hz")
-    train, form = prepare(model, system)
+    prepared = prepare(model, system)        # the train and its form, built once and handed down
+    train, form = prepared
     check_record_size(duration, rpm, sample_rate_hz, form.n, form.n_mesh)
     n = int(math.floor(duration * sample_rate_hz)) + 1
     if n < 2:
         raise ParameterError(f"duration = {duration} s holds fewer than 2 samples at {sample_rate_hz} Hz")
     ts = t0 + np.arange(n) / sample_rate_hz
     if y0 is None:
-        y0 = static_equilibrium(model, system)
+        y0 = static_equilibrium(model, prepared)
     y0 = jnp.asarray(y0, float)
     if y0.shape != (2 * form.n,):
         raise ParameterError(f"y0 has shape {y0.shape}: the {model.name} model of this train needs ({2 * form.n},)")
     if not np.all(np.isfinite(np.asarray(y0))):
         raise ParameterError(f"y0 = {np.asarray(y0)}: must be finite")
-    jump_ts = _jump_times(system, float(ts[0]), float(ts[-1]))
+    jump_ts = _jump_times(prepared.train, float(ts[0]), float(ts[-1]))
     w1 = rpm_to_rad_s(jnp.asarray(rpm, float))
     dt, t_end = 1.0 / sample_rate_hz, float(ts[-1])
     # chunks of CHUNK_SAMPLES samples, each starting at the last sample of the one before
     parts, steps, y, start = [], 0, y0, 0
     while True:
-        out = _solve(model, system, w1, y, jnp.asarray(float(ts[start])), jnp.asarray(dt),
+        out = _solve(model, prepared, w1, y, jnp.asarray(float(ts[start])), jnp.asarray(dt),
                      jnp.asarray(t_end), jnp.asarray(float(rtol)), jnp.asarray(float(atol)), max_steps,
                      jump_ts)
         check_result(out[6], f"simulate at {rpm} rpm")

@@ -131,6 +131,7 @@ def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: fl
         raise ParameterError(f"scenario = {scenario!r}: build one with reversal() or drive_regen_drive()")
     for i in range(len(scenario.times)):       # each reversal within the tables' torque band
         validate(segment_system(system, scenario, i))
+    system = as_train(system)                  # converted once, here, for every run below
     first = steady_system(system, scenario.torques[0], scenario.ripple)
     if isinstance(start, str):
         start = steady_start(first, model, rpm, start, settle=settle, kicks=kicks, rtol=rtol,
@@ -174,7 +175,7 @@ def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: fl
     tmax = max(abs(float(t)) for t in scenario.torques)
     ref = np.abs(np.asarray(system.mean_mesh_forces(tmax), float))
     return TransientResult(history=hist, scenario=scenario, start=start, reference_force=ref,
-                           driveline=as_train(system).load_shaft)
+                           driveline=system.load_shaft)
 
 
 def scan_reversal_phase(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: float, torques, t_star: float,
@@ -203,6 +204,7 @@ def scan_reversal_phase(system: Drivetrain | GearTrain, model: GearTrainModel, r
     if int(phases) < 1:
         raise ParameterError(f"phases = {phases!r}: need at least 1")
     s = system if kwargs.get("ripple") is None else with_ripple(system, kwargs.pop("ripple"))
+    s = as_train(s)                            # converted once, here, for every instant
     ripple = float(np.max(np.asarray(s.motor.effective_ripple))) if np.size(s.motor.ripple) else 0.0
     order = float(np.asarray(s.motor.ze)) if ripple > 0 else s.mesh_orders[0]
     period = 60.0 / (float(rpm) * order)

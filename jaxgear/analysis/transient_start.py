@@ -136,7 +136,7 @@ def steady_start(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: flo
     check_positive("settle", settle, "s")
     check_positive("check_window", check_window, "s")
     tq = float(np.asarray(system.motor.torque)) if torque is None else float(torque)
-    s = steady_system(system, tq, ripple)
+    s = as_train(steady_system(system, tq, ripple))   # converted once, here
     sign = 1.0 if tq > 0 else -1.0
     rate = default_sample_rate(s, float(rpm))
     y_eq = flank_equilibrium(model, s, rpm, t=-_grid_duration(settle, rate)[0] / rate)

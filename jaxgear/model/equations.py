@@ -20,6 +20,7 @@ with the unloaded transmission error eps_j and ``e_j = q_sj - Fbar_j / k_j`` (Eq
 from __future__ import annotations
 
 import abc
+from typing import NamedTuple
 
 import equinox as eqx
 import jax
@@ -112,10 +113,22 @@ def make_model(name: str = "nti", backlash: str = "exact", *, width: float | Non
                           damping_in_backlash=damping_in_backlash, name=name)
 
 
-def prepare(model: GearTrainModel, system) -> tuple[GearTrain, LinearForm]:
-    """(train, linear form) of a system (a :class:`GearTrain` or the paper's Drivetrain)."""
+class Prepared(NamedTuple):
+    """A train and its :class:`LinearForm`, built once: what :func:`prepare` returns, and
+    accepted back by it (and by the integrator's blocks), so that a caller that needs the
+    form itself hands it down instead of having it built again."""
+
+    train: GearTrain
+    form: LinearForm
+
+
+def prepare(model: GearTrainModel, system) -> Prepared:
+    """(train, linear form) of a system (a :class:`GearTrain` or the paper's Drivetrain);
+    a :class:`Prepared` is returned as it is."""
+    if isinstance(system, Prepared):
+        return system
     train = as_train(system)
-    return train, linear_form(train, model.grounded)
+    return Prepared(train, linear_form(train, model.grounded))
 
 
 #: n by the structure of (model, system): n depends on the bodies, meshes and shafts (the
@@ -413,18 +426,22 @@ def static_equilibrium(model: GearTrainModel, system):
     Shafts twist by their static torque over their stiffness. All rates zero.
     Returns the state y, shape (2 n,).
     """
-    train, form = prepare(model, system)
+    return _static_state(model, *prepare(model, system))
+
+
+def _static_state(model: GearTrainModel, train: GearTrain, form: LinearForm):
+    """:func:`static_equilibrium` of a prepared train and its form (built once by the caller)."""
     torque = mean_torque(train.motor, 0.0)
     side = jnp.where(torque >= 0, 1.0, -1.0)
     o_mesh = side * train.half_backlash + train.dbar - train.excitation_loads() / train.kbar
     o = jnp.concatenate([o_mesh, jnp.zeros(form.shaft_k.shape[0])])
-    _, x = static_forces(train, model.grounded, torque, o)
+    _, x = static_forces(train, model.grounded, torque, o, form)
     return jnp.concatenate([x, jnp.zeros_like(x)])
 
 
 __all__ = [
     "AbstractStiffness", "TimeVaryingStiffness", "MeanStiffness", "GearTrainModel",
-    "make_model", "prepare", "coordinate_count", "Excitation", "excitation", "MeshState",
+    "make_model", "Prepared", "prepare", "coordinate_count", "Excitation", "excitation", "MeshState",
     "excitation_steps", "step_rotations", "StepRotations", "start_trig",
     "ExcitationTable", "excitation_table",
     "mesh_forces", "mesh_state", "dynamics", "vector_field", "coordinates", "static_equilibrium",
@@ -435,5 +452,9 @@ __all__ = [
 
 def static_coordinates(model: GearTrainModel, system):
     """Reported coordinates (mesh deflections m, shaft twists rad) of :func:`static_equilibrium`."""
-    _, form = prepare(model, system)
-    return apply_q(form, static_equilibrium(model, system)[:form.n])
+    return static_coordinates_of(model, *prepare(model, system))
+
+
+def static_coordinates_of(model: GearTrainModel, train: GearTrain, form: LinearForm):
+    """:func:`static_coordinates` of a prepared train and its form."""
+    return apply_q(form, _static_state(model, train, form)[:form.n])

@@ -114,23 +114,25 @@ def stiffness_diagonal(train, grounded: bool):
     return jnp.concatenate([train.kbar, train.shaft_stiffness(grounded)])
 
 
-def mass_matrices(train, grounded: bool):
-    """(A, K) in x: inverse mass ``A = T J^-1 T^T`` and mean stiffness ``K = Q^T diag(k) Q``."""
-    form = linear_form(train, grounded)
+def mass_matrices(train, grounded: bool, form: LinearForm | None = None):
+    """(form, A, K) in x: inverse mass ``A = T J^-1 T^T`` and mean stiffness
+    ``K = Q^T diag(k) Q``; ``form`` is built here unless the caller has it."""
+    form = linear_form(train, grounded) if form is None else form
     a = form.t_rows / form.inertia[None, :] @ form.t_rows.T
     k = stiffness_diagonal(train, grounded)
     kx = form.q.T @ (k[:, None] * form.q)
     return form, a, kx
 
 
-def static_forces(train, grounded: bool, torque, offsets=None):
+def static_forces(train, grounded: bool, torque, offsets=None, form: LinearForm | None = None):
     """Static row forces lambda (mesh forces N, shaft torques N m) and coordinates x.
 
     Solves ``A Q^T lambda = b_m T - b_l T_load`` with ``lambda = diag(k) (Q x - o)``
     for the row offsets ``o`` (m; default 0), all meshes in contact with mean stiffness.
     Returns lambda, shape (meshes + shafts,); with ``offsets`` given, (lambda, x).
+    ``form``: the train's :func:`linear_form`, if the caller has built it.
     """
-    form, a, kx = mass_matrices(train, grounded)
+    form, a, kx = mass_matrices(train, grounded, form)
     scale = torque / train.motor.torque
     rhs = form.b_motor * torque - form.load * scale
     p = jnp.linalg.solve(a, rhs)                        # Q^T lambda

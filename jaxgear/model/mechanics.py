@@ -20,7 +20,7 @@ import numpy as np
 
 from .._errors import ParameterError
 from .graph import as_train
-from .linear_form import linear_form, stiffness_diagonal
+from .linear_form import linear_form, mass_matrices, stiffness_diagonal
 
 
 def is_grounded(system, dof=None) -> bool:
@@ -60,11 +60,16 @@ def stiffness_matrix(system, dof=None):
 
 def damping_matrix(system, dof=None):
     """C = alpha M + Q^T diag(c) Q with c = (beta kbar_j, shaft dampers) (Eq. 5k)."""
+    return linear_matrices(system, dof)[3]
+
+
+def linear_matrices(system, dof=None):
+    """(form, A, K, C): the :class:`LinearForm` and the matrices of :func:`inverse_mass`,
+    :func:`stiffness_matrix` and :func:`damping_matrix`, from one build of the form."""
     train = as_train(system)
-    g = is_grounded(system, dof)
-    form = linear_form(train, g)
+    form, a, k = mass_matrices(train, is_grounded(system, dof))
     c = jnp.concatenate([form.mesh_c, form.shaft_c])
-    return train.alpha * jnp.linalg.inv(inverse_mass(train, g)) + form.q.T @ (c[:, None] * form.q)
+    return form, a, k, train.alpha * jnp.linalg.inv(a) + form.q.T @ (c[:, None] * form.q)
 
 
 def natural_frequencies_hz(system, dof=None):

@@ -322,6 +322,10 @@ class HarmonicBalance(AbstractPeriodicProblem):
         u_sh = (ys / sh._scale()).ravel()
         return monodromy_from_blocks(sh.linearise(u_sh, lam)[3])
 
+    def step_rule(self) -> tuple[int, float | None]:
+        """(steps per cycle, lowest speed or None) of its marching (see the interface)."""
+        return self.steps_per_cycle, self.rpm_min
+
     def one_period(self, y0, lam):
         """(None, the state one period after y0 at t = 0): the RK4 period map of the default
         shooting problem (:func:`jaxgear.analysis.periodic.shooting.period_map`); the pass gives
@@ -407,6 +411,7 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
             default ``rpm`` when the parameter is not the speed).
     """
     check_parameter(system, parameter)
+    system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:
         if rpm is None:
             raise ParameterError(f"continuation in {parameter!r} needs the speed rpm")

@@ -127,11 +127,12 @@ def period_revolutions(system, model: GearTrainModel | None = None) -> float:
 def check_names(system, names) -> list:
     """``names`` if every one is a design parameter of ``system``: on a :class:`GearTrain` any
     dotted or short name of :mod:`jaxgear.model.paths` (``torque``, ``I1``, ``mesh.m1.kbar``, ...),
-    on the paper's Drivetrain the names of :func:`jaxgear.analysis.design.check_names`.
-    ParameterError naming the first unknown one otherwise."""
+    and ``crown`` (the Table 3 family, on the paper's two meshes), on the paper's Drivetrain
+    the names of :func:`jaxgear.analysis.design.check_names`. ParameterError naming the
+    first unknown one otherwise."""
     names = [names] if isinstance(names, str) else list(names)
     if isinstance(system, GearTrain):
-        dotted = [resolve_name(system, n) for n in names]
+        dotted = [n if n == "crown" else resolve_name(system, n) for n in names]
         if len(set(dotted)) != len(dotted):
             raise ParameterError(f"parameters {names}: two names stand for the same parameter")
         return names
@@ -179,7 +180,9 @@ class AbstractPeriodicProblem(eqx.Module):
 
     Attributes:
         model: the equations (:func:`jaxgear.make_model`).
-        system: the gear train (a :class:`GearTrain` or the paper's Drivetrain), SI units.
+        system: the gear train, SI units: a :class:`GearTrain` (the paper's Drivetrain is
+            converted once, when the problem is made; its parameter names, ``I1``,
+            ``ripple``, ``crown``, ..., resolve on the converted train).
         parameter: "rpm" or a design-parameter name (see the module doc).
         rpm: input speed (rev/min) when the parameter is not the speed.
         revs: nominal fundamental period in input revolutions (:func:`period_revolutions`).
@@ -247,6 +250,14 @@ class AbstractPeriodicProblem(eqx.Module):
         r, fu, fl = self.linearise(u, lam)[:3]
         return r, fu, fl, self.monodromy(u, lam)
 
+    def step_rule(self) -> tuple[int, float | None]:
+        """(RK4 steps per period of the fastest excitation, the lowest speed rev/min those
+        steps are raised for, or None): the rule by which this problem's orbits are marched
+        and by which a shooting problem of the same train is made for them
+        (:func:`jaxgear.analysis.periodic.shooting.shooting_like`). 16 and None by default,
+        the sweeps' rule; a method with its own says so here."""
+        return 16, None
+
     def one_period(self, y0, lam):
         """One fundamental period of the train's RK4 period map (the sweep's integrator) from the
         state y0 at t = 0: (u, y1), y1 the state one period later and u this problem's unknowns
@@ -270,8 +281,9 @@ class AbstractPeriodicProblem(eqx.Module):
         raise ParameterError("switch_branch needs a shooting problem (jaxgear.shooting)")
 
     def with_system(self, system) -> "AbstractPeriodicProblem":
-        """The same problem on another (e.g. perturbed or traced) system."""
-        return eqx.tree_at(lambda p: p.system, self, as_arrays(system))
+        """The same problem on another (e.g. perturbed or traced) system (converted to its
+        :class:`GearTrain` if it is the paper's Drivetrain)."""
+        return eqx.tree_at(lambda p: p.system, self, as_arrays(as_train(system)))
 
 
 def as_arrays(system):

@@ -124,9 +124,9 @@ def middle_orbit(problem: AbstractPeriodicProblem, value, lo, hi, *, tol: float 
     if not excited_orders(train, problem.model):
         return None
     # the steps of ``problem``'s own rule (more steps per cycle, or raised for stiff modes)
+    spc, rpm_min = problem.step_rule()
     ripple = shooting(train, problem.model, parameter=problem.parameter, rpm=problem.rpm,
-                      steps_per_cycle=getattr(problem, "steps_per_cycle", 16),
-                      rpm_min=getattr(problem, "rpm_min", None))
+                      steps_per_cycle=spc, rpm_min=rpm_min)
     march = max(2, math.ceil(5.0 / ripple.revs))
     first = periodic_orbit(ripple, lo, march=march, tol=tol)
     branch = continue_orbits(ripple, lo, hi, orbit=first, tol=tol, detect=False,

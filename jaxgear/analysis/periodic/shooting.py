@@ -165,6 +165,10 @@ class Shooting(AbstractPeriodicProblem):
         """Unknowns of the trajectory from y0 at t = 0: the states reached at the segment starts."""
         return self.one_period(y0, lam)[0]
 
+    def step_rule(self) -> tuple[int, float | None]:
+        """(steps per cycle, lowest speed or None) of its marching (see the interface)."""
+        return self.steps_per_cycle, self.rpm_min
+
     def one_period(self, y0, lam):
         """(unknowns of the trajectory from y0 at t = 0, the state one period later): one pass."""
         system, w1, period = self.at(lam)
@@ -278,8 +282,7 @@ def shooting_like(problem) -> Shooting:
     train, model and parameter (for marching and the monodromy of another method's orbits)."""
     if isinstance(problem, Shooting):
         return problem
-    spc = getattr(problem, "steps_per_cycle", 16)
-    rpm_min = getattr(problem, "rpm_min", None)
+    spc, rpm_min = problem.step_rule()
     steps = default_steps(problem.system, problem.revs, spc, ze=problem.ze0, rpm_min=rpm_min)
     return Shooting(model=problem.model, system=problem.system, parameter=problem.parameter,
                     rpm=problem.rpm, revs=problem.revs, ze0=problem.ze0,
@@ -378,6 +381,7 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
             orbits`` does), else the steps are not raised.
     """
     parameter = check_parameter(system, parameter)
+    system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != "rpm" and rpm is None:
         raise ParameterError(f"parameter = {parameter!r}: give the speed rpm at which it varies")
     if rpm_min is None and parameter != "rpm":

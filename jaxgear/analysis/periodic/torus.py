@@ -243,6 +243,10 @@ class TorusBalance(AbstractPeriodicProblem):
         a0, a, b = self.coefficients(u)
         return jnp.concatenate([a0 + jnp.sum(a, 0), jnp.sum(b * kw[:, None], 0)])
 
+    def step_rule(self) -> tuple[int, float | None]:
+        """(steps per cycle, lowest speed or None) of its marching (see the interface)."""
+        return self.steps_per_cycle, None
+
     def one_period(self, y0, lam):
         """(None, the state one period after y0): as :meth:`HarmonicBalance.one_period`."""
         return None, period_map(self, y0, lam)
@@ -299,6 +303,7 @@ def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=
             0.1% on (32, 16, 16)), hence the default 8.
     """
     check_parameter(system, parameter)
+    system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:
         if rpm is None:
             raise ParameterError(f"continuation in {parameter!r} needs the speed rpm")
