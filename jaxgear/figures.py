@@ -22,13 +22,13 @@ from .analysis.modes import modes
 from .analysis.sweep import choose_windows, coexistence, record_steady, sweep_continuation
 from .analysis.spectrum_lines import spectrum
 from .model.graph import as_train
-from .model.presets import INERTIAS, paper_train
+from .model.presets import INERTIAS, STEADY_FIGURES, TRANSIENT_FIGURES, paper_train
 
-FIGURE_NAMES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10",
-                "fig11", "fig12")
+#: The steady-state figures (:data:`jaxgear.model.presets.STEADY_FIGURES`).
+FIGURE_NAMES = STEADY_FIGURES
 #: The drive-regen transients of Sec. 4 (3-DOF model, transient damping): Figs. 13 and 14
 #: draw one run, Fig. 15 scans the reversal instant.
-TRANSIENT_FIGURE_NAMES = ("fig13", "fig14", "fig15")
+TRANSIENT_FIGURE_NAMES = TRANSIENT_FIGURES
 
 #: Fig. 13/14 case (Sec. 4): train A, 200 / -200 N m, That = 0, 9000 rpm.
 FIG13 = dict(rpm=9000.0, torque=200.0, regen_torque=-200.0, ripple=0.0, t_star=0.05, duration=0.45)

@@ -16,12 +16,9 @@ from ..io.config_files import graph_as_paper, read_config
 from ..io.files import check_out_dir  # noqa: F401  (every command's --out check, from here)
 from ..io.overrides import apply_overrides
 from ..io.speeds import GRID_TOLERANCE, MAX_SPEEDS, number as _number, parse_rpm  # noqa: F401
-from ..model.presets import DAMPING, paper_train
+from ..model.presets import DAMPING, STEADY_FIGURES, TRANSIENT_FIGURES, paper_train
 from .excitation import build_system_with_excitation
 
-STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
-                  "fig12")
-TRANSIENT_FIGURES = ("fig13", "fig14", "fig15")
 ALL_FIGURES = STEADY_FIGURES + TRANSIENT_FIGURES
 EXIT_BAD_INPUT = 2
 EXIT_SOLVER = 3

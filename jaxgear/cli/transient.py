@@ -22,7 +22,7 @@ from ..speeds import parse_speed
 from . import common as cli
 from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, with_ltca_report
 
-FIGURES = ("fig13", "fig14", "fig15")
+FIGURES = cli.TRANSIENT_FIGURES
 
 
 def add_transient_command(subparsers, common) -> argparse.ArgumentParser:

@@ -45,6 +45,12 @@ INERTIAS = {"I1": 0.012, "I23": 0.129, "I4": 0.1}
 #: Rayleigh damping sets: (alpha 1/s, beta s). Sec. 2.2 (steady) and Sec. 4 (transient).
 DAMPING = {"steady": (479.0, 1.4e-7), "transient": (10.0, 28e-7)}
 
+#: The paper's figures: the steady-state studies (Figs. 2-12) and the drive-regen transients
+#: of Sec. 4 (Figs. 13-15), by the names ``jaxgear reproduce`` takes.
+STEADY_FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
+                  "fig12")
+TRANSIENT_FIGURES = ("fig13", "fig14", "fig15")
+
 #: Driveline mode frequency of Sec. 4 (Hz).
 DRIVELINE_FREQUENCY_HZ = 45.0
 
