@@ -126,8 +126,9 @@ def value_and_gradient(objective: Objective, system: Drivetrain | GearTrain, nam
     names = _names(design, names)
     if mode not in ("reverse", "forward"):
         raise ParameterError(f"mode = {mode!r}: choose reverse or forward")
+    train = _entrance(design, system)
     if strict and isinstance(objective.model.backlash, ExactBacklash):
-        ok, why = exact_is_smooth(objective, system)
+        ok, why = exact_is_smooth(objective, train)
         if not ok:
             raise ParameterError("the exact backlash law is not differentiable here: " + why
                                  + "; use the smoothed law (gradient_model) or strict=False")
@@ -136,7 +137,7 @@ def value_and_gradient(objective: Objective, system: Drivetrain | GearTrain, nam
                              " (make_model('3dof', ...)); in the 2-DOF models dJ/dkt = 0")
     p0 = {n: _get(design, system, n) for n in names}          # on the system given: its names
     fn = _value_and_grad_reverse if mode == "reverse" else _value_and_grad_forward
-    v, g = fn(objective, _entrance(design, system), p0, design)
+    v, g = fn(objective, train, p0, design)
     v, g = float(v), {n: float(g[n]) for n in names}
     _check_finite(objective.kind, v, g)
     return v, g
