@@ -1,0 +1,99 @@
+"""Figures of the coupled lateral-torsional-axial model (docs/coupled.md): mode shapes
+drawn along the shafts and the Campbell diagram with its forward and backward whirls."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+_KIND_COLOURS = {"lateral": "C0", "tilt": "C1", "torsional": "C2", "axial": "C3"}
+
+
+def coupled_mode_shapes_figure(modes, train, count: int = 9, title: str = ""):
+    """The first ``count`` modes along the shafts: per shaft and node, the amplitude of
+    the lateral displacement sqrt(|x|^2 + |y|^2), the axial |z| and the torsional
+    displacement at the shaft's largest base radius r_b |phi| (all m, each mode scaled to
+    a largest of 1); one panel per mode, the shafts side by side along their axes.
+
+    Args:
+        modes: :class:`jaxgear.analysis.coupled_modes.CoupledModes`.
+        train: the :class:`jaxgear.model.coupled.CoupledTrain` they belong to.
+    """
+    n = min(count, len(modes.frequencies_hz))
+    ncols = min(n, 3)
+    nrows = int(np.ceil(n / ncols)) if n else 1
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 2.8 * nrows), squeeze=False,
+                             constrained_layout=True)
+    shapes = np.asarray(modes.shapes)
+    radius = {r.name: max([float(b.base_radius) for b in train.bodies
+                           if getattr(b, "base_radius", None) is not None and b.rotor == r.name] or [0.01])
+              for r in train.rotors}
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        v = shapes[:, i].reshape(-1, 6)
+        parts, gap, x0 = [], 0.0, 0.0
+        for r in train.rotors:
+            z = np.asarray(train.positions_z(r.name), float)
+            o = train.node_offset(r.name, 0) // 6
+            u = v[o:o + r.n_nodes]
+            parts.append((r.name, x0 + z - z[0], np.hypot(np.abs(u[:, 0]), np.abs(u[:, 1])), np.abs(u[:, 2]),
+                          radius[r.name] * np.abs(u[:, 5])))
+            gap = 0.15 * (z[-1] - z[0]) + 1e-3
+            x0 += z[-1] - z[0] + gap
+        big = max(max(p[2].max(), p[3].max(), p[4].max()) for p in parts) or 1.0
+        for j, (name, x, lat, ax_, tor) in enumerate(parts):
+            ax.plot(x, lat / big, "-o", color="C0", ms=3, label="lateral" if j == 0 else None)
+            ax.plot(x, ax_ / big, "-s", color="C3", ms=3, label="axial" if j == 0 else None)
+            ax.plot(x, tor / big, "-^", color="C2", ms=3, label="torsional x r_b" if j == 0 else None)
+            ax.text(x.mean(), -0.12, name, ha="center", va="top", fontsize=7)
+        ax.set_ylim(-0.25, 1.15)
+        ax.set_yticks([0, 0.5, 1])
+        ax.set_xticks([])
+        w = modes.whirl[i]
+        ax.set_title(f"mode {i + 1}: {float(modes.frequencies_hz[i]):.1f} Hz, {modes.kinds[i]}"
+                     + (f", {w}" if w else ""), fontsize=9)
+        if i == 0:
+            ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle(title or "mode shapes along the shafts (amplitude, largest = 1)", fontsize=10)
+    return fig
+
+
+def coupled_campbell_figure(result, title: str = ""):
+    """Campbell diagram of a coupled train: branches coloured by kind, forward whirl as
+    up-triangles and backward as down-triangles, the order lines dashed, crossings ringed.
+
+    Args:
+        result: :class:`jaxgear.analysis.coupled_campbell.CoupledCampbell`.
+    """
+    fig, ax = plt.subplots(figsize=(8.5, 5.5), constrained_layout=True)
+    rpm = result.rpm
+    f = result.frequencies_hz
+    kinds = np.asarray(result.kinds)
+    whirl = np.asarray(result.whirl)
+    for b in range(f.shape[1]):
+        ax.plot(rpm, f[:, b], color="0.75", lw=0.8, zorder=1)
+    for kind, colour in _KIND_COLOURS.items():
+        for w, marker in (("forward", "^"), ("backward", "v"), ("", "o")):
+            sel = (kinds == kind) & (whirl == w)
+            if sel.any():
+                rr = np.broadcast_to(rpm[:, None], f.shape)[sel]
+                ax.scatter(rr, f[sel], s=9, marker=marker, color=colour, zorder=2,
+                           label=f"{kind}{', ' + w if w else ''}")
+    top = float(np.nanmax(f)) * 1.05
+    for k, o in enumerate(result.orders):
+        line = o.order * rpm / 60.0
+        ax.plot(rpm, line, "--", lw=0.9, color=f"C{4 + k % 6}", zorder=1)
+        end = min(len(rpm) - 1, int(np.searchsorted(line, top)))
+        ax.annotate(o.label, (rpm[end], min(line[end], top)), fontsize=7, color=f"C{4 + k % 6}",
+                    ha="right", va="bottom")
+    for c in result.crossings:
+        ax.scatter([c.rpm], [c.frequency_hz], s=40, facecolors="none", edgecolors="k", zorder=3)
+    ax.set_xlim(rpm[0], rpm[-1])
+    ax.set_ylim(0, top)
+    ax.set_xlabel("motor speed (rpm)")
+    ax.set_ylabel("frequency (Hz)")
+    ax.set_title(title or f"Campbell diagram, coupled model: {result.name}", fontsize=10)
+    ax.legend(fontsize=7, ncol=2, loc="upper left")
+    return fig
