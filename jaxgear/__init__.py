@@ -61,6 +61,15 @@ _EXPORTS = {
     "paper_graph": ".model.graph:paper_graph",
     "planetary_stage": ".model.planetary:planetary_stage",
     "paper_train": ".model.presets:paper_train",
+    # the coupled lateral-torsional-axial model (docs/coupled.md)
+    "CoupledTrain": ".model.coupled.train:CoupledTrain",
+    "ShaftLine": ".model.coupled.parts:ShaftLine",
+    "Material": ".model.coupled.parts:Material",
+    "Disc": ".model.coupled.parts:Disc",
+    "Gear": ".model.coupled.parts:Gear",
+    "Bearing": ".model.coupled.parts:Bearing",
+    "GearMesh": ".model.coupled.parts:GearMesh",
+    "HOUSING": ".model.coupled.parts:HOUSING",
     # equations of motion
     "AbstractStiffness": ".model.equations:AbstractStiffness",
     "GearTrainModel": ".model.equations:GearTrainModel",
@@ -78,6 +87,12 @@ _EXPORTS = {
     "linear_sweep": ".analysis.linear:linear_sweep",
     "CampbellResult": ".analysis.campbell:CampbellResult",
     "campbell": ".analysis.campbell:campbell",
+    "CoupledModes": ".analysis.coupled_modes:CoupledModes",
+    "coupled_modes": ".analysis.coupled_modes:coupled_modes",
+    "CoupledStatic": ".analysis.coupled_static:CoupledStatic",
+    "coupled_static": ".analysis.coupled_static:coupled_static",
+    "CoupledCampbell": ".analysis.coupled_campbell:CoupledCampbell",
+    "coupled_campbell": ".analysis.coupled_campbell:coupled_campbell",
     # metrics
     "motion_type": ".analysis.metrics:motion_type",
     "rms_about_mean": ".analysis.metrics:rms_about_mean",

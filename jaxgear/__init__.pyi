@@ -23,6 +23,14 @@ from .model.graph import as_train as as_train
 from .model.graph import paper_graph as paper_graph
 from .model.planetary import planetary_stage as planetary_stage
 from .model.presets import paper_train as paper_train
+from .model.coupled.train import CoupledTrain as CoupledTrain
+from .model.coupled.parts import ShaftLine as ShaftLine
+from .model.coupled.parts import Material as Material
+from .model.coupled.parts import Disc as Disc
+from .model.coupled.parts import Gear as Gear
+from .model.coupled.parts import Bearing as Bearing
+from .model.coupled.parts import GearMesh as GearMesh
+from .model.coupled.parts import HOUSING as HOUSING
 from .model.equations import AbstractStiffness as AbstractStiffness
 from .model.equations import GearTrainModel as GearTrainModel
 from .model.equations import MeanStiffness as MeanStiffness
@@ -38,6 +46,12 @@ from .analysis.linear import linear_response as linear_response
 from .analysis.linear import linear_sweep as linear_sweep
 from .analysis.campbell import CampbellResult as CampbellResult
 from .analysis.campbell import campbell as campbell
+from .analysis.coupled_modes import CoupledModes as CoupledModes
+from .analysis.coupled_modes import coupled_modes as coupled_modes
+from .analysis.coupled_static import CoupledStatic as CoupledStatic
+from .analysis.coupled_static import coupled_static as coupled_static
+from .analysis.coupled_campbell import CoupledCampbell as CoupledCampbell
+from .analysis.coupled_campbell import coupled_campbell as coupled_campbell
 from .analysis.metrics import motion_type as motion_type
 from .analysis.metrics import rms_about_mean as rms_about_mean
 from .analysis.metrics import steady_metrics as steady_metrics
@@ -147,26 +161,36 @@ __all__ = [
     'AbstractPeriodicProblem',
     'AbstractStiffness',
     'BandObjective',
+    'Bearing',
     'Bifurcation',
     'Body',
     'Branch',
     'Budget',
     'CampbellResult',
     'ContactDesign',
+    'CoupledCampbell',
+    'CoupledModes',
     'CoupledSlices',
+    'CoupledStatic',
+    'CoupledTrain',
+    'Disc',
     'Drivetrain',
     'ExactBacklash',
     'FoldCurve',
     'FrequencyResponse',
     'GROUND',
+    'Gear',
+    'GearMesh',
     'GearPair',
     'GearTrain',
     'GearTrainModel',
     'GraphContactDesign',
+    'HOUSING',
     'HarmonicBalance',
     'IndependentSlices',
     'LinearHertz',
     'LinearResponse',
+    'Material',
     'MeanStiffness',
     'Mesh',
     'MeshExcitation',
@@ -180,6 +204,7 @@ __all__ = [
     'ParameterError',
     'Scenario',
     'Shaft',
+    'ShaftLine',
     'Shooting',
     'SmoothBacklash',
     'SolverError',
@@ -203,6 +228,9 @@ __all__ = [
     'combination_harmonics',
     'config',
     'continue_orbits',
+    'coupled_campbell',
+    'coupled_modes',
+    'coupled_static',
     'drive_regen_drive',
     'elasticities',
     'evaluate_objective',

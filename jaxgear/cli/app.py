@@ -30,7 +30,7 @@ from ..speeds import parse_speed
 from .campbell import add_campbell_command, cmd_sweep_linear
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, _common,
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
-                     check_model_name, check_out_dir, excitation_label, join_negative_values, linear_dof, parse_rpm,
+                     check_model_name, check_out_dir, excitation_label, is_coupled, join_negative_values, linear_dof, parse_rpm,
                      progress_reaching, reached, train_label)
 from .excitation import add_excitation_options, apply_excitation, with_tooth_tables
 from .ltca import add_ltca_command
@@ -63,6 +63,8 @@ def cmd_config(args) -> int:
         system = apply_excitation(system, args)
     else:
         system = build_system(args)
+        if is_coupled(system):
+            return _write_coupled(args, system)
         if args.config is None:
             source = {"train": args.train or "A",
                       "torque_nm": 200.0 if args.torque is None else args.torque,
@@ -87,11 +89,27 @@ def cmd_config(args) -> int:
     return 0
 
 
+def _write_coupled(args, system) -> int:
+    """``jaxgear config --config FILE`` on a coupled train: the file form written back."""
+    from ..io.rotor_writer import rotor_to_toml  # lazy: a fast jaxgear --help
+
+    for flag, given in (("--names", args.names), ("--format paper", args.format == "paper")):
+        if given:
+            raise ParameterError(f"{flag} does not apply to a coupled train ({args.config}; docs/coupled.md)")
+    sys.stdout.write(rotor_to_toml(system))
+    return 0
+
+
 def cmd_modes(args) -> int:
     from ..analysis.modes import modes  # lazy: a fast jaxgear --help
 
     check_out_dir(args.out)
     system = build_system(args)
+    if is_coupled(system):
+        return _coupled_modes(args, system)
+    if args.rpm is not None:
+        raise ParameterError("--rpm sets the spin of a coupled train's gyroscopic terms; the torsional"
+                             " model's modes do not depend on speed (leave --rpm out)")
     dof = 3 if is_grounded(system, linear_dof(args.model)) else 2
     m = modes(system, dof)
     d = m.to_dict()
@@ -109,6 +127,31 @@ def cmd_modes(args) -> int:
         from ..plotting import mode_shapes_figure  # lazy: matplotlib
 
         fig = mode_shapes_figure(m, f"{'general' if dof == 3 else 'drive-mode'} model modes, {len(m.bodies)} bodies: {float(np.asarray(system.motor.torque)):g} N m")
+        paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
+                                     "modes.json": json.dumps(d, indent=1).encode()})
+        lines.append("wrote " + ", ".join(paths))
+    _emit(args, d, "\n".join(lines))
+    return 0
+
+
+def _coupled_modes(args, system) -> int:
+    """``jaxgear modes`` on a coupled train: frequencies with their kind and whirl."""
+    from ..analysis.coupled_modes import coupled_modes  # lazy: a fast jaxgear --help
+
+    rpm = 0.0 if args.rpm is None else float(parse_speed(args.rpm))
+    m = coupled_modes(system, rpm)
+    d = m.to_dict()
+    at = f"at {rpm:g} rpm of the motor shaft, gyroscopic split" if rpm else "at rest"
+    lines = [f"Coupled lateral-torsional-axial model of {system.name}, {m.n_dof_text()} {at}:",
+             f"{len(d['frequencies_hz'])} modes above 1 Hz, {d['rigid_modes']} rigid-body motions below;"
+             " kinetic-energy shares (torsional, lateral, axial, tilt)",
+             "  mode  f_n (Hz)    kind        whirl     shares"]
+    for i, (f, k, w, s) in enumerate(zip(d["frequencies_hz"], d["kinds"], d["whirl"], d["energy_shares"])):
+        lines.append(f"  {i + 1:4d}  {f:10.2f}  {k:<10s}  {w or '-':<8s}  [" + ", ".join(f"{v:.3f}" for v in s) + "]")
+    if args.out:
+        from ..plotting import coupled_mode_shapes_figure  # lazy: matplotlib
+
+        fig = coupled_mode_shapes_figure(m, system, title=f"{system.name}: modes {at}")
         paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
                                      "modes.json": json.dumps(d, indent=1).encode()})
         lines.append("wrote " + ", ".join(paths))
@@ -283,8 +326,10 @@ def _parser() -> argparse.ArgumentParser:
     _common(c)
     add_model_option(c, None, LINEAR_MODEL_HELP)
     c.add_argument("--out", metavar="DIR", help="write mode_shapes.png and modes.json here")
+    c.add_argument("--rpm", default=None, help="coupled trains: the motor shaft's speed (rpm) for the"
+                   " gyroscopic split (default: at rest)")
     add_excitation_options(c)
-    c.set_defaults(func=cmd_modes)
+    c.set_defaults(func=cmd_modes, command_name="modes")
 
     c = sub.add_parser("simulate", help="time history at one speed")
     _common(c)

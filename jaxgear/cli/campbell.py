@@ -51,7 +51,9 @@ def add_campbell_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--harmonics", type=int, default=3, help="mesh harmonics per mesh (default 3)")
     c.add_argument("--ze", type=float, default=None, help=ZE_HELP)
     c.add_argument("--out", metavar="DIR", help="write campbell.png and campbell.json here")
-    c.set_defaults(func=cmd_campbell)
+    c.add_argument("--points", type=int, default=41,
+                   help="coupled trains: speeds of the grid (default 41)")
+    c.set_defaults(func=cmd_campbell, command_name="campbell")
     return c
 
 
@@ -79,6 +81,8 @@ def cmd_campbell(args) -> int:
         raise ParameterError(f"--harmonics {args.harmonics}: need 1 or more")
     check_out_dir(args.out)
     system = cli.build_system(args, ze=args.ze)
+    if cli.is_coupled(system):
+        return _coupled_campbell(args, system, lo, hi)
     res = campbell(system, lo, hi, dof=linear_dof(args.model), harmonics=args.harmonics)
     d = res.to_dict()
     f = ", ".join(f"{x:.2f}" for x in res.frequencies_hz)
@@ -94,6 +98,32 @@ def cmd_campbell(args) -> int:
         ze = float(np.asarray(system.motor.ze))
         fig = campbell_figure(res, f"Campbell diagram: {_model_text(res.model)} model,"
                                    f" {float(np.asarray(system.motor.torque)):g} N m, Ze = {ze:g}")
+        paths = write_all(args.out, {"campbell.png": figure_bytes(fig),
+                                     "campbell.json": json.dumps(d, indent=1).encode()})
+        text.append("wrote " + ", ".join(paths))
+    cli._emit(args, d, "\n".join(text))
+    return 0
+
+
+def _coupled_campbell(args, system, lo, hi) -> int:
+    """``jaxgear campbell`` on a coupled train: the gyroscopic split over speed."""
+    from ..analysis.coupled_campbell import coupled_campbell  # lazy: analysis layer
+
+    res = coupled_campbell(system, lo, hi, points=args.points, harmonics=args.harmonics)
+    d = res.to_dict()
+    orders = ", ".join(f"{o.label} = {o.order:.4g}" for o in res.orders)
+    text = [f"Campbell diagram, coupled model of {system.name}, {lo:g}-{hi:g} rpm of the motor shaft,"
+            f" {res.rpm.size} speeds, {res.frequencies_hz.shape[1]} branches (by rank)",
+            f"  orders per motor revolution: {orders}",
+            f"  {len(res.crossings)} crossings:",
+            f"  {'rpm':>9s}  {'order':<16s} {'per rev':>8s}  {'branch':>6s}  {'f (Hz)':>9s}  kind, whirl"]
+    for c in res.crossings:
+        text.append(f"  {c.rpm:9.1f}  {c.label:<16s} {c.order:8.4g}  {c.branch:6d}  {c.frequency_hz:9.2f}"
+                    f"  {c.kind}{', ' + c.whirl if c.whirl else ''}")
+    if args.out:
+        from ..plotting import coupled_campbell_figure  # lazy: matplotlib
+
+        fig = coupled_campbell_figure(res)
         paths = write_all(args.out, {"campbell.png": figure_bytes(fig),
                                      "campbell.json": json.dumps(d, indent=1).encode()})
         text.append("wrote " + ", ".join(paths))

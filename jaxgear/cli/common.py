@@ -62,6 +62,36 @@ def build_system(args, *, ripple=None, ze=None):
     return build_system_with_excitation(args, _build_tables_system, ripple=ripple, ze=ze)
 
 
+def is_coupled(system) -> bool:
+    """True for a coupled lateral-torsional-axial train (a file with [[rotor]] tables)."""
+    from ..model.coupled import CoupledTrain  # lazy: a fast jaxgear --help
+
+    return isinstance(system, CoupledTrain)
+
+
+#: The commands that run on a coupled train today (docs/coupled.md).
+COUPLED_COMMANDS = ("modes", "campbell", "config")
+
+
+def _coupled_system(args, system):
+    """A coupled train, for the commands that take one; options that it does not take yet
+    are refused by name rather than ignored."""
+    command = getattr(args, "command_name", None) or getattr(args, "command", None)
+    if command not in COUPLED_COMMANDS:
+        raise ParameterError(f"{args.config} is a coupled train (shafts on bearings, [[rotor]] tables):"
+                             f" `jaxgear {command or 'this command'}` does not run on the coupled model"
+                             f" yet; the coupled model runs: {', '.join(COUPLED_COMMANDS)}"
+                             " (docs/coupled.md)")
+    for flag, given in (("--set", list(getattr(args, "overrides", None) or [])),
+                        ("--damping", damping_asked(args)),
+                        ("--excitation ltca", getattr(args, "excitation", "tables") == "ltca"),
+                        ("--model", getattr(args, "model", None) is not None)):
+        if given:
+            raise ParameterError(f"{flag} does not apply to a coupled train yet ({args.config}):"
+                                 " edit the file instead (docs/coupled.md)")
+    return system
+
+
 def _build_tables_system(args, *, ripple=None, ze=None):
     """The drivetrain from the paper's tables or a config file, with the overrides.
 
@@ -72,6 +102,8 @@ def _build_tables_system(args, *, ripple=None, ze=None):
         if args.train is not None or args.torque is not None:
             raise ParameterError("--config replaces --train/--torque: give one or the other")
         system = read_config(args.config)
+        if is_coupled(system):
+            return _coupled_system(args, system)
         if damping_asked(args):                 # a preset only when asked: else the file's own
             system = _with_damping(system, args.damping)
     else:

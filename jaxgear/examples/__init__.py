@@ -10,6 +10,9 @@ two-stage                  the paper's train A at 200 N m (``jaxgear config --tr
 three-stage                an EV three-stage reduction, 23/61, 19/67, 21/59
 planetary                  sun input, ring held, carrier output, 3 planets (24/21/66)
 compliant-countershaft     the paper's train with g2 and g3 joined by a torsional shaft
+two-shaft-rotor            coupled form (docs/coupled.md): two shafts of Timoshenko elements
+                           on four bearings, a 25/73 spur pair at mid-span (the ROSS
+                           reference model)
 =========================  ==============================================================
 
 ``jaxgear config --example NAME`` prints one; :func:`example_toml` returns its text and
@@ -23,7 +26,8 @@ from importlib import resources
 from .._errors import ParameterError
 from ..io.config_files import parse_config
 
-_NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft")
+_NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft",
+          "two-shaft-rotor")
 
 
 def example_names() -> tuple[str, ...]:
@@ -39,7 +43,8 @@ def example_toml(name: str) -> str:
 
 
 def example_train(name: str):
-    """Example ``name`` built as a :class:`jaxgear.model.graph.GearTrain`."""
+    """Example ``name`` built as a :class:`jaxgear.model.graph.GearTrain` (a
+    :class:`jaxgear.model.coupled.CoupledTrain` for the coupled form)."""
     return parse_config(example_toml(name), f"example {name!r}")
 
 

@@ -23,11 +23,16 @@ from ..model.graph import GROUND, GearTrain
 from ..model.params import Drivetrain, validate
 from .graph_toml import graph_from_dict, is_graph_dict
 from .paper_toml import system_from_dict
+from .rotor_toml import is_rotor_dict, rotor_from_dict
 
 
 def config_from_dict(d: dict):
-    """A :class:`GearTrain` (graph form) or the paper's :class:`Drivetrain` from a dict,
-    validated as a whole (:func:`jaxgear.model.params.validate`: physical ranges too)."""
+    """A :class:`GearTrain` (graph form), a :class:`~jaxgear.model.coupled.CoupledTrain`
+    (coupled form: a file with ``[[rotor]]``, :mod:`jaxgear.io.rotor_toml`) or the paper's
+    :class:`Drivetrain` from a dict, validated as a whole
+    (:func:`jaxgear.model.params.validate`: physical ranges too)."""
+    if is_rotor_dict(d):
+        return validate(rotor_from_dict(d))
     return validate(graph_from_dict(d) if is_graph_dict(d) else system_from_dict(d))
 
 
