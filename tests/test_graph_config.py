@@ -136,7 +136,11 @@ def test_paper_form_still_reads_and_writes(capsys, tmp_path):
 
 
 # ---- examples --------------------------------------------------------------------------
-@pytest.mark.parametrize("name", example_names())
+#: the examples in graph form (the coupled ones, with [[rotor]] tables: tests/test_coupled.py)
+GRAPH_EXAMPLES = [n for n in example_names() if "[[rotor]]" not in example_toml(n)]
+
+
+@pytest.mark.parametrize("name", GRAPH_EXAMPLES)
 def test_example_builds_runs_modes_and_round_trips(name):
     train = example_train(name)
     m = jg.modes(train)
