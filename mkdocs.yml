@@ -94,6 +94,7 @@ nav:
       - "Design studies: the reference": study.md
       - The paper's figures: gallery.md
   - The model's equations: model.md
+  - "Beyond torsion: the coupled model": coupled.md
   - Notebooks:
       - notebooks/index.md
       - Quickstart: notebooks/01_quickstart.ipynb
@@ -108,6 +109,7 @@ nav:
       - api/index.md
       - Gear trains and models: api/model.md
       - Linear analyses: api/linear.md
+      - The coupled model: api/coupled.md
       - Simulation, sweeps, transients: api/dynamics.md
       - Periodic orbits: api/periodic.md
       - Tooth contact: api/contact.md
