@@ -213,6 +213,10 @@ def cmd_sweep(args) -> int:
     rpm = parse_rpm(args.rpm)
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
+    if is_coupled(system):
+        raise ParameterError(f"{args.config} is a coupled train: its nonlinear sweep (backlash, up and"
+                             " down) is not built yet; `--method linear` gives the linear response with"
+                             " every bearing's force (docs/coupled.md)")
     model = make_model(args.model, args.backlash, width=args.width,
                        damping_in_backlash=args.damping_in_backlash)
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,

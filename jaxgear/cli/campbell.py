@@ -131,6 +131,83 @@ def _coupled_campbell(args, system, lo, hi) -> int:
     return 0
 
 
+def peak_table(system, res) -> list:
+    """Where each bearing's force peaks, and why: per bearing and direction, the speed of
+    the largest rms, the harmonic that carries most of it (its order and source), its
+    frequency ``order rpm / 60`` and the coupled mode nearest to it at that speed
+    (:func:`jaxgear.analysis.coupled_modes.coupled_modes`): a peak sits where an order
+    line meets a mode on the Campbell diagram."""
+    from ..analysis.coupled_modes import coupled_modes  # lazy: analysis layer
+
+    rpm = np.asarray(res.rpm)
+    rms = np.asarray(res.bearing_force_rms())
+    amp = np.abs(np.asarray(res.bearing[..., :3]))
+    orders = np.asarray(res.orders)
+    mats = tuple(np.asarray(a) for a in system.matrices())
+    cache, out = {}, []
+    for b, name in enumerate(res.bearings):
+        for d, direction in enumerate("xyz"):
+            if not np.any(rms[:, b, d] > 0):
+                continue
+            s = int(np.argmax(rms[:, b, d]))
+            h = int(np.argmax(amp[s, :, b, d]))
+            f = float(orders[h] * rpm[s] / 60.0)
+            if s not in cache:
+                cache[s] = coupled_modes(system, float(rpm[s]), matrices=mats)
+            md = cache[s]
+            fn = np.asarray(md.frequencies_hz)
+            k = int(np.argmin(np.abs(fn - f)))
+            out.append({"bearing": name, "direction": direction, "rpm": float(rpm[s]),
+                        "at_range_end": bool(s in (0, rpm.size - 1)),
+                        "rms_n": float(rms[s, b, d]), "order": float(orders[h]), "source": res.sources[h],
+                        "frequency_hz": f, "mode": k + 1, "mode_hz": float(fn[k]), "mode_kind": md.kinds[k],
+                        "mode_whirl": md.whirl[k]})
+    return out
+
+
+def _coupled_linear_sweep(args, system, rpm) -> int:
+    """``jaxgear sweep --method linear`` on a coupled train: mesh deflections and the
+    dynamic force at every bearing, with the peaks named by the mode and order behind them."""
+    from ..analysis.coupled_response import coupled_linear_response  # lazy: analysis layer
+
+    t0 = time.perf_counter()
+    res = coupled_linear_response(system, rpm)
+    t1 = time.perf_counter()
+    payload = res.to_dict()
+    payload["timing_s"] = {"first_call": round(t1 - t0, 4)}
+    peaks = peak_table(system, res)
+    payload["peaks"] = peaks
+    q = np.asarray(res.mesh_rms())
+    lines = [f"linear sweep, coupled model of {system.name}, {cli.excitation_label(args)}, over"
+             f" {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds): {t1 - t0:.2f} s",
+             "  every mesh in contact at mean stiffness; rms about the mean"]
+    for j, n in enumerate(res.meshes):
+        i = int(np.argmax(q[:, j]))
+        lines.append(f"  mesh {n}: peak rms {q[i, j] * 1e6:.4g} um at {rpm[i]:g} rpm")
+    lines.append("  bearing force peaks (rms, N): where an order meets a coupled mode")
+    for p in peaks:
+        edge = " (the range's end: the resonance lies beyond)" if p["at_range_end"] else ""
+        lines.append(f"  {p['bearing']:>12s} {p['direction']}: {p['rms_n']:9.4g} N at {p['rpm']:8.1f} rpm{edge},"
+                     f" {p['source']} order {p['order']:.4g} at {p['frequency_hz']:.1f} Hz ~ mode {p['mode']}"
+                     f" ({p['mode_hz']:.1f} Hz, {p['mode_kind']}{', ' + p['mode_whirl'] if p['mode_whirl'] else ''})")
+    if args.out:
+        from ..plotting import bearing_force_figure  # lazy: matplotlib
+
+        cols = {"rpm": rpm}
+        for j, n in enumerate(res.meshes):
+            cols[f"{n}_rms_um"] = q[:, j] * 1e6
+        b = np.asarray(res.bearing_force_rms())
+        for i, n in enumerate(res.bearings):
+            for d, direction in enumerate("xyz"):
+                cols[f"{n}_{direction}_rms_n"] = b[:, i, d]
+        fig = bearing_force_figure(res, f"{system.name}: dynamic bearing forces, {cli.excitation_label(args)}")
+        paths = write_all(args.out, {"bearing_forces.png": figure_bytes(fig), "sweep.csv": csv_bytes(cols),
+                                     "sweep.json": json.dumps(payload, indent=1).encode()})
+        lines.append("wrote " + ", ".join(paths))
+    cli._emit(args, payload, "\n".join(lines))
+    return 0
+
+
 def cmd_sweep_linear(args) -> int:
     """``jaxgear sweep --method linear``: rms of every coordinate, frequency domain, no up/down."""
     from ..analysis.campbell import campbell  # lazy: analysis layer (jaxgear --help stays fast)
@@ -139,6 +216,8 @@ def cmd_sweep_linear(args) -> int:
     check_out_dir(args.out)
     rpm = parse_rpm(args.rpm)
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    if cli.is_coupled(system):
+        return _coupled_linear_sweep(args, system, rpm)
     dof = 3 if args.model == "3dof" else 2
     train = as_train(system)
     names = list(train.coordinate_names(is_grounded(train, dof)))

@@ -70,26 +70,34 @@ def is_coupled(system) -> bool:
 
 
 #: The commands that run on a coupled train today (docs/coupled.md).
-COUPLED_COMMANDS = ("modes", "campbell", "config")
+COUPLED_COMMANDS = ("modes", "campbell", "config", "sweep")
 
 
-def _coupled_system(args, system):
-    """A coupled train, for the commands that take one; options that it does not take yet
-    are refused by name rather than ignored."""
+def _coupled_system(args, system, *, ripple=None, ze=None):
+    """A coupled train, for the commands that take one, with ``--ripple``, ``--ze`` and
+    ``--set`` applied (:mod:`jaxgear.model.coupled.paths` names) and checked as the file is;
+    options that it does not take yet are refused by name rather than ignored."""
+    from ..io.overrides import parse_assignment  # lazy: a fast jaxgear --help
+    from ..model.coupled.paths import set_coupled
+    from ..model.validation import validate
+
     command = getattr(args, "command_name", None) or getattr(args, "command", None)
     if command not in COUPLED_COMMANDS:
         raise ParameterError(f"{args.config} is a coupled train (shafts on bearings, [[rotor]] tables):"
                              f" `jaxgear {command or 'this command'}` does not run on the coupled model"
                              f" yet; the coupled model runs: {', '.join(COUPLED_COMMANDS)}"
                              " (docs/coupled.md)")
-    for flag, given in (("--set", list(getattr(args, "overrides", None) or [])),
-                        ("--damping", damping_asked(args)),
+    for flag, given in (("--damping", damping_asked(args)),
                         ("--excitation ltca", getattr(args, "excitation", "tables") == "ltca"),
-                        ("--model", getattr(args, "model", None) is not None)):
+                        ("--model", getattr(args, "model", None) not in (None, "nti"))):
         if given:
             raise ParameterError(f"{flag} does not apply to a coupled train yet ({args.config}):"
                                  " edit the file instead (docs/coupled.md)")
-    return system
+    sets = ([f"ripple={ripple}"] if ripple is not None else []) + ([f"ze={ze}"] if ze is not None else [])
+    for item in sets + list(getattr(args, "overrides", None) or []):
+        name, value = parse_assignment(item)
+        system = set_coupled(system, name, value)
+    return validate(system)
 
 
 def _build_tables_system(args, *, ripple=None, ze=None):
@@ -103,7 +111,7 @@ def _build_tables_system(args, *, ripple=None, ze=None):
             raise ParameterError("--config replaces --train/--torque: give one or the other")
         system = read_config(args.config)
         if is_coupled(system):
-            return _coupled_system(args, system)
+            return _coupled_system(args, system, ripple=ripple, ze=ze)
         if damping_asked(args):                 # a preset only when asked: else the file's own
             system = _with_damping(system, args.damping)
     else:

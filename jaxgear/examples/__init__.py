@@ -13,6 +13,8 @@ compliant-countershaft     the paper's train with g2 and g3 joined by a torsiona
 two-shaft-rotor            coupled form (docs/coupled.md): two shafts of Timoshenko elements
                            on four bearings, a 25/73 spur pair at mid-span (the ROSS
                            reference model)
+paper-on-bearings          coupled form: the paper's train A on compliant shafts and
+                           six bearings (the geometry documented in its header)
 =========================  ==============================================================
 
 ``jaxgear config --example NAME`` prints one; :func:`example_toml` returns its text and
@@ -27,7 +29,7 @@ from .._errors import ParameterError
 from ..io.config_files import parse_config
 
 _NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft",
-          "two-shaft-rotor")
+          "two-shaft-rotor", "paper-on-bearings")
 
 
 def example_names() -> tuple[str, ...]:

@@ -97,3 +97,43 @@ def coupled_campbell_figure(result, title: str = ""):
     ax.set_title(title or f"Campbell diagram, coupled model: {result.name}", fontsize=10)
     ax.legend(fontsize=7, ncol=2, loc="upper left")
     return fig
+
+
+def bearing_force_figure(response, title: str = ""):
+    """The bearing-force order map over speed: one panel per bearing, the rms of its
+    radial force sqrt(rms_x^2 + rms_y^2) and axial rms (thick), and the radial amplitude
+    of each excitation order (thin, labelled by source and order), on a log scale (N).
+
+    Args:
+        response: :class:`jaxgear.analysis.coupled_response.CoupledResponse`.
+    """
+    rpm = np.asarray(response.rpm)
+    amp = np.abs(np.asarray(response.bearing[..., :3]))              # (S, H, B, 3)
+    rms = np.asarray(response.bearing_force_rms())                    # (S, B, 3)
+    orders = np.asarray(response.orders)
+    n = len(response.bearings)
+    ncols = min(n, 3)
+    nrows = int(np.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.2 * nrows), squeeze=False,
+                             constrained_layout=True, sharex=True)
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        radial = np.hypot(rms[:, i, 0], rms[:, i, 1])
+        ax.semilogy(rpm, np.maximum(radial, 1e-3), color="k", lw=1.8, label="radial rms")
+        if np.any(rms[:, i, 2] > 0):
+            ax.semilogy(rpm, np.maximum(rms[:, i, 2], 1e-3), color="0.45", lw=1.6, label="axial rms")
+        for h, (o, src) in enumerate(zip(orders, response.sources)):
+            r = np.hypot(amp[:, h, i, 0], amp[:, h, i, 1])
+            if np.max(r) > 1e-3 * max(np.max(radial), 1e-9):
+                ax.semilogy(rpm, np.maximum(r, 1e-3), lw=0.8, label=f"{src}, order {o:.4g}")
+        top = max(float(np.max(radial)), float(np.max(rms[:, i, 2])), 1e-9)
+        ax.set_ylim(top * 1e-4, top * 2.0)
+        ax.set_title(f"bearing {response.bearings[i]}", fontsize=9)
+        ax.set_ylabel("force (N)")
+        ax.legend(fontsize=6, loc="lower right")
+    for ax in axes[-1]:
+        ax.set_xlabel("motor speed (rpm)")
+    fig.suptitle(title or "dynamic bearing forces by excitation order (linear, coupled model)", fontsize=10)
+    return fig

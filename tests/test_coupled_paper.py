@@ -1,0 +1,154 @@
+"""The paper's train A on shafts and bearings (jaxgear/examples/paper-on-bearings.toml):
+its torsional limit, a helical countershaft's thrusts, the bearing forces over speed and
+their gradients (docs/coupled.md)."""
+
+import json
+import pathlib
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import jaxgear as jg
+from jaxgear.analysis.coupled_response import coupled_linear_response
+from jaxgear.cli.app import main
+from jaxgear.examples import example_toml
+from jaxgear.io.config_files import parse_config
+from jaxgear.model.coupled.paths import get_coupled, set_coupled
+
+TEXT = example_toml("paper-on-bearings")
+EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "jaxgear" / "examples" / "paper-on-bearings.toml"
+
+
+def stiffer(scale, ripple=0.0):
+    """paper-on-bearings with E, G and every bearing stiffness times ``scale``."""
+    t = TEXT.replace("young = 2.11e11", f"young = {2.11e11 * scale!r}")
+    t = t.replace("shear = 8.12e10", f"shear = {8.12e10 * scale!r}")
+    for key, value in (("kxx", 1.5e9), ("kyy", 1.5e9), ("kzz", 1.0e9)):
+        t = t.replace(f"{key} = {value:.1e}".replace("e+0", "e"), f"{key} = {value * scale!r}")
+    return parse_config(t.replace("ripple = [0.0]", f"ripple = [{ripple}]"))
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return jg.paper_train("A", 200.0)
+
+
+def test_the_stiffening_really_stiffens():
+    t = stiffer(1e4)
+    b = {x.name: x for x in t.bearings}["counter_a"]
+    assert float(b.stiffness[0, 0]) == pytest.approx(1.5e13) and float(b.stiffness[2, 2]) == pytest.approx(1e13)
+    assert float(t.rotors[0].material.young) == pytest.approx(2.11e15)
+
+
+def test_stiff_shafts_and_bearings_give_the_torsional_modes(paper):
+    """With shafts and bearings s times stiffer the two lowest modes tend to the
+    drive-mode torsional model's (1469.9 and 1927.0 Hz) as 1/s, the compliance in series
+    with the meshes: 2e-4 and 4e-4 at s = 1e4, ten times less at 1e5 (the nominal model,
+    whose shafts twist and whose bearings yield, sits 54-62 % lower)."""
+    ref = np.asarray(jg.modes(paper).frequencies_hz)
+    err = {}
+    for s in (1e4, 1e5):
+        f = np.asarray(jg.coupled_modes(stiffer(s)).frequencies_hz)[:2]
+        err[s] = np.abs(f - ref) / ref
+        md = jg.coupled_modes(stiffer(s))
+        assert md.kinds[:2] == ("torsional", "torsional")
+    assert np.all(err[1e4] < 4e-4)
+    assert np.all(err[1e5] < 4e-5)
+    np.testing.assert_allclose(err[1e4] / err[1e5], 10.0, rtol=0.05)      # the 1/s law
+    nominal = np.asarray(jg.coupled_modes(stiffer(1.0)).frequencies_hz)[:2]
+    assert np.all(nominal < 0.5 * ref)
+
+
+def test_stiff_shafts_and_bearings_give_the_torsional_linear_response(paper):
+    """The linear response with the ripple of Fig. 2 (0.3 at order 12) and the TE tables:
+    the mesh deflection rms over 4000-20000 rpm equals the torsional model's
+    (jaxgear.linear_sweep, drive mode) within 1e-4 of its peak at s = 1e6, converging as
+    1/s (1e-3 at 1e5)."""
+    import equinox as eqx
+
+    rpm = np.linspace(4000.0, 20000.0, 41)
+    ref_system = eqx.tree_at(lambda s: s.motor.ripple, paper, jnp.asarray([0.3]))
+    ref = np.asarray(jg.linear_sweep(ref_system, rpm, 2))[:, :2]
+    err = {}
+    for s in (1e5, 1e6):
+        q = np.asarray(coupled_linear_response(stiffer(s, ripple=0.3), rpm).mesh_rms())
+        err[s] = np.max(np.abs(q - ref) / ref.max(axis=0))
+    assert err[1e6] < 1e-4
+    assert err[1e5] / err[1e6] == pytest.approx(10.0, rel=0.1)
+
+
+def test_the_countershafts_thrusts_oppose_by_hand():
+    """The static thrusts: mesh 1 pushes the countershaft by F1 tan(beta_b) and mesh 2 by
+    F2 tan(beta_b) the other way (g2 and g3 both left-handed), with F1 = T / r_b1 and
+    F2 = F1 r_b2 / r_b3 (torque balance of the countershaft); the input and output shafts
+    carry one thrust each."""
+    t = parse_config(TEXT)
+    s = jg.coupled_static(t)
+    r = {g.name: float(g.base_radius) for g in t.bodies if hasattr(g, "teeth")}
+    beta = float(t.meshes[0].helix_angle)
+    f1 = 200.0 / r["g1"]
+    f2 = f1 * r["g2"] / r["g3"]
+    np.testing.assert_allclose(np.asarray(s.mesh_force), [f1, f2], rtol=1e-9)
+    axial = {}
+    for name, force in zip(s.bearings, np.asarray(s.bearing_force)):
+        shaft = name.split("_")[0]
+        axial[shaft] = axial.get(shaft, 0.0) + force[2]
+    assert abs(axial["input"]) == pytest.approx(f1 * np.tan(beta), rel=1e-8)
+    assert abs(axial["output"]) == pytest.approx(f2 * np.tan(beta), rel=1e-8)
+    assert abs(axial["counter"]) == pytest.approx((f2 - f1) * np.tan(beta), rel=1e-8)
+
+
+def _band_objective(train, rpm):
+    """Mean square radial force of bearing counter_b over a speed band (N^2): smooth."""
+    power = coupled_linear_response(train, rpm).bearing_force_power()
+    i = [b.name for b in train.bearings].index("counter_b")
+    return jnp.mean(power[:, i, 0] + power[:, i, 1])
+
+
+def test_the_bearing_force_gradient_is_exact():
+    """d(objective)/d(bearing stiffness) and d/d(shaft diameter), by reverse-mode AD
+    through the assembly, the mesh geometry and the complex solves, against central
+    differences: 1e-5 relative."""
+    train = stiffer(1.0, ripple=0.3)
+    rpm = jnp.linspace(7000.0, 8500.0, 7)
+    names = ("bearing.counter_b.kradial", "rotor.counter.outer_diameter")
+    x0 = jnp.stack([get_coupled(train, n) for n in names])
+    scale = x0
+
+    def objective(u):
+        t = train
+        for n, v in zip(names, u * scale):
+            t = set_coupled(t, n, v)
+        return _band_objective(t, rpm)
+
+    u0 = jnp.ones(2)
+    value, grad = jax.value_and_grad(objective)(u0)
+    assert np.isfinite(float(value)) and float(value) > 0
+    for k in range(2):
+        h = 1e-4
+        e = jnp.zeros(2).at[k].set(h)
+        fd = (objective(u0 + e) - objective(u0 - e)) / (2 * h)
+        assert float(grad[k]) == pytest.approx(float(fd), rel=1e-5), names[k]
+        assert abs(float(grad[k])) > 1e-3 * float(value)            # the design moves it
+
+
+def test_sweep_json_carries_the_bearing_forces_and_names_the_peaks(capsys):
+    """`jaxgear sweep --method linear --config paper-on-bearings.toml --json`: every bearing's
+    rms per direction per speed, and every peak inside the range at a harmonic whose
+    frequency order rpm / 60 meets a coupled mode at that speed (within 3 %: the damped
+    resonance sits near the undamped mode, and the grid's 200 rpm are 1-2.5 % here)."""
+    code = main(["sweep", "--method", "linear", "--config", str(EXAMPLE), "--ripple", "0.3",
+                 "--rpm", "4000:20000:200", "--json"])
+    assert code == 0
+    d = json.loads(capsys.readouterr().out)
+    names = [b for b in d["bearings"]]
+    assert set(d["bearing_force_rms_n"]) == set(names) and len(names) == 6
+    for b in names:
+        xyz = np.asarray(d["bearing_force_rms_n"][b])
+        assert xyz.shape == (3, len(d["rpm"])) and np.all(np.isfinite(xyz))
+    inside = [p for p in d["peaks"] if not p["at_range_end"]]
+    assert len(inside) >= 6
+    for p in inside:
+        assert abs(p["frequency_hz"] - p["mode_hz"]) / p["mode_hz"] < 0.03, p
