@@ -156,7 +156,7 @@ def coupled_linear_response(train: CoupledTrain, rpm) -> CoupledResponse:
     table = _harmonics(train)
     m, k, c, g = train.matrices()
     rows = train.mesh_rows()
-    kbar = train.kbar()
+    kbar = train.kbar
     cm = train.beta * kbar
     f0, o_hat, eps_hat = _forcing(train, table, rows)
     orders = jnp.stack([jnp.asarray(t[4], float) for t in table])

@@ -1,14 +1,6 @@
 """The static state of a coupled train under its mean torque: deflections, mesh forces
-and the forces at every bearing (docs/coupled.md, section 5).
-
-Every mesh in drive-flank contact at its mean stiffness: ``K u = f``, with ``f`` the motor
-torque on the motor body and the balanced output torque on the load body
-(:meth:`CoupledTrain.torque_vector`). The rigid-body motions (the free rotation of the
-drive-mode model; an axial motion that no bearing holds) carry no load, since ``f`` is
-balanced; ``u`` is the solution orthogonal to them (``Phi_r^T M u = 0``): the rigid motions
-``Phi_r`` (mass-normalised modes below ``min_hz``, found shift-inverted as
-:func:`jaxgear.analysis.coupled_modes.coupled_modes` finds them) are deflated,
-``(K + c M Phi_r Phi_r^T M) u = f``, which leaves the elastic solution unchanged.
+and the forces at every bearing (docs/coupled.md, section 5); the solve is
+:func:`jaxgear.model.coupled.statics.static_displacement`.
 """
 
 from __future__ import annotations
@@ -16,6 +8,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
+from ..model.coupled.statics import static_displacement
 from ..model.coupled.train import N_DOF, CoupledTrain
 
 
@@ -40,23 +33,11 @@ class CoupledStatic(eqx.Module):
 def coupled_static(train: CoupledTrain, torque=None, min_hz: float = 1.0) -> CoupledStatic:
     """The static state of ``train`` at motor ``torque`` (N m; default the motor's mean)."""
     torque = train.motor.torque if torque is None else torque
-    m, k, _, _ = train.matrices()
-    f = train.torque_vector(torque)
-    sigma = (2 * jnp.pi * min_hz) ** 2
-    chol = jnp.linalg.cholesky(m)
-    x = jnp.linalg.solve(k + sigma * m, chol)
-    mu, y = jnp.linalg.eigh((chol.T @ x + (chol.T @ x).T) / 2)
-    rigid = jnp.linalg.solve(chol.T, y) * (1.0 / mu - sigma < sigma)[None, :]
-    # deflate the rigid-body motions (mass-normalised columns, zero elsewhere): a stiffness
-    # in their directions only, at a typical elastic w^2, leaves the balanced load's
-    # solution unchanged and makes the solve regular
-    scale = jnp.median(jnp.diag(k) / jnp.diag(m))
-    mr = m @ rigid
-    u = jnp.linalg.solve(k + scale * mr @ mr.T, f)
+    u = static_displacement(train, torque, min_hz)
     q = train.mesh_rows() @ u
     forces = []
     for b in train.bearings:
         o = train.node_offset(b.rotor, b.node)
         forces.append(b.stiffness @ u[o:o + N_DOF])
-    return CoupledStatic(u=u, mesh_force=train.kbar() * q, bearing_force=jnp.stack(forces),
+    return CoupledStatic(u=u, mesh_force=train.kbar * q, bearing_force=jnp.stack(forces),
                          bearings=tuple(b.name for b in train.bearings))

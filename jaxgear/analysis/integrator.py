@@ -23,7 +23,7 @@ from .._errors import _concrete
 from ..model.equations import (coordinates, dynamics, excitation_steps, excitation_table, mesh_forces,
                                prepare, start_trig, static_coordinates_of, step_rotations)
 from ..model.graph import as_train
-from ..model.linear_form import apply_q
+from ..model.linear_form import apply_q, with_spin
 from .windows import BLOCKS_PER_REV
 
 
@@ -119,6 +119,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
     h = 2 * jnp.pi / (w1 * steps_per_rev)
     t0 = theta / w1
     train, form = prepare(model, system)
+    form = with_spin(form, w1)                 # a coupled train's gyroscopic term at this speed
     keep = accumulate is not None or record
     kbs = jnp.arange(n_blocks, dtype=float)
     if table is None:

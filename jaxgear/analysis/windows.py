@@ -80,6 +80,21 @@ def check_rpm_grid(rpm) -> np.ndarray:
     return rpm
 
 
+def _kept_modes(system):
+    """The modes the integration carries: the torsional model's, or the kept modal
+    coordinates of a coupled train (:mod:`jaxgear.model.coupled.form`)."""
+    from ..model.coupled.train import CoupledTrain
+
+    if isinstance(system, CoupledTrain):
+        from .coupled_modes import coupled_modes
+
+        md = coupled_modes(system)
+        keep = slice(0, system.modal_count)
+        return type("KeptModes", (), {"frequencies_hz": np.asarray(md.frequencies_hz)[keep],
+                                      "damping_ratios": np.asarray(md.damping_ratios)[keep]})
+    return modes(system)
+
+
 def choose_windows(system: Drivetrain | GearTrain, rpm, *, steps_per_cycle: int = 16,
                    settle_time_constants: float = 6.0, start_time_constants: float = 10.0,
                    max_measure_revs: float = 8.0, measure_revs: float | None = None) -> Windows:
@@ -106,7 +121,7 @@ def choose_windows(system: Drivetrain | GearTrain, rpm, *, steps_per_cycle: int 
     ze = float(np.asarray(system.motor.ze))
     order = max(max(as_train(system).mesh_orders), ze)
     steps_per_rev = BLOCKS_PER_REV * int(math.ceil(steps_per_cycle * order / BLOCKS_PER_REV))
-    m = modes(system)
+    m = _kept_modes(system)
     f_max = float(np.max(np.asarray(m.frequencies_hz)))
     need = 2 * math.pi * f_max * 60.0 / float(np.min(rpm)) / MAX_STEP_ANGLE
     raised = ""

@@ -385,8 +385,12 @@ def paper_graph(system) -> GearTrain:
 
 
 def as_train(system) -> GearTrain:
-    """``system`` as a :class:`GearTrain` (the paper's Drivetrain is converted)."""
-    if isinstance(system, GearTrain):
+    """``system`` as a :class:`GearTrain` (the paper's Drivetrain is converted); a coupled
+    train (:class:`jaxgear.model.coupled.CoupledTrain`) is returned as it is: it offers
+    the same interface to the analyses of the torsional form (docs/coupled.md, section 8)."""
+    from .coupled.train import CoupledTrain
+
+    if isinstance(system, (GearTrain, CoupledTrain)):
         return system
     if isinstance(system, Drivetrain):
         return paper_graph(system)

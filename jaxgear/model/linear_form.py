@@ -47,6 +47,12 @@ class LinearForm(eqx.Module):
         mesh_c: mesh dampers c_j = beta kbar_j (N s/m).
         half_backlash: b_j (m).
         alpha: Rayleigh alpha (1/s).
+        gyro: None for a torsional train; for a coupled one the gyroscopic matrix in its
+            modal coordinates per rad/s of motor speed, ``Phi^T G Phi`` (skew), which the
+            vector field applies as ``- spin gyro x'`` (:mod:`jaxgear.model.coupled.form`).
+        spin: the motor speed (rad/s) the gyroscopic term is taken at: set by the
+            integrator for each speed (:func:`with_spin`); NaN until then, so that a path
+            that never sets it cannot return a silently wrong answer.
     """
 
     n: int = eqx.field(static=True)
@@ -63,6 +69,16 @@ class LinearForm(eqx.Module):
     mesh_c: jnp.ndarray
     half_backlash: jnp.ndarray
     alpha: jnp.ndarray
+    gyro: jnp.ndarray | None = None
+    spin: jnp.ndarray | float = float("nan")
+
+
+def with_spin(form: LinearForm, w1) -> LinearForm:
+    """``form`` with its gyroscopic term taken at motor speed ``w1`` (rad/s); a torsional
+    form (no gyroscopic term) is returned as it is."""
+    if form.gyro is None:
+        return form
+    return eqx.tree_at(lambda f: f.spin, form, jnp.asarray(w1, float))
 
 
 def _rows_for(train, grounded: bool):
@@ -80,7 +96,14 @@ def _rows_for(train, grounded: bool):
 
 def linear_form(train, grounded: bool) -> LinearForm:
     """The :class:`LinearForm` of ``train``: general model (shafts to ground carry the
-    load) when ``grounded``, else the drive-mode model (balanced load, paper Eqs. 6-7)."""
+    load) when ``grounded``, else the drive-mode model (balanced load, paper Eqs. 6-7).
+    A coupled train gives its modal form (:func:`jaxgear.model.coupled.form.coupled_form`)."""
+    from .coupled.train import CoupledTrain
+
+    if isinstance(train, CoupledTrain):
+        from .coupled.form import coupled_form
+
+        return coupled_form(train, grounded)
     sel = _rows_for(train, grounded)
     r = train.rows(grounded)
     n_r = r.shape[0]

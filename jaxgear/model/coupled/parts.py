@@ -262,6 +262,8 @@ class GearMesh(eqx.Module):
         helix_angle: base helix angle beta_b (rad), 0 for spur gears.
         hand: "right" or "left", the hand of the driver's helix (static; no effect on spur
             gears).
+        phase: mesh phase as a fraction of one mesh period (the excitation is delayed by
+            it), as :attr:`jaxgear.Mesh.phase`.
     """
 
     name: str = eqx.field(static=True)
@@ -271,6 +273,7 @@ class GearMesh(eqx.Module):
     pressure_angle: float = eqx.field(converter=_leaf)
     helix_angle: float = eqx.field(default=0.0, converter=_leaf)
     hand: str = eqx.field(default="right", static=True)
+    phase: float = eqx.field(default=0.0, converter=_leaf)
 
     def __check_init__(self):
         p = f"mesh.{self.name}"

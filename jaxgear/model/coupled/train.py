@@ -8,13 +8,14 @@ the static equilibrium with every mesh in drive-flank contact at its mean stiffn
     M u'' + (C + Omega G) u' + K u = f,
     M = sum of elements + discs and gears (m, m, m, Id, Id, Ip on the node),
     K = K_shafts + K_bearings + sum_j kbar_j v_j v_j^T,
-    C = alpha M + beta (K_shafts + sum_j kbar_j v_j v_j^T) + C_bearings,
+    C = alpha M + beta K + C_bearings,
     G = sum over shafts of rho_r G_shaft + the discs' Ip terms, rho_r the shaft's speed
         over the motor shaft's (signed: an external mesh turns the other way),
 
 with ``v_j`` the deflection row of mesh j (:func:`jaxgear.model.coupled.mesh_geometry.mesh_row`)
 and ``Omega`` the motor shaft's speed (rad/s). The torsional model's Rayleigh damping is
-kept (``alpha``, ``beta``), and a bearing adds its own damping.
+kept (``alpha``, ``beta`` on the whole K: the mesh dampers ``beta kbar_j`` of the torsional
+model, and the same proportion on the shafts and bearings), and a bearing adds its own.
 """
 
 from __future__ import annotations
@@ -34,6 +35,9 @@ from .parts import Disc, Gear, ShaftLine
 
 N_DOF = len(NODE_DOFS)
 
+#: Default highest mode kept in the time integration (Hz): :mod:`jaxgear.model.coupled.form`.
+DEFAULT_CUTOFF_HZ = 10000.0
+
 #: The kind of each node DOF for the energy shares of a mode.
 DOF_KIND = {"x": "lateral", "y": "lateral", "z": "axial", "tx": "tilt", "ty": "tilt", "phi": "torsional"}
 
@@ -51,6 +55,13 @@ class CoupledTrain(eqx.Module):
         load_body: the gear or disc that takes the balanced output torque (static).
         alpha: Rayleigh mass-proportional damping (1/s). beta: stiffness-proportional (s).
         name: a label (static).
+        modal_cutoff_hz: the time integration keeps the elastic modes below this frequency
+            (Hz; default 10 kHz; :mod:`jaxgear.model.coupled.form`) (static).
+        rigid_count, structure_count, modal_count: the rigid-body motions of the whole
+            train (below 1 Hz), the modes of the structure without its meshes below the
+            cutoff (its shafts' free rotations among them) and the modal coordinates of the
+            time integration (the difference), counted when the train is built (static: a
+            design change under ``jax.grad`` keeps the same numbers).
     """
 
     rotors: tuple
@@ -63,10 +74,15 @@ class CoupledTrain(eqx.Module):
     alpha: float = eqx.field(converter=_leaf)
     beta: float = eqx.field(converter=_leaf)
     name: str = eqx.field(static=True)
+    modal_cutoff_hz: float = eqx.field(static=True)
     ratios: tuple = eqx.field(static=True)
+    rigid_count: int = eqx.field(static=True)
+    structure_count: int = eqx.field(static=True)
+    modal_count: int = eqx.field(static=True)
 
     def __init__(self, rotors, bodies, bearings, meshes, motor, motor_body, load_body=None,
-                 alpha=0.0, beta=0.0, name="coupled gear train"):
+                 alpha=0.0, beta=0.0, name="coupled gear train", modal_cutoff_hz=DEFAULT_CUTOFF_HZ,
+                 counts=None):
         self.rotors = tuple(rotors)
         self.bodies = tuple(bodies)
         self.bearings = tuple(bearings)
@@ -77,8 +93,13 @@ class CoupledTrain(eqx.Module):
         self.alpha = alpha
         self.beta = beta
         self.name = name
+        self.modal_cutoff_hz = float(modal_cutoff_hz)
         _check_names(self)
         self.ratios = _speed_ratios(self)
+        if not self.modal_cutoff_hz > 0:
+            raise ParameterError(f"modal_cutoff_hz = {modal_cutoff_hz!r}: need a positive frequency (Hz)")
+        self.rigid_count, self.structure_count, self.modal_count = (_mode_counts(self) if counts is None
+                                                                    else counts)
 
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
@@ -182,8 +203,81 @@ class CoupledTrain(eqx.Module):
             rows.append(row)
         return jnp.stack(rows) if rows else jnp.zeros((0, self.n_dof))
 
+    # ---- what the analyses of the torsional form read (jaxgear.model.linear_form) ----
+    @property
     def kbar(self):
-        return jnp.stack([m.kbar for m in self.meshes]) if self.meshes else jnp.zeros(0)
+        """Mean mesh stiffnesses kbar_j (N/m)."""
+        return jnp.stack([jnp.asarray(m.kbar, float) for m in self.meshes]) if self.meshes else jnp.zeros(0)
+
+    @property
+    def half_backlash(self):
+        """b_j (m), one per mesh."""
+        return jnp.stack([jnp.asarray(m.half_backlash, float) for m in self.meshes])
+
+    @property
+    def dbar(self):
+        """Mean loaded static deflections dbar_j (m)."""
+        return jnp.stack([jnp.asarray(m.excitation.dbar, float) for m in self.meshes])
+
+    @property
+    def mesh_names(self) -> tuple:
+        return tuple(m.name for m in self.meshes)
+
+    @property
+    def mesh_orders(self) -> tuple:
+        """Mesh frequency per motor revolution, one per mesh: Z_driver |ratio| (floats)."""
+        return tuple(float(Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor)))
+                     for m in self.meshes)
+
+    def _ratio(self, rotor) -> Fraction:
+        return Fraction(self.speed_ratio(rotor)).limit_denominator(10 ** 6)
+
+    def fundamental_order(self, ze=None) -> Fraction:
+        """w_f / w_motor = GCD of every mesh order and Ze over the rationals (docs/model.md 8)."""
+        from ..rational import rational_gcd
+
+        ze = float(np.asarray(self.motor.ze if ze is None else ze))
+        orders = [Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor))
+                  for m in self.meshes]
+        return rational_gcd(orders + [Fraction(ze).limit_denominator(1000)])
+
+    def has_ground_shaft(self) -> bool:
+        """False: a coupled train's load is the balanced torque on its [load] body."""
+        return False
+
+    def mean_mesh_forces(self, torque=None, grounded=None):
+        """Static transverse mesh forces Fbar_j (N) at the mean motor torque."""
+        from .statics import static_mesh_forces
+
+        return static_mesh_forces(self, self.motor.torque if torque is None else torque)
+
+    def excitation_loads(self):
+        """Mesh force (N) at which each mesh's series hold (``MeshExcitation.load``)."""
+        need = any(m.excitation.load is None for m in self.meshes)
+        drive = self.mean_mesh_forces() if need else None
+        return jnp.stack([drive[j] if m.excitation.load is None else jnp.asarray(m.excitation.load, float)
+                          for j, m in enumerate(self.meshes)])
+
+    def coordinate_names(self, grounded: bool = False) -> tuple:
+        """Names of the rows of the coupled form (:mod:`jaxgear.model.coupled.form`): the
+        meshes, the kept modes, the meshes' mean-stiffness rows, the bearings' forces."""
+        return (self.mesh_names + tuple(f"mode{i + 1}" for i in range(self.modal_count))
+                + tuple(f"bearing.{b.name}.{d}" for b in self.bearings for d in ("x", "y", "z")))
+
+    def bearing_rows(self) -> slice:
+        """Where the bearing force rows sit among :meth:`coordinate_names`."""
+        start = len(self.meshes) + self.modal_count
+        return slice(start, start + 3 * len(self.bearings))
+
+    def shaft_stiffness(self, grounded: bool = False):
+        """Stiffness of the rows after the meshes (:mod:`jaxgear.model.coupled.form`)."""
+        from .form import modal_basis
+
+        w2, _ = modal_basis(self)
+        return jnp.concatenate([w2, jnp.zeros(3 * len(self.bearings))])
+
+    def shaft_damping(self, grounded: bool = False):
+        return self.beta * self.shaft_stiffness(grounded)
 
     def matrices(self):
         """(M, K, C, G) of the linear model about the static equilibrium (module docstring);
@@ -192,9 +286,10 @@ class CoupledTrain(eqx.Module):
         mb, gb = self.body_matrices()
         kb, cb = self.bearing_matrices()
         v = self.mesh_rows()
-        km = v.T @ (self.kbar()[:, None] * v)
+        km = v.T @ (self.kbar[:, None] * v)
         m = ms + mb
-        return m, ks + kb + km, self.alpha * m + self.beta * (ks + km) + cb, gs + gb
+        k = ks + kb + km
+        return m, k, self.alpha * m + self.beta * k + cb, gs + gb
 
     def torque_vector(self, torque):
         """The static load: ``torque`` (N m) about the axis on the motor body, and the
@@ -284,3 +379,30 @@ def _speed_ratios(t: CoupledTrain) -> tuple:
             raise ParameterError(f"mesh.{m.name}.gears = {list(m.gears)!r}: the first gear must be the"
                                  f" driver (nearer the motor); give [{m.gears[1]!r}, {m.gears[0]!r}]")
     return tuple((r.name, float(ratio[r.name])) for r in t.rotors)
+
+
+def _mode_counts(t: CoupledTrain):
+    """(rigid, structure, kept): the rigid-body motions of the whole train (below 1 Hz),
+    the structure's modes without the meshes below ``modal_cutoff_hz``, and their
+    difference (at least one), when the train's numbers are concrete; zeros otherwise (a
+    train being traced keeps the counts it was built with, via ``counts``)."""
+    import jax
+
+    from ..._errors import _traced
+
+    if any(_traced(x) for x in jax.tree_util.tree_leaves((t.rotors, t.bodies, t.bearings, t.meshes))):
+        return 0, 0, 0
+    m, k, _, _ = (np.asarray(a) for a in t.matrices())
+    v = np.asarray(t.mesh_rows())
+    ks = k - v.T @ (np.asarray(t.kbar)[:, None] * v)
+    sigma = (2 * np.pi) ** 2
+    chol = np.linalg.cholesky(m)
+
+    def freqs(kk):
+        x = np.linalg.solve(kk + sigma * m, chol)
+        mu = np.linalg.eigvalsh((chol.T @ x + (chol.T @ x).T) / 2)
+        return np.sqrt(np.clip(1.0 / mu - sigma, 0.0, None)) / (2 * np.pi)
+
+    rigid = int(np.sum(freqs(k) < 1.0))
+    structure = int(np.sum(freqs(ks) < t.modal_cutoff_hz))
+    return rigid, structure, max(structure - rigid, 1)

@@ -1,0 +1,124 @@
+"""The coupled model in the torsional model's form: modal coordinates, so that every
+analysis built on :class:`jaxgear.model.linear_form.LinearForm` (the RK4 sweeps, the
+static state, the orbits) runs on a coupled train with the same vector field
+(docs/coupled.md, section 8).
+
+Coordinates: the modes of the **structure without its meshes** (shafts, bodies,
+bearings: ``K_s phi = w^2 M phi``), mass-normalised, the lowest ones below
+``modal_cutoff_hz``. They include each shaft's free rotation (w = 0), so a mesh's
+deflection, backlash included, is carried exactly by the shafts turning against each
+other, as the torsional model carries it. The rigid-body motions of the whole train (the
+free rotation of the drive-mode model, an axial motion that nothing holds) are taken out
+of that set (the complement that is M-orthogonal to them), and the rest is
+re-diagonalised (Rayleigh-Ritz) into ``Phi``: ``u = Phi x``, ``Phi^T M Phi = I``,
+``Phi^T K_s Phi = diag(w_s^2)``. The vector field of :mod:`jaxgear.model.equations`,
+
+    x'' = b_m Te(t) - b_l T_load - A_R lambda - alpha x',
+
+then holds with these rows ``z = Q x`` and forces ``lambda``:
+
+    rows 0..m-1       the meshes, v_j Phi: the mesh forces of Eq. (4) (nonlinear, backlash)
+    rows m..m+n-1     the modes, I: springs w_s,i^2 and dampers beta w_s,i^2
+    last 3 B rows     each bearing's (x, y, z) spring force (K_b Phi)_d (N), forces 0:
+                      measured, not acting
+
+``A_R = Q^T`` (unit modal masses), ``b_m = Phi^T e_m``, ``b_l T_load = -Phi^T e_l T``, and
+the gyroscopic term ``- w1 Phi^T G Phi x'`` at the motor speed w1 of each step
+(:attr:`LinearForm.gyro`, set per speed by the integrator).
+With every mesh in contact at kbar this is ``M u'' + C u' + K u = f`` (``C = alpha M +
+beta K``) restricted to the kept modes. Bearing damping is not carried into this form
+and is refused. The structure's modes above the cutoff are left out (their response is
+taken as zero); :func:`jaxgear.analysis.windows.choose_windows` raises the RK4 steps per
+revolution until the highest frequency of the reduced model is stable at the lowest
+speed of a sweep.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+
+from ..._errors import ParameterError, _traced
+from ..linear_form import LinearForm
+
+
+def _shift_inverted(m, k, sigma):
+    """(w^2 ascending, vectors M-normalised) of K phi = w^2 M phi, shift-inverted."""
+    chol = jnp.linalg.cholesky(m)
+    x = jnp.linalg.solve(k + sigma * m, chol)
+    mu, y = jnp.linalg.eigh((chol.T @ x + (chol.T @ x).T) / 2)
+    mu, y = mu[::-1], y[:, ::-1]                           # largest mu: lowest w
+    return 1.0 / mu - sigma, jnp.linalg.solve(chol.T, y)
+
+
+def structure_stiffness(train):
+    """(M, K_s, K): mass, the structure's stiffness without the meshes, and with them."""
+    m, k, _, _ = train.matrices()
+    v = train.mesh_rows()
+    return m, k - v.T @ (train.kbar[:, None] * v), k
+
+
+def modal_basis(train):
+    """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring,
+    ascending. JAX throughout."""
+    m, ks, k = structure_stiffness(train)
+    sigma = (2 * jnp.pi * 1.0) ** 2
+    _, psi = _shift_inverted(m, ks, sigma)
+    psi = psi[:, :train.structure_count]
+    _, rig = _shift_inverted(m, k, sigma)
+    rig = rig[:, :train.rigid_count]
+    if train.rigid_count:
+        c = psi.T @ (m @ rig)                              # (s, g)
+        u, _, _ = jnp.linalg.svd(c, full_matrices=True)
+        basis = psi @ u[:, train.rigid_count:]
+    else:
+        basis = psi
+    w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
+    return jnp.clip(w2, 0.0, None), basis @ y
+
+
+def coupled_form(train, grounded: bool) -> LinearForm:
+    """The :class:`LinearForm` of a coupled train (module docstring); drive-mode only."""
+    if grounded:
+        raise ParameterError(f"{train.name}: the coupled model runs the drive-mode models (nti, ntv):"
+                             " its load is the balanced torque on the [load] body")
+    if any(np.any(np.asarray(b.damping) != 0) for b in train.bearings if not _traced(b.damping)):
+        raise ParameterError(f"{train.name}: bearing damping is not carried into the coupled model's"
+                             " time integration yet; give the bearings no damping (c...) and use"
+                             " [damping] alpha, beta")
+    w2, phi = modal_basis(train)
+    v = train.mesh_rows() @ phi                            # (m, n)
+    n = phi.shape[1]
+    m_count = v.shape[0]
+    rows = [v, jnp.eye(n)]
+    for b in train.bearings:
+        o = train.node_offset(b.rotor, b.node)
+        rows.append(b.stiffness[:3, :] @ phi[o:o + 6, :])
+    q = jnp.concatenate(rows, axis=0)
+    kbar = train.kbar
+    zeros = jnp.zeros(3 * len(train.bearings))
+    shaft_k = jnp.concatenate([w2, zeros])
+    shaft_c = train.beta * shaft_k
+    e_m, e_l = _unit_loads(train)
+    _, _, _, g = train.matrices()
+    return LinearForm(n=n, n_mesh=m_count, identity_q=False, q=q, a_r=q.T, t_rows=jnp.eye(n),
+                      inertia=jnp.ones(n), b_motor=phi.T @ e_m, load=-(phi.T @ e_l) * train.motor.torque,
+                      shaft_k=shaft_k, shaft_c=shaft_c, mesh_c=train.beta * kbar,
+                      half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
+                      gyro=phi.T @ g @ phi)
+
+
+def _unit_loads(train):
+    """(e_m, e_l): the motor's unit torque on the motor body's rotation (about +z in its
+    sense of motion) and the balanced output torque per N m of motor torque on the load
+    body (against its motion), each (n_dof,)."""
+    n = train.n_dof
+    mb = train.body(train.motor_body)
+    e_m = jnp.zeros(n).at[train.node_offset(mb.rotor, mb.node) + 5].set(train.speed_ratio(mb.rotor))
+    e_l = jnp.zeros(n)
+    if train.load_body is not None:
+        lb = train.body(train.load_body)
+        e_l = e_l.at[train.node_offset(lb.rotor, lb.node) + 5].set(-1.0 / train.speed_ratio(lb.rotor))
+    return e_m, e_l
+
+
