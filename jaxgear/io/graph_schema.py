@@ -69,13 +69,14 @@ GRAPH_SCHEMA = {
     },
     "mesh": {
         "name": ("str", "", ""),
-        "bodies": ("bodies", "", "driver, driven (planet meshes: sun or ring, planet); 'ground' = held"),
+        "bodies": ("bodies", "", "driver, driven (planet meshes: sun or ring, planet);"
+                   " 'ground' or 'housing' = held"),
         "teeth": ("teeth", "", "Z driver, Z driven"),
         "base_radius_m": ("pair", "m", "base radii, driver and driven"),
         "half_backlash": ("num", "m", "half of the total backlash along the line of action"),
         **EXCITATION_KEYS,
         "phase": ("num", "mesh periods", "mesh phase gamma (default 0)"),
-        "carrier": ("str", "", "carrier body of a planet mesh ('ground' = held)"),
+        "carrier": ("str", "", "carrier body of a planet mesh ('ground' or 'housing' = held)"),
         "carrier_radius_m": ("num", "m", "planet-centre radius r_c (planet meshes)"),
         "pressure_angle_rad": ("num", "rad", "operating pressure angle (planet meshes)"),
         "internal": ("bool", "", "true for a ring (internal gear) mesh"),
@@ -84,15 +85,16 @@ GRAPH_SCHEMA = {
     },
     "shaft": {
         "name": ("str", "", ""),
-        "bodies": ("bodies", "", "the two bodies; the second may be 'ground'"),
+        "bodies": ("bodies", "", "the two bodies; the second may be 'ground' (the load end)"
+                   " or 'housing' (a support)"),
         "stiffness": ("num", "N m/rad", "torsional stiffness"),
         "damping": ("num", "N m s/rad", "torsional damping (default beta * stiffness)"),
     },
     "planetary": {
         "name": ("str", "", "stage name: planets NAME.pN, meshes NAME.spN and NAME.rpN"),
-        "sun": ("str", "", "sun body ('ground' = held)"),
-        "ring": ("str", "", "ring body ('ground' = held)"),
-        "carrier": ("str", "", "carrier body ('ground' = held)"),
+        "sun": ("str", "", "sun body ('ground' or 'housing' = held)"),
+        "ring": ("str", "", "ring body ('ground' or 'housing' = held)"),
+        "carrier": ("str", "", "carrier body ('ground' or 'housing' = held)"),
         "planets": ("int", "", "number of planets"),
         "teeth_sun": ("int", "", "Zs"),
         "teeth_planet": ("int", "", "Zp"),

@@ -1,12 +1,13 @@
 """Drivetrains as graphs of bodies, shafts and gear meshes (docs/model.md, sections 1-3).
 
 A :class:`GearTrain` is a set of rigid **bodies** (inertia about the axis), torsional
-**shafts** (stiffness and damping between two bodies, or between a body and
-``"ground"``), gear **meshes** between two bodies, a **motor** torque on one body and
-an optional **load** body that takes the balanced mean output torque (the drive-mode
-model). Planetary stages (Lin & Parker 1999, purely rotational) are meshes whose planet
-is carried by a carrier body: the carrier's rotation enters the mesh deflection
-through the carrier radius and the pressure angle.
+**shafts** (stiffness and damping between two bodies, between a body and ``"ground"``,
+the load end of the general model, or between a body and ``"housing"``, a support that
+holds the body at nominal speed zero in both models), gear **meshes** between two
+bodies, a **motor** torque on one body and an optional **load** body that takes the
+balanced mean output torque (the drive-mode model). Planetary stages (Lin & Parker 1999,
+purely rotational) are meshes whose planet is carried by a carrier body: the carrier's
+rotation enters the mesh deflection through the carrier radius and the pressure angle.
 
 Every mesh is oriented so that its mean load is positive: if the static analysis at a
 positive motor torque puts a mesh on the negative flank, its deflection is taken with
@@ -40,7 +41,8 @@ from .drivetrain import Drivetrain
 from .leaves import _as_array, _leaf
 from .linear_form import static_forces
 from .motor import Motor, check_motor_loads
-from .parts import GROUND, Body, Mesh, Shaft, _mesh_terms
+from .parts import GROUND, HELD, Body, Mesh, Shaft, _mesh_terms, _shaft_terms
+from .parts import HOUSING  # noqa: F401  (re-exported beside GROUND, as the parts are)
 from .rational import rational_gcd
 from .structure import _analyse, _Structure
 
@@ -68,7 +70,8 @@ class GearTrain(eqx.Module):
     Attributes:
         bodies: tuple of :class:`Body`.
         meshes: tuple of :class:`Mesh`.
-        shafts: tuple of :class:`Shaft`.
+        shafts: tuple of :class:`Shaft`: between bodies, to ``"ground"`` (the load end:
+            general model only) or to ``"housing"`` (a support: both models).
         motor: :class:`jaxgear.Motor` (mean torque, ripple at order ze, reversal).
         motor_body: name of the body the motor drives (static).
         load_body: body that takes the balanced mean output torque in the drive-mode
@@ -131,8 +134,10 @@ class GearTrain(eqx.Module):
         return tuple(s.name for s in self.shafts)
 
     def shafts_for(self, grounded: bool):
-        """The shafts of the model: all of them (general model) or those between bodies."""
-        return tuple(s for s in self.shafts if grounded or s.bodies[1] != GROUND)
+        """The shafts of the model: all of them (general model), or all but those to
+        ``"ground"`` (drive-mode model: the balanced load replaces the load path; the
+        supports to ``"housing"`` stay)."""
+        return tuple(s for s in self.shafts if grounded or not s.to_ground)
 
     def coordinate_names(self, grounded: bool):
         """Names of the output coordinates: mesh deflections (m), then shaft twists (rad)."""
@@ -166,7 +171,9 @@ class GearTrain(eqx.Module):
         return min(grounds, key=lambda s: abs(self.speed_ratio(s.bodies[0]))).name
 
     def has_ground_shaft(self) -> bool:
-        return any(s.bodies[1] == GROUND for s in self.shafts)
+        """True when a shaft goes to ``"ground"`` (the general model's load path; a support
+        to ``"housing"`` is not one)."""
+        return any(s.to_ground for s in self.shafts)
 
     # ---- quantities the analyses use ------------------------------------------------
     @property
@@ -208,9 +215,9 @@ class GearTrain(eqx.Module):
         masses = {b.name: b.mass for b in self.bodies}
         seen = set()
         for m in self.meshes:
-            if m.carrier is not None and m.carrier != GROUND:
+            if m.carrier is not None and m.carrier not in HELD:
                 planet = m.bodies[1]
-                if planet in seen or planet == GROUND:
+                if planet in seen or planet in HELD:
                     continue
                 seen.add(planet)
                 extra[m.carrier] = extra[m.carrier] + masses[planet] * m.carrier_radius ** 2
@@ -227,14 +234,13 @@ class GearTrain(eqx.Module):
         for m, sign in zip(self.meshes, self.structure.orientation):
             row = [0.0 * m.base_radius[0]] * nb
             for i, v in _mesh_terms(m, m.base_radius, m.carrier_radius * jnp.cos(m.pressure_angle)):
-                if i != GROUND:
+                if i not in HELD:
                     row[idx[i]] = row[idx[i]] + sign * v
             out.append(jnp.stack([_as_array(r) for r in row]))
         for s in self.shafts_for(grounded):
             row = np.zeros(nb)
-            row[idx[s.bodies[0]]] = 1.0
-            if s.bodies[1] != GROUND:
-                row[idx[s.bodies[1]]] = -1.0
+            for b, v in _shaft_terms(s):
+                row[idx[b]] = v
             out.append(jnp.asarray(row))
         return jnp.stack(out)
 
@@ -297,7 +303,7 @@ def _unit_mesh_forces(train: GearTrain):
             return None
         row = np.zeros(nb)
         for b, v in _mesh_terms(m, r, float(rc) * np.cos(float(a))):
-            if b != GROUND:
+            if b not in HELD:
                 row[idx[b]] += sign * v
         rows.append(row)
         k.append(float(kb))
@@ -306,9 +312,8 @@ def _unit_mesh_forces(train: GearTrain):
         if ks is None:
             return None
         row = np.zeros(nb)
-        row[idx[s.bodies[0]]] = 1.0
-        if s.bodies[1] != GROUND:
-            row[idx[s.bodies[1]]] = -1.0
+        for b, v in _shaft_terms(s):
+            row[idx[b]] = v
         rows.append(row)
         k.append(float(ks))
     rmat, k = np.array(rows).reshape(-1, nb), np.array(k)

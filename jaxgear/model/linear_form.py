@@ -12,7 +12,9 @@ The integrated coordinates are ``x = T phi`` with T a set of independent rows of
 ``q1, q2[, xi]``); the other rows follow as ``z = Q x`` with ``Q = R T^+``. The
 drive-mode model (``grounded = False``) drops the shafts to ground and puts the
 balanced mean output torque ``T_load`` on the load body; its rigid rotation is then the
-null space of T and does not appear in x. In x:
+null space of T and does not appear in x. Both models keep the supports (shafts to
+``"housing"``): they hold bodies whose nominal speed is zero, so their rows vanish on the
+rigid rotation and leave it free. In x:
 
     x'' = b_m Te(t) - b_l T_load - A_R lambda(Q x, Q x', t) - alpha x',
     b_m = T J^-1 e_m,  b_l = T J^-1 e_l,  A_R = T J^-1 R^T.

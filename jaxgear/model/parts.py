@@ -12,7 +12,21 @@ Conventions (SI units: kg m^2, kg, m, N/m, N m/rad, rad):
       ring-planet (internal): q = r_r phi_r - r_p phi_p - r_c cos(alpha) phi_c
 
   with ``r_c cos(alpha) = r_s + r_p`` (external) or ``r_r - r_p`` (internal).
-* A shaft's twist is ``phi_a - phi_b`` (``phi_a`` for a shaft to ground).
+* A shaft's twist is ``phi_a - phi_b`` (``phi_a`` for a shaft to ``"ground"`` or
+  ``"housing"``).
+
+Two fixed references (docs/model.md 9, "Ground and housing"):
+
+* :data:`GROUND` (``"ground"``): as a mesh member (a gear, a planetary stage's ring, sun
+  or carrier) a member held rigidly; as the far end of a shaft, the load end of the
+  general model (the vehicle, turning with the train at its nominal speed): it holds
+  nothing still, and the drive-mode model drops the shaft, its balanced load torque on the
+  [load] body taking the shaft's place.
+* :data:`HOUSING` (``"housing"``): the stationary casing. As a mesh member the same as
+  ``"ground"``, a member held rigidly; as the far end of a shaft, a support: the shaft holds
+  its body at nominal speed zero (a kinematic constraint) and its stiffness and damping act
+  on the body's vibratory rotation in both models (a ring gear on a torsional support, a
+  torque arm).
 
 :class:`jaxgear.model.graph.GearTrain` joins them into a train.
 """
@@ -30,7 +44,14 @@ from .mesh_excitation import MeshExcitation
 from .ranges import (BASE_RADIUS_WHY, HALF_BACKLASH_WHY, INERTIA_WHY, MAX_BASE_RADIUS_M, MAX_HALF_BACKLASH_M,
                      MAX_SHAFT_STIFFNESS, MIN_INERTIA_KGM2, SHAFT_STIFFNESS_WHY, check_tooth_ratio)
 
+#: The load end of the general model (a shaft's far end) and a rigidly held mesh member.
 GROUND = "ground"
+#: The stationary casing: a shaft to it is a support (nominal speed zero, elastic in both
+#: models); a mesh member named so is held rigidly, as with :data:`GROUND`.
+HOUSING = "housing"
+#: The names of the fixed frame: a mesh member named either turns neither nominally nor
+#: in vibration; neither may name a body.
+HELD = (GROUND, HOUSING)
 
 
 def _tooth_value(v):
@@ -78,11 +99,15 @@ class Body(eqx.Module):
 
 
 class Shaft(eqx.Module):
-    """A torsional spring-damper between two bodies, or a body and ``"ground"``.
+    """A torsional spring-damper between two bodies, or a body and ``"ground"`` or
+    ``"housing"``.
 
     Attributes:
         name: unique name (static).
-        bodies: (a, b) body names (static); b may be ``"ground"``.
+        bodies: (a, b) body names (static); b may be ``"ground"``: the load end (the
+            vehicle) of the general model, dropped by the drive-mode model; or
+            ``"housing"``: a support that holds a at nominal speed zero and acts on its
+            vibration in both models (see the module doc).
         stiffness: torsional stiffness (N m/rad).
         damping: torsional damping (N m s/rad); None: Rayleigh ``beta * stiffness``.
     """
@@ -100,8 +125,19 @@ class Shaft(eqx.Module):
             check_nonnegative(f"shaft.{self.name}.damping", self.damping, "N m s/rad")
         if len(self.bodies) != 2 or self.bodies[0] == self.bodies[1]:
             raise ParameterError(f"shaft.{self.name}.bodies = {list(self.bodies)}: need two different bodies")
-        if self.bodies[0] == GROUND:
-            raise ParameterError(f"shaft.{self.name}.bodies = {list(self.bodies)}: put 'ground' second")
+        if self.bodies[0] in HELD:
+            raise ParameterError(f"shaft.{self.name}.bodies = {list(self.bodies)}: put {self.bodies[0]!r}"
+                                 " second")
+
+    @property
+    def to_ground(self) -> bool:
+        """True for a shaft to ``"ground"``: the general model's load path."""
+        return self.bodies[1] == GROUND
+
+    @property
+    def support(self) -> bool:
+        """True for a shaft to ``"housing"``: a support of a body held at nominal speed zero."""
+        return self.bodies[1] == HOUSING
 
 
 class Mesh(eqx.Module):
@@ -110,14 +146,14 @@ class Mesh(eqx.Module):
     Attributes:
         name: unique name (static).
         bodies: (driver, driven) body names (static). For a planet mesh: (sun or ring,
-            planet); either may be ``"ground"`` (a held member).
+            planet); either may be ``"ground"`` or ``"housing"`` (a member held rigidly).
         teeth: (Z_a, Z_b) tooth counts (static).
         base_radius: base radii (r_a, r_b) (m), shape (2,).
         half_backlash: half of the total backlash along the line of action, b (m).
         excitation: stiffness, loaded static TE and unloaded TE series,
             :class:`jaxgear.MeshExcitation`.
         carrier: name of the carrier body of a planet mesh (static); None for a
-            fixed-axis mesh. May be ``"ground"`` (carrier held).
+            fixed-axis mesh. May be ``"ground"`` or ``"housing"`` (carrier held).
         carrier_radius: radius of the planet centres r_c (m); planet meshes only.
         pressure_angle: operating transverse pressure angle alpha (rad); planet meshes.
         internal: True for a ring (internal gear) mesh (static).
@@ -214,7 +250,8 @@ class Mesh(eqx.Module):
 
 
 def _mesh_terms(m: Mesh, r, rc_cos):
-    """(body, coefficient) pairs of a mesh deflection (before orientation).
+    """(body, coefficient) pairs of a mesh deflection (before orientation); a member in
+    :data:`HELD` is among them and is skipped by the caller.
 
     ``r`` = (r_a, r_b) base radii, ``rc_cos`` = r_c cos(alpha) of a planet mesh.
     """
@@ -222,3 +259,9 @@ def _mesh_terms(m: Mesh, r, rc_cos):
     if m.carrier is None:
         return [(a, r[0]), (b, -r[1])]
     return [(a, r[0]), (b, -r[1] if m.internal else r[1]), (m.carrier, -rc_cos)]
+
+
+def _shaft_terms(s: Shaft):
+    """(body, coefficient) pairs of a shaft twist ``phi_a - phi_b``, a fixed end left out."""
+    a, b = s.bodies
+    return [(a, 1.0)] if b in HELD else [(a, 1.0), (b, -1.0)]

@@ -23,7 +23,9 @@ radii ``r_s, r_r, r_p`` and carrier radius ``r_c`` (the radius of the planet cen
     sun-planet n (external):  q_sn = r_s phi_s + r_p phi_pn - r_c cos(alpha) phi_c
     ring-planet n (internal): q_rn = r_r phi_r - r_p phi_pn - r_c cos(alpha) phi_c
 
-with ``r_c cos(alpha) = r_s + r_p = r_r - r_p``. A held member is the body ``"ground"``.
+with ``r_c cos(alpha) = r_s + r_p = r_r - r_p``. A member held rigidly is named ``"ground"``
+or ``"housing"`` (the same here); a member held elastically (a ring on a torsional support) is
+a body of its own with a shaft to ``"housing"`` (:class:`jaxgear.model.parts.Shaft`).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ import numpy as np
 
 from .._errors import ParameterError, _concrete
 from .mesh_excitation import MeshExcitation
-from .parts import GROUND, Body, Mesh
+from .parts import HELD, Body, Mesh
 
 #: Addendum of the planets in modules (standard full-depth teeth), for the overlap check.
 ADDENDUM_MODULES = 1.0
@@ -64,7 +66,9 @@ def planetary_stage(name, *, sun, ring, carrier, planets, teeth_sun, teeth_plane
     """The planets and planet meshes of one purely rotational planetary stage.
 
     Lin & Parker (1999) rotational model; the sun, ring and carrier are bodies the caller
-    defines (any of them may be ``"ground"``: a held member). The stage adds N planet
+    defines (any of them may be ``"ground"`` or ``"housing"``: a member held rigidly; a
+    member on a torsional support is a body with a shaft to ``"housing"``, which holds it at
+    nominal speed zero and lets it vibrate). The stage adds N planet
     bodies ``f"{name}.p{n}"`` (n = 1..N) and, for each planet, a sun-planet mesh
     ``f"{name}.sp{n}"`` (bodies (sun, planet), external) and a ring-planet mesh
     ``f"{name}.rp{n}"`` (bodies (ring, planet), ``internal=True``), both carried by
@@ -88,7 +92,8 @@ def planetary_stage(name, *, sun, ring, carrier, planets, teeth_sun, teeth_plane
 
     Args:
         name: stage name, the prefix of the planet and mesh names.
-        sun, ring, carrier: body names of the members (or ``"ground"``).
+        sun, ring, carrier: body names of the members (or ``"ground"`` / ``"housing"``:
+            held rigidly).
         planets: number of planets N (>= 1).
         teeth_sun, teeth_planet, teeth_ring: tooth counts Zs, Zp, Zr (Zr = Zs + 2 Zp).
         module_m: transverse module m (m).
@@ -142,13 +147,14 @@ def planetary_stage(name, *, sun, ring, carrier, planets, teeth_sun, teeth_plane
     members = {"sun": sun, "ring": ring, "carrier": carrier}
     for role, body in members.items():
         if not isinstance(body, str) or not body:
-            raise ParameterError(f"{where}: {role} = {body!r}: give a body name or 'ground'")
-    named = [b for b in members.values() if b != GROUND]
+            raise ParameterError(f"{where}: {role} = {body!r}: give a body name or 'ground' / 'housing'")
+    named = [b for b in members.values() if b not in HELD]
     if len(set(named)) != len(named):
         raise ParameterError(f"{where}: sun = {sun!r}, ring = {ring!r}, carrier = {carrier!r}:"
-                             " each member needs its own body (or 'ground')")
+                             " each member needs its own body (or 'ground' / 'housing')")
     if len(named) == 0:
-        raise ParameterError(f"{where}: sun, ring and carrier are all 'ground': the stage cannot turn")
+        raise ParameterError(f"{where}: sun, ring and carrier are all held ({sun!r}, {ring!r},"
+                             f" {carrier!r}): the stage cannot turn")
 
     m_c = _concrete(module_m)
     if m_c is not None and not (np.ndim(m_c) == 0 and np.isfinite(m_c) and m_c > 0):

@@ -4,7 +4,10 @@
 :func:`_analyse` checks the graph (names, connections, one free motion) and computes, in
 numpy, which bodies move, their nominal speeds per unit motor speed, the mesh orders,
 the orientation of each mesh (the sign of its static force at a positive motor torque)
-and the independent rows of the drive-mode and general models. Kinematics use
+and the independent rows of the drive-mode and general models. A shaft to ``"housing"``
+(a support) holds its body at nominal speed zero, so it enters the kinematics as a
+constraint and both models' rows; a shaft to ``"ground"`` (the load end) constrains
+nothing and only the general model has its row. Kinematics use
 pseudo-radii proportional to the tooth counts, so the result does not depend on the
 leaves (inertias, radii, stiffnesses), which stay differentiable. ``train`` below is a
 :class:`jaxgear.model.graph.GearTrain`, read through its attributes: the graph module
@@ -19,7 +22,7 @@ import equinox as eqx
 import numpy as np
 
 from .._errors import ParameterError
-from .parts import GROUND, _mesh_terms
+from .parts import GROUND, HELD, HOUSING, _mesh_terms, _shaft_terms
 
 
 class _Structure(eqx.Module):
@@ -42,14 +45,14 @@ def _analyse(train) -> _Structure:
         for it in items:
             if it.name in seen:
                 raise ParameterError(f"{kind} name {it.name!r} is used twice")
-            if it.name == GROUND:
-                raise ParameterError(f"{kind} name 'ground' is reserved for the fixed frame")
+            if it.name in HELD:
+                raise ParameterError(f"{kind} name {it.name!r} is reserved for the fixed frame")
             seen.add(it.name)
     if not train.bodies:
         raise ParameterError(f"{where}: no [[body]]")
     if not train.meshes and not train.shafts:
         raise ParameterError(f"{where}: no [[mesh]] or [[shaft]] joins the bodies")
-    known = set(names) | {GROUND}
+    known = set(names) | set(HELD)
     for m in train.meshes:
         for b in m.bodies + ((m.carrier,) if m.carrier is not None else ()):
             if b not in known:
@@ -85,14 +88,15 @@ def _analyse(train) -> _Structure:
     for m in train.meshes:
         row = np.zeros(nb)
         for b, v in pseudo(m):
-            if b != GROUND:
+            if b not in HELD:
                 row[idx[b]] += v
         kin.append(row)
         joins.append(f"mesh.{m.name}")
     for s in train.shafts:
-        if s.bodies[1] != GROUND:
+        if not s.to_ground:                     # body-body shafts and supports to the housing
             row = np.zeros(nb)
-            row[idx[s.bodies[0]]], row[idx[s.bodies[1]]] = 1.0, -1.0
+            for b, v in _shaft_terms(s):
+                row[idx[b]] += v
             kin.append(row)
             joins.append(f"shaft.{s.name}")
     kin = np.array(kin).reshape(-1, nb)
@@ -107,22 +111,42 @@ def _analyse(train) -> _Structure:
         apart = _apart_from(train, train.motor_body)
         free = (f": bodies {', '.join(apart)} do not turn with the motor's body {train.motor_body!r}"
                 " (join them to it by a mesh or shaft)" if apart else
-                ": hold a member (name 'ground'), e.g. a planetary stage's ring or carrier")
+                ": hold a member (name 'ground' or 'housing'), e.g. a planetary stage's ring or carrier,"
+                " or support it by a shaft to 'housing' (a shaft to 'ground' is the load end and"
+                " holds nothing)")
         raise ParameterError(f"{where}: the train has {null.shape[1]} independent motions{free}; one"
                              " motion must remain")
     if abs(null[idx[train.motor_body], 0]) < 1e-9 * np.max(np.abs(null[:, 0])):
-        held = [m.name for m in train.meshes if GROUND in m.bodies + (m.carrier,)]
+        held, refs = [], set()
+        for m in train.meshes:
+            if set(HELD) & set(m.bodies + (m.carrier,)):
+                held.append(m.name)
+                refs |= set(HELD) & set(m.bodies + (m.carrier,))
+        for s in train.shafts:
+            if s.support:
+                held.append(s.name)
+                refs.add(HOUSING)
+        to = " and ".join("the housing" if r == HOUSING else r for r in HELD if r in refs)
         raise ParameterError(f"motor.body = {train.motor_body!r}: it cannot turn: the train's one motion"
                              " leaves the motor's body still"
-                             + (f" (held through {', '.join(held)}, to ground)" if held else ""))
+                             + (f" (held through {', '.join(held)}, to {to})" if held else ""))
     u = null[:, 0] / null[idx[train.motor_body], 0]
+    for s in train.shafts:
+        if s.support:
+            u[idx[s.bodies[0]]] = 0.0           # held still by its support: exactly, not to rounding
     if train.load_body is not None and abs(u[idx[train.load_body]]) < 1e-12:
         raise ParameterError(f"load.body = {train.load_body!r}: it does not turn with the motor")
+    for s in train.shafts:
+        if s.to_ground and abs(u[idx[s.bodies[0]]]) < 1e-12:
+            raise ParameterError(
+                f"shaft.{s.name}.bodies = {list(s.bodies)}: body {s.bodies[0]!r} is held still (nominal"
+                " speed 0), but a shaft to 'ground' is the load end, which turns with the train; a support"
+                " of a still body goes to 'housing'")
     speed = tuple(float(x) for x in u)
 
     def rel(b, carrier):
-        ub = 0.0 if b == GROUND else u[idx[b]]
-        uc = 0.0 if carrier in (None, GROUND) else u[idx[carrier]]
+        ub = 0.0 if b in HELD else u[idx[b]]
+        uc = 0.0 if carrier is None or carrier in HELD else u[idx[carrier]]
         return ub - uc
 
     orders = []
@@ -146,11 +170,11 @@ def _apart_from(train, body: str) -> list:
     """The bodies no chain of meshes and shafts between bodies joins to ``body``."""
     links = {b.name: set() for b in train.bodies}
     for m in train.meshes:
-        members = [b for b in m.bodies + ((m.carrier,) if m.carrier else ()) if b != GROUND]
+        members = [b for b in m.bodies + ((m.carrier,) if m.carrier else ()) if b not in HELD]
         for a in members:
             links[a] |= set(members) - {a}
     for s in train.shafts:
-        if s.bodies[1] != GROUND:
+        if s.bodies[1] not in HELD:
             links[s.bodies[0]].add(s.bodies[1])
             links[s.bodies[1]].add(s.bodies[0])
     seen, todo = {body}, [body]
@@ -171,20 +195,21 @@ def _null_space(a, rtol=1e-10):
 
 
 def _pseudo_rows(train, idx, pseudo, grounded, signs=None):
+    """Rows of [meshes; shafts] with the pseudo-radii: the general model's every shaft, the
+    drive-mode model's all but those to ground (the supports to the housing stay)."""
     nb = len(idx)
     rows = []
     for j, m in enumerate(train.meshes):
         row = np.zeros(nb)
         for b, v in pseudo(m):
-            if b != GROUND:
+            if b not in HELD:
                 row[idx[b]] += v
         rows.append(row * (1.0 if signs is None else signs[j]))
     for s in train.shafts:
-        if grounded or s.bodies[1] != GROUND:
+        if grounded or not s.to_ground:
             row = np.zeros(nb)
-            row[idx[s.bodies[0]]] = 1.0
-            if s.bodies[1] != GROUND:
-                row[idx[s.bodies[1]]] = -1.0
+            for b, v in _shaft_terms(s):
+                row[idx[b]] += v
             rows.append(row)
     return np.array(rows).reshape(-1, nb)
 
