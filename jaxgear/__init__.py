@@ -53,6 +53,7 @@ _EXPORTS = {
     "paper_ripple_map": ".model.motor:paper_ripple_map",
     "base_radius": ".model.drivetrain:base_radius",
     "GROUND": ".model.parts:GROUND",
+    "HOUSING": ".model.parts:HOUSING",
     "Body": ".model.parts:Body",
     "GearTrain": ".model.graph:GearTrain",
     "Mesh": ".model.parts:Mesh",

@@ -15,6 +15,7 @@ from .model.motor import Motor as Motor
 from .model.motor import paper_ripple_map as paper_ripple_map
 from .model.drivetrain import base_radius as base_radius
 from .model.parts import GROUND as GROUND
+from .model.parts import HOUSING as HOUSING
 from .model.parts import Body as Body
 from .model.graph import GearTrain as GearTrain
 from .model.parts import Mesh as Mesh
@@ -163,6 +164,7 @@ __all__ = [
     'GearTrain',
     'GearTrainModel',
     'GraphContactDesign',
+    'HOUSING',
     'HarmonicBalance',
     'IndependentSlices',
     'LinearHertz',
