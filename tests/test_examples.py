@@ -6,8 +6,9 @@ Table 2 excitations, the inertias and damping of Sec. 2.2) with ``jg.GearTrain``
 same vector field, built by another path: nothing of the preset or of ``paper_graph`` goes
 into it but the driveline stiffness, which the preset solves from fd = 45 Hz); the
 compliant countershaft must tend to the paper's rigid one as its shaft stiffens; the
-three-stage and compliant-countershaft examples run modes, a sweep, a transient and a
-sensitivity from their files.
+three-stage, compliant-countershaft and planetary-ring-support examples run modes, a
+sweep, a transient and a sensitivity from their files (the last one's modes against
+Lin & Parker in tests/test_housing.py).
 """
 
 from __future__ import annotations
@@ -171,3 +172,32 @@ def test_examples_run_every_analysis_from_their_files(tmp_path, capsys, name):
              "--wrt", f"body.{body}.inertia,mesh.m1.kbar")
     assert set(sv["gradient"]) == {f"body.{body}.inertia", "mesh.m1.kbar"}
     assert all(np.isfinite(v) for v in sv["gradient"].values())
+
+
+def test_ring_support_example_runs_every_analysis_from_its_file(tmp_path, capsys):
+    """planetary-ring-support (its ring a body on a torsional support to the housing) from
+    its file: modes with the support among the coordinates, a sweep and a transient over its
+    six meshes, and a sensitivity to the support's stiffness whose gradient matches central
+    differences (``--check-fd``): the support acts on the vibration."""
+    name = "planetary-ring-support"
+    path = tmp_path / f"{name}.toml"
+    assert main(["config", "--example", name]) == 0
+    path.write_text(capsys.readouterr().out)
+
+    def run(*argv):
+        code = main(list(argv) + ["--config", str(path), "--json"])
+        out = capsys.readouterr().out
+        assert code == 0, out
+        return json.loads(out)
+
+    modes = run("modes")
+    assert "ring" in modes["bodies"] and "ring_support" in modes["coordinates"]
+    sweep = run("sweep", "--ripple", "0.2", "--rpm", "1500:1700:200")
+    assert len(sweep["up"]["rms_um"]) == 6
+    assert all(np.all(np.isfinite(v)) for v in sweep["up"]["rms_um"])
+    tr = run("transient", "--rpm", "1500", "--tstar", "0.02", "--duration", "0.05", "--settle", "0.02")
+    assert len(tr["impacts"]) == 6
+    sv = run("sensitivity", "--ripple", "0.2", "--rpm", "1500", "--objective", "rms",
+             "--wrt", "shaft.ring_support.stiffness", "--check-fd")
+    assert sv["gradient"]["shaft.ring_support.stiffness"] != 0.0
+    assert sv["fd_relative_difference"]["shaft.ring_support.stiffness"] < 1e-5

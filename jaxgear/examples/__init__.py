@@ -10,6 +10,8 @@ two-stage                  the paper's train A at 200 N m (``jaxgear config --tr
 three-stage                an EV three-stage reduction, 23/61, 19/67, 21/59
 planetary                  sun input, ring held, carrier output, 3 planets (24/21/66)
 compliant-countershaft     the paper's train with g2 and g3 joined by a torsional shaft
+planetary-ring-support     the planetary example with its ring a body on a torsional
+                           support of 1e7 N m/rad to the housing
 =========================  ==============================================================
 
 ``jaxgear config --example NAME`` prints one; :func:`example_toml` returns its text and
@@ -23,7 +25,8 @@ from importlib import resources
 from .._errors import ParameterError
 from ..io.config_files import parse_config
 
-_NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft")
+_NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft",
+          "planetary-ring-support")
 
 
 def example_names() -> tuple[str, ...]:
