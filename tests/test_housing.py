@@ -259,6 +259,17 @@ def test_shaft_to_ground_does_not_hold_the_ring():
                                      'stiffness = 1.0e7\n'))
 
 
+def test_a_support_is_no_load_path():
+    """Without a [load] body the general model needs a shaft to 'ground'; a support to the
+    housing does not do (it holds its body still), and the message says why."""
+    text = example_toml(EXAMPLE).replace('[load]\nbody = "carrier"\n', "")
+    text = text.replace('bodies = ["carrier", "ground"]', 'bodies = ["carrier", "housing"]')
+    d = tomllib.loads(text)
+    assert "load" not in d and all(sh["bodies"][1] == "housing" for sh in d["shaft"])
+    with pytest.raises(jg.ParameterError, match=r"nothing carries the load.*'housing' is a support"):
+        parse_config(text)
+
+
 def test_shaft_to_ground_on_a_still_body_is_refused():
     """A held ring with a second shaft to 'ground' would be a load end on a body that does not
     turn (the drive-mode model would drop it, the driveline could be it): refused by name."""

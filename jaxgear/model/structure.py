@@ -66,7 +66,9 @@ def _analyse(train) -> _Structure:
     if train.load_body is not None and train.load_body not in names:
         raise ParameterError(f"load.body = {train.load_body!r}: not a body (bodies: {', '.join(names)})")
     if train.load_body is None and not any(s.bodies[1] == GROUND for s in train.shafts):
-        raise ParameterError(f"{where}: nothing carries the load: give a [load] body or a shaft to ground")
+        raise ParameterError(f"{where}: nothing carries the load: give a [load] body or a shaft to ground"
+                             + (" (a shaft to 'housing' is a support, which holds its body still and"
+                                " carries no load)" if any(s.support for s in train.shafts) else ""))
     connected = set()
     for m in train.meshes:
         connected |= set(m.bodies) | ({m.carrier} if m.carrier else set())
