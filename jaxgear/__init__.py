@@ -53,6 +53,7 @@ _EXPORTS = {
     "paper_ripple_map": ".model.motor:paper_ripple_map",
     "base_radius": ".model.drivetrain:base_radius",
     "GROUND": ".model.parts:GROUND",
+    "HOUSING": ".model.parts:HOUSING",
     "Body": ".model.parts:Body",
     "GearTrain": ".model.graph:GearTrain",
     "Mesh": ".model.parts:Mesh",
@@ -69,7 +70,6 @@ _EXPORTS = {
     "Gear": ".model.coupled.parts:Gear",
     "Bearing": ".model.coupled.parts:Bearing",
     "GearMesh": ".model.coupled.parts:GearMesh",
-    "HOUSING": ".model.coupled.parts:HOUSING",
     # equations of motion
     "AbstractStiffness": ".model.equations:AbstractStiffness",
     "GearTrainModel": ".model.equations:GearTrainModel",

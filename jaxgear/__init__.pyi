@@ -15,6 +15,7 @@ from .model.motor import Motor as Motor
 from .model.motor import paper_ripple_map as paper_ripple_map
 from .model.drivetrain import base_radius as base_radius
 from .model.parts import GROUND as GROUND
+from .model.parts import HOUSING as HOUSING
 from .model.parts import Body as Body
 from .model.graph import GearTrain as GearTrain
 from .model.parts import Mesh as Mesh
@@ -30,7 +31,6 @@ from .model.coupled.parts import Disc as Disc
 from .model.coupled.parts import Gear as Gear
 from .model.coupled.parts import Bearing as Bearing
 from .model.coupled.parts import GearMesh as GearMesh
-from .model.coupled.parts import HOUSING as HOUSING
 from .model.equations import AbstractStiffness as AbstractStiffness
 from .model.equations import GearTrainModel as GearTrainModel
 from .model.equations import MeanStiffness as MeanStiffness

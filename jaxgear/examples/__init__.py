@@ -10,6 +10,8 @@ two-stage                  the paper's train A at 200 N m (``jaxgear config --tr
 three-stage                an EV three-stage reduction, 23/61, 19/67, 21/59
 planetary                  sun input, ring held, carrier output, 3 planets (24/21/66)
 compliant-countershaft     the paper's train with g2 and g3 joined by a torsional shaft
+planetary-ring-support     the planetary example with its ring a body on a torsional
+                           support of 1e7 N m/rad to the housing
 two-shaft-rotor            coupled form (docs/coupled.md): two shafts of Timoshenko elements
                            on four bearings, a 25/73 spur pair at mid-span (the ROSS
                            reference model)
@@ -29,7 +31,7 @@ from .._errors import ParameterError
 from ..io.config_files import parse_config
 
 _NAMES = ("single-stage", "two-stage", "three-stage", "planetary", "compliant-countershaft",
-          "two-shaft-rotor", "paper-on-bearings")
+          "planetary-ring-support", "two-shaft-rotor", "paper-on-bearings")
 
 
 def example_names() -> tuple[str, ...]:

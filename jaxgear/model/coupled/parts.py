@@ -24,8 +24,7 @@ import numpy as np
 from ..._errors import ParameterError, _concrete, check_finite, check_interval, check_nonnegative, check_positive
 from ..leaves import _as_array, _leaf
 from ..mesh_excitation import MeshExcitation
-
-HOUSING = "housing"
+from ..parts import HOUSING  # noqa: F401  (the casing: one name for the torsional and the coupled model)
 
 
 class Material(eqx.Module):
