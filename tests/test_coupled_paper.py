@@ -152,3 +152,83 @@ def test_sweep_json_carries_the_bearing_forces_and_names_the_peaks(capsys):
     assert len(inside) >= 6
     for p in inside:
         assert abs(p["frequency_hz"] - p["mode_hz"]) / p["mode_hz"] < 0.03, p
+
+
+def _with_cutoff(train, hz):
+    return jg.CoupledTrain(train.rotors, train.bodies, train.bearings, train.meshes, train.motor,
+                           train.motor_body, train.load_body, train.alpha, train.beta, train.name,
+                           modal_cutoff_hz=hz)
+
+
+def test_the_nonlinear_sweep_of_the_stiff_train_is_the_torsional_one(paper):
+    """Fig. 2's band 6000-9000 rpm, up and down (the down sweep separates mesh 1 over
+    6250-7500 rpm): with shafts and bearings 1e4 times stiffer every elastic mode of the
+    structure lies above the 20 kHz cutoff, the time integration keeps the shafts' relative
+    rotations alone (two coordinates) and the sweep is the torsional model's to rounding."""
+    import equinox as eqx
+
+    from jaxgear.model.equations import make_model
+
+    t = stiffer(1e4, ripple=0.3)
+    assert t.modal_count == 2
+    model = make_model("nti")
+    rpm = np.arange(6000.0, 9001.0, 250.0)
+    ref = jg.sweep_continuation(eqx.tree_at(lambda s: s.motor.ripple, paper, jnp.asarray([0.3])), model, rpm)
+    got = jg.sweep_continuation(t, model, rpm)
+    assert np.max(ref.branches["down"].separated_fraction[:, 0]) > 0.3        # the jump is in the band
+    for lab in ("up", "down"):
+        a, b = got.branches[lab].rms[:, :2], ref.branches[lab].rms[:, :2]
+        assert np.max(np.abs(a - b) / b.max(axis=0)) < 1e-6, lab
+        np.testing.assert_array_equal(got.branches[lab].motion, ref.branches[lab].motion)
+
+
+def test_the_modal_form_carries_the_elastic_modes_and_the_gyroscopic_term():
+    """The nominal paper-on-bearings, nonlinear NTI sweep (its meshes stay in contact at
+    6000-8000 rpm) against the full linear response (every DOF, gyroscopic at speed): mesh
+    deflection rms and bearing forces within 2 % at the default 20 kHz cutoff (measured
+    at 6000, 7000, 8000 rpm: 0.9 % and 1.3 %; 13 % and 30 % at 10 kHz, 0.2 % and 0.3 % at
+    40 kHz). Without the gyroscopic term the countershaft's y force at 6000 rpm would be
+    29 % off."""
+    from jaxgear.model.equations import make_model
+
+    t = stiffer(1.0, ripple=0.3)
+    assert t.modal_cutoff_hz == 20000.0 and t.modal_count > 30
+    rpm = np.array([6000.0, 7000.0])
+    got = jg.sweep_continuation(t, make_model("nti"), rpm, direction="up").branches["up"]
+    assert np.all(got.separated_fraction == 0)
+    lin = coupled_linear_response(t, rpm)
+    np.testing.assert_allclose(got.rms[:, :2], np.asarray(lin.mesh_rms()), rtol=2e-2)
+    f = got.rms[:, t.bearing_rows()].reshape(rpm.size, -1, 3)
+    want = np.asarray(lin.bearing_force_rms())
+    big = want > 0.05 * want.max()
+    np.testing.assert_allclose(f[big], want[big], rtol=2e-2)
+
+
+def test_the_nonlinear_sweep_command_gives_every_bearings_force_up_and_down(capsys, tmp_path):
+    """`jaxgear sweep --config FILE --json` on a coupled file: bearing_force_rms_n per
+    bearing, [x, y, z] per speed, for up and down (the stiff variant: fast). Its two modal
+    coordinates carry no bearing load: the forces are the left-out modes' quasi-static
+    part (mode acceleration), equal to the full linear response's within 1 % (measured
+    0.4 %; the meshes stay in contact at these speeds)."""
+    text = TEXT.replace("young = 2.11e11", f"young = {2.11e15!r}").replace("shear = 8.12e10", f"shear = {8.12e14!r}")
+    for key, value in (("kxx", 1.5e9), ("kyy", 1.5e9), ("kzz", 1.0e9)):
+        text = text.replace(f"{key} = {value:.1e}".replace("e+0", "e"), f"{key} = {value * 1e4!r}")
+    path = tmp_path / "stiff.toml"
+    path.write_text(text)
+    code = main(["sweep", "--config", str(path), "--ripple", "0.3", "--rpm", "6000:7000:500", "--json"])
+    assert code == 0
+    d = json.loads(capsys.readouterr().out)
+    for lab in ("up", "down"):
+        forces = d[lab]["bearing_force_rms_n"]
+        assert sorted(forces) == sorted(d["bearings"]) and len(forces) == 6
+        for xyz in forces.values():
+            assert np.asarray(xyz).shape == (3, 3) and np.all(np.isfinite(xyz))
+        # the radial loads of a shaft's two bearings balance its meshes' dynamic forces:
+        # at least one bearing of each shaft carries a dynamic load
+        assert all(np.max(np.hypot(*np.asarray(forces[b])[:2])) > 1.0 for b in ("input_a", "counter_a", "output_a"))
+    lin = coupled_linear_response(parse_config(text.replace("ripple = [0.0]", "ripple = [0.3]")),
+                                  np.array([6000.0, 6500.0, 7000.0]))
+    want = np.asarray(lin.bearing_force_rms())
+    got = np.stack([np.asarray(d["up"]["bearing_force_rms_n"][b]).T for b in d["bearings"]], axis=1)
+    big = want > 0.05 * want.max()
+    np.testing.assert_allclose(got[big], want[big], rtol=1e-2)

@@ -23,7 +23,7 @@ from .._errors import _concrete
 from ..model.equations import (coordinates, dynamics, excitation_steps, excitation_table, mesh_forces,
                                prepare, start_trig, static_coordinates_of, step_rotations)
 from ..model.graph import as_train
-from ..model.linear_form import apply_q, with_spin
+from ..model.linear_form import apply_q, reported_rows, with_spin
 from .windows import BLOCKS_PER_REV
 
 
@@ -144,6 +144,7 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
         if keep:
             ms = jax.vmap(lambda yy, e: mesh_forces(model, form, yy, e))(ys, stages[2])
             zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])
+            zs = reported_rows(form, zs, ms.force, stages[2].torque)   # coupled: left-out modes
             m = form.n_mesh
             zr = apply_q(form, ys[:, form.n:])[:, m:]
             taus = form.shaft_k * zs[:, m:] + form.shaft_c * zr            # shaft torques (N m)

@@ -213,10 +213,9 @@ def cmd_sweep(args) -> int:
     rpm = parse_rpm(args.rpm)
 
     system = build_system(args, ripple=args.ripple, ze=args.ze)
-    if is_coupled(system):
-        raise ParameterError(f"{args.config} is a coupled train: its nonlinear sweep (backlash, up and"
-                             " down) is not built yet; `--method linear` gives the linear response with"
-                             " every bearing's force (docs/coupled.md)")
+    if is_coupled(system) and args.model not in (None, "nti", "ntv"):
+        raise ParameterError(f"--model {args.model}: a coupled train runs the drive-mode models nti and ntv"
+                             " (its load is the balanced torque on the [load] body)")
     model = make_model(args.model, args.backlash, width=args.width,
                        damping_in_backlash=args.damping_in_backlash)
     windows = choose_windows(system, rpm, steps_per_cycle=args.steps_per_cycle,
@@ -235,6 +234,19 @@ def cmd_sweep(args) -> int:
                         "shaft_torque_rms_nm": br.torque_rms.T.tolist()}
     payload["timing_s"] = {k: round(v, 4) for k, v in res.timing_s.items()}
     payload["windows"] = windows.note
+    coupled = is_coupled(system)
+    if coupled:                       # the rows after the meshes are modes and bearing forces
+        rows = system.bearing_rows()
+        payload["shafts"] = []
+        payload["bearings"] = [b.name for b in system.bearings]
+        payload["modal_coordinates"] = system.modal_count
+        for lab, br in res.branches.items():
+            del payload[lab]["shaft_torque_rms_nm"]
+            f = br.rms[:, rows].reshape(br.rpm.size, -1, 3)
+            fm = br.mean[:, rows].reshape(br.rpm.size, -1, 3)
+            payload[lab]["bearing_force_rms_n"] = {b: f[:, i, :].T.tolist() for i, b in enumerate(payload["bearings"])}
+            payload[lab]["bearing_force_mean_n"] = {b: fm[:, i, :].T.tolist()
+                                                    for i, b in enumerate(payload["bearings"])}
     what = f"{model.name} model, {backlash_label(model)}, {train_label(args, system)}"
     lines = [f"{what}, {excitation_label(args)}:",
              f"  sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
@@ -253,7 +265,23 @@ def cmd_sweep(args) -> int:
     if args.direction == "both":
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
-    if args.out:
+    if coupled:
+        lines.append(f"  coupled model: {system.modal_count} modal coordinates (structure modes below"
+                     f" {system.modal_cutoff_hz:g} Hz); bearing force rms peaks (radial, N):")
+        for lab in res.branches:
+            for b, (fx, fy, _) in payload[lab]["bearing_force_rms_n"].items():
+                radial = np.hypot(fx, fy)
+                i = int(np.argmax(radial))
+                lines.append(f"    {lab:4s} {b:>12s}: {radial[i]:9.4g} N at {rpm[i]:g} rpm")
+    if args.out and coupled:
+        from ..plotting import bearing_sweep_figure  # lazy: matplotlib
+
+        fig = bearing_sweep_figure(res, system, f"{system.name}: {model.name}, {backlash_label(model)},"
+                                                f" {excitation_label(args)}")
+        paths = write_all(args.out, {"bearing_forces.png": figure_bytes(fig),
+                                     "sweep.json": json.dumps(payload, indent=1).encode()})
+        lines.append("wrote " + ", ".join(paths))
+    elif args.out:
         from ..figures import resonance_marks  # lazy: a fast jaxgear --help
         from ..plotting import sweep_figure  # lazy: matplotlib
 

@@ -2,7 +2,9 @@
 nodes, bearings and meshes in three dimensions, to a
 :class:`jaxgear.model.coupled.CoupledTrain` (docs/coupled.md, section 6).
 
-A file with a ``[[rotor]]`` table is in this form. Every key is checked against
+A file with a ``[[rotor]]`` table is in this form. A top-level ``modal_cutoff_hz`` sets the
+highest structure mode the time integration keeps (default 20 kHz,
+:mod:`jaxgear.model.coupled.form`). Every key is checked against
 :data:`ROTOR_SCHEMA` (an unknown key is refused with the closest known one), every value's
 kind and every reference: a gear or bearing on a shaft that does not exist or on a node
 off its shaft, a mesh of bodies that are not gears, a shaft with no bearing. SI units
@@ -17,6 +19,7 @@ from .._errors import ParameterError
 from .._text import did_you_mean
 from ..model.coupled import Bearing, CoupledTrain, Disc, Gear, GearMesh, Material, ShaftLine
 from ..model.coupled.parts import BEARING_TERMS
+from ..model.coupled.train import DEFAULT_CUTOFF_HZ
 from ..model.params import Motor
 from .graph_schema import EXCITATION_KEYS
 from .graph_toml import _check_table, _excitation, _value
@@ -138,7 +141,7 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
     if not isinstance(d, dict):
         raise ParameterError("configuration must be a table of tables")
     for key, v in d.items():
-        if key in ("name", "source") or key in _ARRAYS:
+        if key in ("name", "source", "modal_cutoff_hz") or key in _ARRAYS:
             continue
         if key in _SINGLE:
             if not isinstance(v, dict):
@@ -148,7 +151,7 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
         known = ", ".join([f"[[{k}]]" for k in _ARRAYS] + [f"[{k}]" for k in _SINGLE])
         hint = did_you_mean(key, list(_ARRAYS) + list(_SINGLE))
         raise ParameterError(f"unknown table or key {key!r} at the top of a coupled gear-train file"
-                             f" (known: name, source, {known})" + (f"; {hint}" if hint else ""))
+                             f" (known: name, source, modal_cutoff_hz, {known})" + (f"; {hint}" if hint else ""))
     if "source" in d:
         check_source(d["source"])
     if "motor" not in d:
@@ -228,7 +231,8 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
                          _value(d["load"], "body", "str", "load") if "load" in d else None,
                          alpha=_value(damping, "alpha", "num", "damping", 0.0),
                          beta=_value(damping, "beta", "num", "damping", 0.0),
-                         name=d.get("name", "coupled gear train"))
+                         name=d.get("name", "coupled gear train"),
+                         modal_cutoff_hz=_value(d, "modal_cutoff_hz", "num", "top level", DEFAULT_CUTOFF_HZ))
     _check_centres(train)
     return train
 

@@ -46,7 +46,8 @@ def _bearing_lines(b) -> list[str]:
 
 def rotor_to_toml(train) -> str:
     """The TOML text of a :class:`jaxgear.model.coupled.CoupledTrain` (SI units)."""
-    lines = [f"# {train.name}: coupled gear train (docs/coupled.md), SI units", f"name = {_str(train.name)}", ""]
+    lines = [f"# {train.name}: coupled gear train (docs/coupled.md), SI units", f"name = {_str(train.name)}",
+             f"modal_cutoff_hz = {_num(train.modal_cutoff_hz)}", ""]
     m = train.motor
     lines += ["[motor]", f"body = {_str(train.motor_body)}", f"torque = {_num(m.torque)}",
               f"ripple = {_arr(m.ripple)}", f"ripple_phase = {_arr(m.ripple_phase)}", f"ze = {_num(m.ze)}", ""]

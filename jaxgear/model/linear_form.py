@@ -55,6 +55,11 @@ class LinearForm(eqx.Module):
         spin: the motor speed (rad/s) the gyroscopic term is taken at: set by the
             integrator for each speed (:func:`with_spin`); NaN until then, so that a path
             that never sets it cannot return a silently wrong answer.
+        feed_force, feed_torque, feed_const: None for a torsional train; for a coupled one
+            the quasi-static part of the reported rows that its left-out modes carry:
+            ``z = Q x + feed_force F + feed_torque Te + feed_const`` with the mesh forces F
+            (N) and the motor torque Te (N m) (:func:`reported_rows`;
+            :mod:`jaxgear.model.coupled.form`).
     """
 
     n: int = eqx.field(static=True)
@@ -73,6 +78,18 @@ class LinearForm(eqx.Module):
     alpha: jnp.ndarray
     gyro: jnp.ndarray | None = None
     spin: jnp.ndarray | float = float("nan")
+    feed_force: jnp.ndarray | None = None
+    feed_torque: jnp.ndarray | None = None
+    feed_const: jnp.ndarray | None = None
+
+
+def reported_rows(form: LinearForm, z, force, torque):
+    """The reported rows ``z = Q x`` with a coupled form's quasi-static feedthrough of the
+    mesh forces ``force`` (N, (..., meshes)) and the motor torque ``torque`` (N m, (...,))
+    added; a torsional form's rows are returned as they are."""
+    if form.feed_force is None:
+        return z
+    return z + force @ form.feed_force.T + torque[..., None] * form.feed_torque + form.feed_const
 
 
 def with_spin(form: LinearForm, w1) -> LinearForm:

@@ -137,3 +137,39 @@ def bearing_force_figure(response, title: str = ""):
         ax.set_xlabel("motor speed (rpm)")
     fig.suptitle(title or "dynamic bearing forces by excitation order (linear, coupled model)", fontsize=10)
     return fig
+
+
+def bearing_sweep_figure(result, train, title: str = ""):
+    """The bearing forces of a nonlinear sweep of a coupled train: per bearing, the rms of
+    the radial force sqrt(rms_x^2 + rms_y^2) and of the axial one over speed, up (solid)
+    and down (dashed), so that the jumps show where the two branches part (N).
+
+    Args:
+        result: :class:`jaxgear.SweepResult` of a :class:`jaxgear.model.coupled.CoupledTrain`.
+        train: that train.
+    """
+    rows = train.bearing_rows()
+    names = [b.name for b in train.bearings]
+    n = len(names)
+    ncols = min(n, 3)
+    nrows = int(np.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.0 * nrows), squeeze=False,
+                             constrained_layout=True, sharex=True)
+    for lab, br in result.branches.items():
+        f = np.asarray(br.rms)[:, rows].reshape(br.rpm.size, -1, 3)
+        style = "-" if lab == "up" else "--"
+        for i, ax in enumerate(axes.flat[:n]):
+            ax.plot(br.rpm, np.hypot(f[:, i, 0], f[:, i, 1]), style, color="k", lw=1.4, label=f"radial, {lab}")
+            if np.any(f[:, i, 2] > 0):
+                ax.plot(br.rpm, f[:, i, 2], style, color="C1", lw=1.2, label=f"axial, {lab}")
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        ax.set_title(f"bearing {names[i]}", fontsize=9)
+        ax.set_ylabel("rms force (N)")
+        ax.legend(fontsize=6)
+    for ax in axes[-1]:
+        ax.set_xlabel("motor speed (rpm)")
+    fig.suptitle(title or "dynamic bearing forces, nonlinear sweep (coupled model)", fontsize=10)
+    return fig

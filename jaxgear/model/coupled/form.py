@@ -20,7 +20,10 @@ then holds with these rows ``z = Q x`` and forces ``lambda``:
     rows 0..m-1       the meshes, v_j Phi: the mesh forces of Eq. (4) (nonlinear, backlash)
     rows m..m+n-1     the modes, I: springs w_s,i^2 and dampers beta w_s,i^2
     last 3 B rows     each bearing's (x, y, z) spring force (K_b Phi)_d (N), forces 0:
-                      measured, not acting
+                      measured, not acting; reported with the quasi-static part that the
+                      left-out modes carry (mode acceleration): ``K_b R f(t)``, with the
+                      residual flexibility ``R = sum_dropped phi phi^T / w^2`` and the loads
+                      on the structure ``f = -V^T F + e_m Te + e_l T`` (mesh forces F)
 
 ``A_R = Q^T`` (unit modal masses), ``b_m = Phi^T e_m``, ``b_l T_load = -Phi^T e_l T``, and
 the gyroscopic term ``- w1 Phi^T G Phi x'`` at the motor speed w1 of each step
@@ -58,13 +61,16 @@ def structure_stiffness(train):
     return m, k - v.T @ (train.kbar[:, None] * v), k
 
 
-def modal_basis(train):
+def modal_basis(train, residual: bool = False):
     """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring,
-    ascending. JAX throughout."""
+    ascending. JAX throughout. With ``residual``, also the residual flexibility of the
+    structure modes left out, ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof)."""
     m, ks, k = structure_stiffness(train)
     sigma = (2 * jnp.pi * 1.0) ** 2
-    _, psi = _shift_inverted(m, ks, sigma)
-    psi = psi[:, :train.structure_count]
+    ws2, psi_all = _shift_inverted(m, ks, sigma)
+    psi = psi_all[:, :train.structure_count]
+    drop = psi_all[:, train.structure_count:]
+    res = (drop / jnp.clip(ws2[train.structure_count:], 1e-300, None)[None, :]) @ drop.T
     _, rig = _shift_inverted(m, k, sigma)
     rig = rig[:, :train.rigid_count]
     if train.rigid_count:
@@ -74,6 +80,8 @@ def modal_basis(train):
     else:
         basis = psi
     w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
+    if residual:
+        return jnp.clip(w2, 0.0, None), basis @ y, res
     return jnp.clip(w2, 0.0, None), basis @ y
 
 
@@ -86,26 +94,36 @@ def coupled_form(train, grounded: bool) -> LinearForm:
         raise ParameterError(f"{train.name}: bearing damping is not carried into the coupled model's"
                              " time integration yet; give the bearings no damping (c...) and use"
                              " [damping] alpha, beta")
-    w2, phi = modal_basis(train)
-    v = train.mesh_rows() @ phi                            # (m, n)
+    w2, phi, res = modal_basis(train, residual=True)
+    vfull = train.mesh_rows()
+    v = vfull @ phi                                        # (m, n)
     n = phi.shape[1]
     m_count = v.shape[0]
-    rows = [v, jnp.eye(n)]
+    rows, sense = [v, jnp.eye(n)], []
     for b in train.bearings:
         o = train.node_offset(b.rotor, b.node)
         rows.append(b.stiffness[:3, :] @ phi[o:o + 6, :])
+        sense.append(jnp.zeros((3, train.n_dof)).at[:, o:o + 6].set(b.stiffness[:3, :]))
     q = jnp.concatenate(rows, axis=0)
+    # the bearing rows' quasi-static part from the left-out modes (mode acceleration):
+    # K_b R f with f = -V^T F + e_m Te + e_l T (the loads on the structure)
+    e_m, e_l = _unit_loads(train)
+    kb_r = jnp.concatenate(sense, axis=0) @ res             # (3 B, n_dof)
+    top = jnp.zeros((m_count + n, ))
+    feed_force = jnp.concatenate([jnp.zeros((m_count + n, m_count)), -(kb_r @ vfull.T)], axis=0)
+    feed_torque = jnp.concatenate([top, kb_r @ e_m])
+    feed_const = jnp.concatenate([top, (kb_r @ e_l) * train.motor.torque])
     kbar = train.kbar
     zeros = jnp.zeros(3 * len(train.bearings))
     shaft_k = jnp.concatenate([w2, zeros])
     shaft_c = train.beta * shaft_k
-    e_m, e_l = _unit_loads(train)
     _, _, _, g = train.matrices()
     return LinearForm(n=n, n_mesh=m_count, identity_q=False, q=q, a_r=q.T, t_rows=jnp.eye(n),
                       inertia=jnp.ones(n), b_motor=phi.T @ e_m, load=-(phi.T @ e_l) * train.motor.torque,
                       shaft_k=shaft_k, shaft_c=shaft_c, mesh_c=train.beta * kbar,
                       half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
-                      gyro=phi.T @ g @ phi)
+                      gyro=phi.T @ g @ phi, feed_force=feed_force, feed_torque=feed_torque,
+                      feed_const=feed_const)
 
 
 def _unit_loads(train):

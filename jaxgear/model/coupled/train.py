@@ -36,7 +36,7 @@ from .parts import Disc, Gear, ShaftLine
 N_DOF = len(NODE_DOFS)
 
 #: Default highest mode kept in the time integration (Hz): :mod:`jaxgear.model.coupled.form`.
-DEFAULT_CUTOFF_HZ = 10000.0
+DEFAULT_CUTOFF_HZ = 20000.0
 
 #: The kind of each node DOF for the energy shares of a mode.
 DOF_KIND = {"x": "lateral", "y": "lateral", "z": "axial", "tx": "tilt", "ty": "tilt", "phi": "torsional"}
@@ -56,7 +56,7 @@ class CoupledTrain(eqx.Module):
         alpha: Rayleigh mass-proportional damping (1/s). beta: stiffness-proportional (s).
         name: a label (static).
         modal_cutoff_hz: the time integration keeps the elastic modes below this frequency
-            (Hz; default 10 kHz; :mod:`jaxgear.model.coupled.form`) (static).
+            (Hz; default 20 kHz; :mod:`jaxgear.model.coupled.form`) (static).
         rigid_count, structure_count, modal_count: the rigid-body motions of the whole
             train (below 1 Hz), the modes of the structure without its meshes below the
             cutoff (its shafts' free rotations among them) and the modal coordinates of the
