@@ -93,6 +93,12 @@ _EXPORTS = {
     "coupled_static": ".analysis.coupled_static:coupled_static",
     "CoupledCampbell": ".analysis.coupled_campbell:CoupledCampbell",
     "coupled_campbell": ".analysis.coupled_campbell:coupled_campbell",
+    "CoupledResponse": ".analysis.coupled_response:CoupledResponse",
+    "coupled_linear_response": ".analysis.coupled_response:coupled_linear_response",
+    "set_coupled": ".model.coupled.paths:set_coupled",
+    "get_coupled": ".model.coupled.paths:get_coupled",
+    "coupled_names": ".model.coupled.paths:coupled_names",
+    "example_train": ".examples:example_train",
     # metrics
     "motion_type": ".analysis.metrics:motion_type",
     "rms_about_mean": ".analysis.metrics:rms_about_mean",

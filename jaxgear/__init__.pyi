@@ -52,6 +52,12 @@ from .analysis.coupled_static import CoupledStatic as CoupledStatic
 from .analysis.coupled_static import coupled_static as coupled_static
 from .analysis.coupled_campbell import CoupledCampbell as CoupledCampbell
 from .analysis.coupled_campbell import coupled_campbell as coupled_campbell
+from .analysis.coupled_response import CoupledResponse as CoupledResponse
+from .analysis.coupled_response import coupled_linear_response as coupled_linear_response
+from .model.coupled.paths import set_coupled as set_coupled
+from .model.coupled.paths import get_coupled as get_coupled
+from .model.coupled.paths import coupled_names as coupled_names
+from .examples import example_train as example_train
 from .analysis.metrics import motion_type as motion_type
 from .analysis.metrics import rms_about_mean as rms_about_mean
 from .analysis.metrics import steady_metrics as steady_metrics
@@ -170,6 +176,7 @@ __all__ = [
     'ContactDesign',
     'CoupledCampbell',
     'CoupledModes',
+    'CoupledResponse',
     'CoupledSlices',
     'CoupledStatic',
     'CoupledTrain',
@@ -229,16 +236,20 @@ __all__ = [
     'config',
     'continue_orbits',
     'coupled_campbell',
+    'coupled_linear_response',
     'coupled_modes',
+    'coupled_names',
     'coupled_static',
     'drive_regen_drive',
     'elasticities',
     'evaluate_objective',
+    'example_train',
     'excitation_only',
     'finite_differences',
     'fold_curve',
     'fold_gradient',
     'frequency_response',
+    'get_coupled',
     'get_params',
     'gradient_model',
     'gradient_windows',
@@ -280,6 +291,7 @@ __all__ = [
     'sample_study_designs',
     'scale_excitation',
     'sensitivity_profile',
+    'set_coupled',
     'set_params',
     'shooting',
     'simulate',
