@@ -146,8 +146,9 @@ def _blocks(model, system, w1, theta, y, n_blocks, steps_per_rev, accumulate=Non
             zs = jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys, stages[2])
             zs = reported_rows(form, zs, ms.force, stages[2].torque)   # coupled: left-out modes
             m = form.n_mesh
+            ns = form.shaft_k.shape[0]
             zr = apply_q(form, ys[:, form.n:])[:, m:]
-            taus = form.shaft_k * zs[:, m:] + form.shaft_c * zr            # shaft torques (N m)
+            taus = form.shaft_k * zs[:, m:m + ns] + form.shaft_c * zr      # shaft torques (N m)
         if accumulate is not None:
             acc = accumulate(acc, kb, zs, ms, taus)
         return (y, acc), ((zs, ms.force, taus) if record else None)
@@ -225,7 +226,7 @@ def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
     b = train.half_backlash
 
     fbar = train.mean_mesh_forces()
-    tref = form.shaft_k * ref[m:]
+    tref = form.shaft_k * ref[m:m + form.shaft_k.shape[0]]
 
     n_t = tref.shape[0]
     # (sums, maxima, minima): each a single reduction per block over the quantities side by

@@ -29,7 +29,7 @@ import jax.numpy as jnp
 from .excitation import mean_torque, mesh_angles, mesh_signals_from, motor_torque_from, ripple_angles
 from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash, mesh_force
 from .graph import GearTrain, as_train
-from .linear_form import LinearForm, apply_q, linear_form, static_forces
+from .linear_form import LinearForm, apply_q, linear_form, reported, static_forces
 
 
 class AbstractStiffness(eqx.Module):
@@ -389,6 +389,8 @@ def dynamics(model: GearTrainModel, form, y, exc: Excitation, side=None):
         lam = ms.force
     acc = form.b_motor * exc.torque - form.load - jnp.sum(form.a_r * lam[None, :], axis=1) \
         - form.alpha * v
+    if form.modal_k is not None:               # a coupled train's structure, mode by mode
+        acc = acc - form.modal_k * x - form.modal_c * v
     if form.gyro is not None:                  # a coupled train's spinning shafts
         acc = acc - form.spin * (form.gyro @ v)
     return jnp.concatenate([v, acc])
@@ -408,8 +410,9 @@ def vector_field(t, y, args):
 
 
 def coordinates(form: LinearForm, y, exc: Excitation):
-    """Reported coordinates: mesh deflections q_j (m) then shaft twists (rad)."""
-    z = apply_q(form, y[..., :form.n])
+    """Reported coordinates: mesh deflections q_j (m) then shaft twists (rad) (a coupled
+    train: then its bearing forces, N, :func:`jaxgear.model.linear_form.reported`)."""
+    z = reported(form, y[..., :form.n])
     return z.at[..., :form.n_mesh].add(-exc.eps)
 
 
@@ -459,4 +462,4 @@ def static_coordinates(model: GearTrainModel, system):
 
 def static_coordinates_of(model: GearTrainModel, train: GearTrain, form: LinearForm):
     """:func:`static_coordinates` of a prepared train and its form."""
-    return apply_q(form, _static_state(model, train, form)[:form.n])
+    return reported(form, _static_state(model, train, form)[:form.n])

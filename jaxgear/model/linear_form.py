@@ -60,6 +60,11 @@ class LinearForm(eqx.Module):
             ``z = Q x + feed_force F + feed_torque Te + feed_const`` with the mesh forces F
             (N) and the motor torque Te (N m) (:func:`reported_rows`;
             :mod:`jaxgear.model.coupled.form`).
+        modal_k, modal_c: None for a torsional train; for a coupled one the springs
+            (1/s^2) and dampers (1/s) acting on each modal coordinate itself
+            (``- modal_k x - modal_c x'``), where rows would cost a dense product.
+        out_rows: None, or rows reported after ``Q x`` that carry no force (a coupled
+            train's bearing forces, N per unit x), shape (r, n).
     """
 
     n: int = eqx.field(static=True)
@@ -81,6 +86,18 @@ class LinearForm(eqx.Module):
     feed_force: jnp.ndarray | None = None
     feed_torque: jnp.ndarray | None = None
     feed_const: jnp.ndarray | None = None
+    modal_k: jnp.ndarray | None = None
+    modal_c: jnp.ndarray | None = None
+    out_rows: jnp.ndarray | None = None
+
+
+def reported(form: LinearForm, x):
+    """The reported rows of coordinates ``x`` (..., n): ``Q x``, then a coupled train's
+    :attr:`LinearForm.out_rows` (before :func:`reported_rows` adds their feedthrough)."""
+    z = apply_q(form, x)
+    if form.out_rows is None:
+        return z
+    return jnp.concatenate([z, jnp.sum(form.out_rows * x[..., None, :], axis=-1)], axis=-1)
 
 
 def reported_rows(form: LinearForm, z, force, torque):
@@ -163,6 +180,8 @@ def mass_matrices(train, grounded: bool, form: LinearForm | None = None):
     a = form.t_rows / form.inertia[None, :] @ form.t_rows.T
     k = stiffness_diagonal(train, grounded)
     kx = form.q.T @ (k[:, None] * form.q)
+    if form.modal_k is not None:                    # a coupled train's modal springs
+        kx = kx + jnp.diag(form.modal_k)
     return form, a, kx
 
 

@@ -15,17 +15,19 @@ re-diagonalised (Rayleigh-Ritz) into ``Phi``: ``u = Phi x``, ``Phi^T M Phi = I``
 
     x'' = b_m Te(t) - b_l T_load - A_R lambda - alpha x',
 
-then holds with these rows ``z = Q x`` and forces ``lambda``:
+then holds with the mesh rows ``Q = V Phi`` and their forces (Eq. 4: nonlinear,
+backlash), ``A_R = Q^T`` (unit modal masses), and the structure mode by mode,
+``- w_s^2 x - beta w_s^2 x'`` (:attr:`LinearForm.modal_k`, ``modal_c``). The reported rows
+after the meshes are
 
-    rows 0..m-1       the meshes, v_j Phi: the mesh forces of Eq. (4) (nonlinear, backlash)
-    rows m..m+n-1     the modes, I: springs w_s,i^2 and dampers beta w_s,i^2
-    last 3 B rows     each bearing's (x, y, z) spring force (K_b Phi)_d (N), forces 0:
-                      measured, not acting; reported with the quasi-static part that the
+    3 B rows          each bearing's (x, y, z) spring force (K_b Phi)_d (N)
+                      (:attr:`LinearForm.out_rows`: measured, not acting), with the
+                      quasi-static part that the
                       left-out modes carry (mode acceleration): ``K_b R f(t)``, with the
                       residual flexibility ``R = sum_dropped phi phi^T / w^2`` and the loads
                       on the structure ``f = -V^T F + e_m Te + e_l T`` (mesh forces F)
 
-``A_R = Q^T`` (unit modal masses), ``b_m = Phi^T e_m``, ``b_l T_load = -Phi^T e_l T``, and
+``b_m = Phi^T e_m``, ``b_l T_load = -Phi^T e_l T``, and
 the gyroscopic term ``- w1 Phi^T G Phi x'`` at the motor speed w1 of each step
 (:attr:`LinearForm.gyro`, set per speed by the integrator).
 With every mesh in contact at kbar this is ``M u'' + C u' + K u = f`` (``C = alpha M +
@@ -99,31 +101,28 @@ def coupled_form(train, grounded: bool) -> LinearForm:
     v = vfull @ phi                                        # (m, n)
     n = phi.shape[1]
     m_count = v.shape[0]
-    rows, sense = [v, jnp.eye(n)], []
+    out, sense = [], []
     for b in train.bearings:
         o = train.node_offset(b.rotor, b.node)
-        rows.append(b.stiffness[:3, :] @ phi[o:o + 6, :])
+        out.append(b.stiffness[:3, :] @ phi[o:o + 6, :])
         sense.append(jnp.zeros((3, train.n_dof)).at[:, o:o + 6].set(b.stiffness[:3, :]))
-    q = jnp.concatenate(rows, axis=0)
     # the bearing rows' quasi-static part from the left-out modes (mode acceleration):
     # K_b R f with f = -V^T F + e_m Te + e_l T (the loads on the structure)
     e_m, e_l = _unit_loads(train)
     kb_r = jnp.concatenate(sense, axis=0) @ res             # (3 B, n_dof)
-    top = jnp.zeros((m_count + n, ))
-    feed_force = jnp.concatenate([jnp.zeros((m_count + n, m_count)), -(kb_r @ vfull.T)], axis=0)
+    top = jnp.zeros((m_count,))
+    feed_force = jnp.concatenate([jnp.zeros((m_count, m_count)), -(kb_r @ vfull.T)], axis=0)
     feed_torque = jnp.concatenate([top, kb_r @ e_m])
     feed_const = jnp.concatenate([top, (kb_r @ e_l) * train.motor.torque])
     kbar = train.kbar
-    zeros = jnp.zeros(3 * len(train.bearings))
-    shaft_k = jnp.concatenate([w2, zeros])
-    shaft_c = train.beta * shaft_k
     _, _, _, g = train.matrices()
-    return LinearForm(n=n, n_mesh=m_count, identity_q=False, q=q, a_r=q.T, t_rows=jnp.eye(n),
+    return LinearForm(n=n, n_mesh=m_count, identity_q=False, q=v, a_r=v.T, t_rows=jnp.eye(n),
                       inertia=jnp.ones(n), b_motor=phi.T @ e_m, load=-(phi.T @ e_l) * train.motor.torque,
-                      shaft_k=shaft_k, shaft_c=shaft_c, mesh_c=train.beta * kbar,
+                      shaft_k=jnp.zeros(0), shaft_c=jnp.zeros(0), mesh_c=train.beta * kbar,
                       half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
                       gyro=phi.T @ g @ phi, feed_force=feed_force, feed_torque=feed_torque,
-                      feed_const=feed_const)
+                      feed_const=feed_const, modal_k=w2, modal_c=train.beta * w2,
+                      out_rows=jnp.concatenate(out, axis=0))
 
 
 def _unit_loads(train):

@@ -259,22 +259,19 @@ class CoupledTrain(eqx.Module):
                           for j, m in enumerate(self.meshes)])
 
     def coordinate_names(self, grounded: bool = False) -> tuple:
-        """Names of the rows of the coupled form (:mod:`jaxgear.model.coupled.form`): the
-        meshes, the kept modes, the meshes' mean-stiffness rows, the bearings' forces."""
-        return (self.mesh_names + tuple(f"mode{i + 1}" for i in range(self.modal_count))
-                + tuple(f"bearing.{b.name}.{d}" for b in self.bearings for d in ("x", "y", "z")))
+        """Names of the reported rows of the coupled form (:mod:`jaxgear.model.coupled.form`):
+        the meshes' deflections (m), then the bearings' forces in x, y, z (N)."""
+        return self.mesh_names + tuple(f"bearing.{b.name}.{d}" for b in self.bearings for d in ("x", "y", "z"))
 
     def bearing_rows(self) -> slice:
         """Where the bearing force rows sit among :meth:`coordinate_names`."""
-        start = len(self.meshes) + self.modal_count
+        start = len(self.meshes)
         return slice(start, start + 3 * len(self.bearings))
 
     def shaft_stiffness(self, grounded: bool = False):
-        """Stiffness of the rows after the meshes (:mod:`jaxgear.model.coupled.form`)."""
-        from .form import modal_basis
-
-        w2, _ = modal_basis(self)
-        return jnp.concatenate([w2, jnp.zeros(3 * len(self.bearings))])
+        """No rows after the meshes act (the structure acts mode by mode:
+        :mod:`jaxgear.model.coupled.form`)."""
+        return jnp.zeros(0)
 
     def shaft_damping(self, grounded: bool = False):
         return self.beta * self.shaft_stiffness(grounded)
