@@ -28,6 +28,7 @@ import re
 
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, check_speed
 from ..model.graph import as_train
 from ..model.mechanics import is_grounded
@@ -258,6 +259,7 @@ def campbell(system, rpm_min, rpm_max, *, dof=None, harmonics: int = 3) -> Campb
         :class:`CampbellResult`; a crossing is listed for every (order, mode) whose
         speed ``60 f_n / order`` lies in [rpm_min, rpm_max] (ends included).
     """
+    torsional_only(system, "campbell (torsional; coupled_campbell for a coupled train)")
     lo, hi = _check_range(rpm_min, rpm_max)
     train = as_train(system)
     orders = excitation_orders(train, harmonics)

@@ -10,6 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, SolverError
 from ..model.forcelaw import ExactBacklash
 from ..model.graph import GearTrain, as_train
@@ -39,7 +40,9 @@ def _entrance(design, system):
     once, here, at the entrance (its parameter names, ``I1``, ``ripple``, ``crown``, ...,
     resolve on the graph, :mod:`jaxgear.model.paths`), so the compiled program does not
     convert it again per run; a design (:class:`jaxgear.analysis.design.ContactDesign`)
-    maps its values onto the system as given."""
+    maps its values onto the system as given. A coupled train is refused here (its
+    nonlinear sensitivities are not built yet: docs/coupled.md)."""
+    torsional_only(system, "the sensitivities (make_objective, value_and_gradient, ...)")
     return as_train(system) if design is None else system
 
 

@@ -22,6 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from .._errors import check_speed
 from ..model.equations import make_model, static_coordinates
 from ..model.excitation import rpm_to_rad_s
@@ -142,6 +143,7 @@ def linear_response(system, rpm, dof=None) -> LinearResponse:
         :class:`LinearResponse` in the reported coordinates (mesh deflections q_j,
         including the flank offset b_j in ``mean``, then shaft twists).
     """
+    torsional_only(system, "linear_response (torsional; coupled_linear_response for a coupled train)")
     check_speed("rpm", rpm)
     train = as_train(system)
     return _response(train, is_grounded(train, dof), rpm_to_rad_s(jnp.asarray(rpm, float)))
@@ -162,6 +164,7 @@ def linear_sweep(system, rpm, dof=None) -> np.ndarray:
     Returns:
         numpy array (S, C): rms about the mean (m for meshes, rad for shafts).
     """
+    torsional_only(system, "linear_sweep (torsional; coupled_linear_response for a coupled train)")
     rpm = check_rpm_grid(rpm)
     train = as_train(system)
     g = is_grounded(train, dof)

@@ -14,6 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from ..model.graph import as_train
 from ..model.mechanics import (driveline_stiffness_for_frequency, is_grounded, linear_matrices)
 
@@ -80,6 +81,7 @@ def modes(system, dof=None) -> Modes:
         NumPy float64 arrays (JAX values under a transformation). Differentiable with
         respect to every leaf of ``system``.
     """
+    torsional_only(system, "modes (torsional; coupled_modes for a coupled train)")
     train = as_train(system)
     g = is_grounded(train, dof)
     fields = _modal_arrays(train, g)

@@ -21,6 +21,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, SolverError, _traced, check_positive, check_speed
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import (GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare,
@@ -174,6 +175,7 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
             :func:`record_bytes`) above :data:`MAX_RECORD_BYTES` (2 GiB), refused before
             any work with the longest duration that fits.
     """
+    torsional_only(system, "simulate")
     check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
     check_positive("rtol", rtol)

@@ -46,6 +46,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
+from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, SolverError, check_positive, check_speed
 from ..model.equations import GearTrainModel, prepare
 from ..model.graph import GearTrain, as_train
@@ -124,6 +125,7 @@ def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: fl
         ParameterError: bad arguments (2-DOF model, reversal outside the record, ...).
         SolverError: an integration failed (raise ``max_steps`` if it ran out).
     """
+    torsional_only(system, "run_transient")
     _need_3dof(model)
     check_speed("rpm", rpm)
     check_positive("duration", duration, "s")

@@ -76,6 +76,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ...model.coupled.train import torsional_only
 from ..._errors import ParameterError, _traced
 from ...model.equations import GearTrainModel, coordinates, dynamics, excitation, prepare
 from ...model.graph import as_train
@@ -410,6 +411,7 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
             where a stiff mode needs it (as :func:`jaxgear.analysis.periodic.shooting.shooting`;
             default ``rpm`` when the parameter is not the speed).
     """
+    torsional_only(system, "harmonic_balance")
     check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:

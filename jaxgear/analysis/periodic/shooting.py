@@ -39,6 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ...model.coupled.train import torsional_only
 from ..._errors import ParameterError, check_speed
 from ...model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, prepare
 from ...model.graph import as_train
@@ -380,6 +381,7 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
             the speed; continuing in speed, give the low end of the range (``jaxgear
             orbits`` does), else the steps are not raised.
     """
+    torsional_only(system, "shooting")
     parameter = check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != "rpm" and rpm is None:

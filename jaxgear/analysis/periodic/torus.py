@@ -16,6 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ...model.coupled.train import torsional_only
 from ..._errors import ParameterError
 from ...model.equations import GearTrainModel, dynamics, excitation, prepare
 from ...model.graph import as_train
@@ -302,6 +303,7 @@ def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=
             aliases (Fig. 2 upper branch, lattice (2, 2): q1 rms 1.7% low on (8, 16, 16),
             0.1% on (32, 16, 16)), hence the default 8.
     """
+    torsional_only(system, "torus_balance")
     check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:
