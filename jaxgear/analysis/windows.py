@@ -20,8 +20,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._errors import ParameterError, check_positive, check_speed
+from ..model.coupled.train import CoupledTrain
 from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
+from .coupled_modes import coupled_modes
 from .modes import modes
 
 #: Excitations are evaluated in blocks of steps_per_rev / BLOCKS_PER_REV steps.
@@ -83,11 +85,7 @@ def check_rpm_grid(rpm) -> np.ndarray:
 def _kept_modes(system):
     """The modes the integration carries: the torsional model's, or the kept modal
     coordinates of a coupled train (:mod:`jaxgear.model.coupled.form`)."""
-    from ..model.coupled.train import CoupledTrain
-
     if isinstance(system, CoupledTrain):
-        from .coupled_modes import coupled_modes
-
         md = coupled_modes(system)
         keep = slice(0, system.modal_count)
         return type("KeptModes", (), {"frequencies_hz": np.asarray(md.frequencies_hz)[keep],

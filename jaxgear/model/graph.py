@@ -37,6 +37,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, _concrete, check_nonnegative
+from .coupled.train import CoupledTrain
 from .drivetrain import Drivetrain
 from .leaves import _as_array, _leaf
 from .linear_form import static_forces
@@ -393,8 +394,6 @@ def as_train(system) -> GearTrain:
     """``system`` as a :class:`GearTrain` (the paper's Drivetrain is converted); a coupled
     train (:class:`jaxgear.model.coupled.CoupledTrain`) is returned as it is: it offers
     the same interface to the analyses of the torsional form (docs/coupled.md, section 8)."""
-    from .coupled.train import CoupledTrain
-
     if isinstance(system, (GearTrain, CoupledTrain)):
         return system
     if isinstance(system, Drivetrain):

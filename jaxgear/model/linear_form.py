@@ -133,13 +133,12 @@ def _rows_for(train, grounded: bool):
 def linear_form(train, grounded: bool) -> LinearForm:
     """The :class:`LinearForm` of ``train``: general model (shafts to ground carry the
     load) when ``grounded``, else the drive-mode model (balanced load, paper Eqs. 6-7).
-    A coupled train gives its modal form (:func:`jaxgear.model.coupled.form.coupled_form`)."""
-    from .coupled.train import CoupledTrain
-
-    if isinstance(train, CoupledTrain):
-        from .coupled.form import coupled_form
-
-        return coupled_form(train, grounded)
+    A coupled train gives its modal form (its ``modal_form``,
+    :func:`jaxgear.model.coupled.form.coupled_form`), asked of the train so that this
+    module, which the coupled form builds on, does not import it."""
+    modal = getattr(train, "modal_form", None)
+    if modal is not None:
+        return modal(grounded)
     sel = _rows_for(train, grounded)
     r = train.rows(grounded)
     n_r = r.shape[0]

@@ -23,15 +23,19 @@ from __future__ import annotations
 from fractions import Fraction
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..._errors import ParameterError, check_nonnegative
+from ..._errors import ParameterError, _traced, check_nonnegative
 from ..leaves import _leaf
 from ..motor import Motor
+from ..rational import rational_gcd
 from .beam import NODE_DOFS, element_matrices
+from .form import coupled_form
 from .mesh_geometry import line_of_action, mesh_row
 from .parts import Disc, Gear, ShaftLine
+from .statics import static_mesh_forces
 
 N_DOF = len(NODE_DOFS)
 
@@ -234,8 +238,6 @@ class CoupledTrain(eqx.Module):
 
     def fundamental_order(self, ze=None) -> Fraction:
         """w_f / w_motor = GCD of every mesh order and Ze over the rationals (docs/model.md 8)."""
-        from ..rational import rational_gcd
-
         ze = float(np.asarray(self.motor.ze if ze is None else ze))
         orders = [Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor))
                   for m in self.meshes]
@@ -247,8 +249,6 @@ class CoupledTrain(eqx.Module):
 
     def mean_mesh_forces(self, torque=None, grounded=None):
         """Static transverse mesh forces Fbar_j (N) at the mean motor torque."""
-        from .statics import static_mesh_forces
-
         return static_mesh_forces(self, self.motor.torque if torque is None else torque)
 
     def excitation_loads(self):
@@ -287,6 +287,11 @@ class CoupledTrain(eqx.Module):
         m = ms + mb
         k = ks + kb + km
         return m, k, self.alpha * m + self.beta * k + cb, gs + gb
+
+    def modal_form(self, grounded: bool):
+        """The :class:`jaxgear.model.linear_form.LinearForm` the integrator runs: modal
+        coordinates of the structure without its meshes (:func:`jaxgear.model.coupled.form.coupled_form`)."""
+        return coupled_form(self, grounded)
 
     def torque_vector(self, torque):
         """The static load: ``torque`` (N m) about the axis on the motor body, and the
@@ -383,10 +388,6 @@ def _mode_counts(t: CoupledTrain):
     the structure's modes without the meshes below ``modal_cutoff_hz``, and their
     difference (at least one), when the train's numbers are concrete; zeros otherwise (a
     train being traced keeps the counts it was built with, via ``counts``)."""
-    import jax
-
-    from ..._errors import _traced
-
     if any(_traced(x) for x in jax.tree_util.tree_leaves((t.rotors, t.bodies, t.bearings, t.meshes))):
         return 0, 0, 0
     m, k, _, _ = (np.asarray(a) for a in t.matrices())
@@ -403,3 +404,13 @@ def _mode_counts(t: CoupledTrain):
     rigid = int(np.sum(freqs(k) < 1.0))
     structure = int(np.sum(freqs(ks) < t.modal_cutoff_hz))
     return rigid, structure, max(structure - rigid, 1)
+
+
+def torsional_only(system, what: str):
+    """Raise a :class:`ParameterError` naming ``what`` when ``system`` is a coupled train:
+    the analyses that do not run on the coupled model yet refuse it at their entrance
+    rather than returning a wrong answer (docs/coupled.md, Status)."""
+    if isinstance(system, CoupledTrain):
+        raise ParameterError(f"{what} does not run on a coupled train ({system.name}) yet: the coupled"
+                             " model runs coupled_modes, coupled_campbell, coupled_static,"
+                             " coupled_linear_response and sweep_continuation (docs/coupled.md)")
