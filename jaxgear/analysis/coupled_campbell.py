@@ -120,3 +120,25 @@ def coupled_campbell(train: CoupledTrain, rpm_min: float, rpm_max: float, points
                                                  float(o.order * r / 60.0), kinds[j][b], whirl[j][b]))
     crossings.sort(key=lambda c: (c.rpm, c.order))
     return CoupledCampbell(rpm, f, kinds, whirl, orders, tuple(crossings), train.name)
+
+
+def nearest_crossing(train: CoupledTrain, rpm: float, harmonics: int = 3, matrices=None) -> dict:
+    """The excitation order and the coupled mode whose crossing lies nearest to motor speed
+    ``rpm``: over every order o (:func:`coupled_orders`) and every mode f_k at that speed,
+    the pair with the smallest ``|o rpm / 60 - f_k| / f_k``. A response peak at ``rpm`` sits
+    at such a crossing; the pair names it.
+
+    Returns {order, source, label, frequency_hz (o rpm / 60), mode (1 = lowest), mode_hz,
+    kind, whirl, mismatch (relative)}."""
+    md = coupled_modes(train, float(rpm), matrices=matrices)
+    f = np.asarray(md.frequencies_hz)
+    best = None
+    for o in coupled_orders(train, harmonics):
+        fe = o.order * rpm / 60.0
+        k = int(np.argmin(np.abs(f - fe)))
+        mis = abs(fe - f[k]) / f[k]
+        if best is None or mis < best["mismatch"]:
+            best = {"order": o.order, "source": o.source, "label": o.label, "frequency_hz": float(fe),
+                    "mode": k + 1, "mode_hz": float(f[k]), "kind": md.kinds[k], "whirl": md.whirl[k],
+                    "mismatch": float(mis)}
+    return best

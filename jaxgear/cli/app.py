@@ -28,6 +28,7 @@ from ..model.presets import DRIVELINE_FREQUENCY_HZ
 from ..output import WRITING, csv_bytes, figure_bytes, history_columns, write_all
 from ..speeds import parse_speed
 from .campbell import add_campbell_command, cmd_sweep_linear
+from .coupled import coupled_modes_command, coupled_sweep_lines, coupled_sweep_payload, write_coupled
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, _common,
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
                      check_model_name, check_out_dir, excitation_label, is_coupled, join_negative_values, linear_dof, parse_rpm,
@@ -64,7 +65,7 @@ def cmd_config(args) -> int:
     else:
         system = build_system(args)
         if is_coupled(system):
-            return _write_coupled(args, system)
+            return write_coupled(args, system)
         if args.config is None:
             source = {"train": args.train or "A",
                       "torque_nm": 200.0 if args.torque is None else args.torque,
@@ -89,24 +90,13 @@ def cmd_config(args) -> int:
     return 0
 
 
-def _write_coupled(args, system) -> int:
-    """``jaxgear config --config FILE`` on a coupled train: the file form written back."""
-    from ..io.rotor_writer import rotor_to_toml  # lazy: a fast jaxgear --help
-
-    for flag, given in (("--names", args.names), ("--format paper", args.format == "paper")):
-        if given:
-            raise ParameterError(f"{flag} does not apply to a coupled train ({args.config}; docs/coupled.md)")
-    sys.stdout.write(rotor_to_toml(system))
-    return 0
-
-
 def cmd_modes(args) -> int:
     from ..analysis.modes import modes  # lazy: a fast jaxgear --help
 
     check_out_dir(args.out)
     system = build_system(args)
     if is_coupled(system):
-        return _coupled_modes(args, system)
+        return coupled_modes_command(args, system)
     if args.rpm is not None:
         raise ParameterError("--rpm sets the spin of a coupled train's gyroscopic terms; the torsional"
                              " model's modes do not depend on speed (leave --rpm out)")
@@ -127,31 +117,6 @@ def cmd_modes(args) -> int:
         from ..plotting import mode_shapes_figure  # lazy: matplotlib
 
         fig = mode_shapes_figure(m, f"{'general' if dof == 3 else 'drive-mode'} model modes, {len(m.bodies)} bodies: {float(np.asarray(system.motor.torque)):g} N m")
-        paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
-                                     "modes.json": json.dumps(d, indent=1).encode()})
-        lines.append("wrote " + ", ".join(paths))
-    _emit(args, d, "\n".join(lines))
-    return 0
-
-
-def _coupled_modes(args, system) -> int:
-    """``jaxgear modes`` on a coupled train: frequencies with their kind and whirl."""
-    from ..analysis.coupled_modes import coupled_modes  # lazy: a fast jaxgear --help
-
-    rpm = 0.0 if args.rpm is None else float(parse_speed(args.rpm))
-    m = coupled_modes(system, rpm)
-    d = m.to_dict()
-    at = f"at {rpm:g} rpm of the motor shaft, gyroscopic split" if rpm else "at rest"
-    lines = [f"Coupled lateral-torsional-axial model of {system.name}, {m.n_dof_text()} {at}:",
-             f"{len(d['frequencies_hz'])} modes above 1 Hz, {d['rigid_modes']} rigid-body motions below;"
-             " kinetic-energy shares (torsional, lateral, axial, tilt)",
-             "  mode  f_n (Hz)    kind        whirl     shares"]
-    for i, (f, k, w, s) in enumerate(zip(d["frequencies_hz"], d["kinds"], d["whirl"], d["energy_shares"])):
-        lines.append(f"  {i + 1:4d}  {f:10.2f}  {k:<10s}  {w or '-':<8s}  [" + ", ".join(f"{v:.3f}" for v in s) + "]")
-    if args.out:
-        from ..plotting import coupled_mode_shapes_figure  # lazy: matplotlib
-
-        fig = coupled_mode_shapes_figure(m, system, title=f"{system.name}: modes {at}")
         paths = write_all(args.out, {"mode_shapes.png": figure_bytes(fig),
                                      "modes.json": json.dumps(d, indent=1).encode()})
         lines.append("wrote " + ", ".join(paths))
@@ -236,17 +201,7 @@ def cmd_sweep(args) -> int:
     payload["windows"] = windows.note
     coupled = is_coupled(system)
     if coupled:                       # the rows after the meshes are modes and bearing forces
-        rows = system.bearing_rows()
-        payload["shafts"] = []
-        payload["bearings"] = [b.name for b in system.bearings]
-        payload["modal_coordinates"] = system.modal_count
-        for lab, br in res.branches.items():
-            del payload[lab]["shaft_torque_rms_nm"]
-            f = br.rms[:, rows].reshape(br.rpm.size, -1, 3)
-            fm = br.mean[:, rows].reshape(br.rpm.size, -1, 3)
-            payload[lab]["bearing_force_rms_n"] = {b: f[:, i, :].T.tolist() for i, b in enumerate(payload["bearings"])}
-            payload[lab]["bearing_force_mean_n"] = {b: fm[:, i, :].T.tolist()
-                                                    for i, b in enumerate(payload["bearings"])}
+        coupled_sweep_payload(system, res, payload)
     what = f"{model.name} model, {backlash_label(model)}, {train_label(args, system)}"
     lines = [f"{what}, {excitation_label(args)}:",
              f"  sweep over {rpm[0]:g}-{rpm[-1]:g} rpm ({rpm.size} speeds),"
@@ -266,13 +221,7 @@ def cmd_sweep(args) -> int:
         for lo, hi in coexistence(res, 0):
             lines.append(f"  up and down differ (two stable motions) in {lo:g}-{hi:g} rpm")
     if coupled:
-        lines.append(f"  coupled model: {system.modal_count} modal coordinates (structure modes below"
-                     f" {system.modal_cutoff_hz:g} Hz); bearing force rms peaks (radial, N):")
-        for lab in res.branches:
-            for b, (fx, fy, _) in payload[lab]["bearing_force_rms_n"].items():
-                radial = np.hypot(fx, fy)
-                i = int(np.argmax(radial))
-                lines.append(f"    {lab:4s} {b:>12s}: {radial[i]:9.4g} N at {rpm[i]:g} rpm")
+        lines += coupled_sweep_lines(system, payload)
     if args.out and coupled:
         from ..plotting import bearing_sweep_figure  # lazy: matplotlib
 

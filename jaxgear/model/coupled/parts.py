@@ -290,3 +290,14 @@ class GearMesh(eqx.Module):
     @property
     def kbar(self):
         return self.excitation.kbar
+
+    def force_components(self, driver_radius, driven_radius):
+        """Per newton of transverse mesh force F (along the transverse line of action):
+        the tangential part cos(alpha_t), the radial (separating) part sin(alpha_t), the
+        axial thrust tan(beta_b) (N/N) and the thrust's tilting moments about the driver's
+        and the driven gear's centres, tan(beta_b) r_b (N m/N)
+        (:mod:`jaxgear.model.coupled.mesh_geometry`)."""
+        t = jnp.tan(self.helix_angle)
+        return {"tangential": jnp.cos(self.pressure_angle), "radial": jnp.sin(self.pressure_angle),
+                "axial": t, "tilting_moment_driver": t * driver_radius,
+                "tilting_moment_driven": t * driven_radius}
