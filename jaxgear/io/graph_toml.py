@@ -152,8 +152,9 @@ def _tooth_values(t, tp: str):
     return tuple(out)
 
 
-def _named_entries(d: dict, kind: str):
-    """(table, where, prefix) for each entry of the array of tables ``[[kind]]``."""
+def _named_entries(d: dict, kind: str, schema=None, required=None):
+    """(table, where, prefix) for each entry of the array of tables ``[[kind]]``, each
+    checked against ``schema``/``required`` (default: the graph form's for ``kind``)."""
     items = d.get(kind, [])
     if not isinstance(items, list):
         raise ParameterError(f"{kind} = {items!r}: must be an array of tables: write [[{kind}]] for each"
@@ -167,7 +168,7 @@ def _named_entries(d: dict, kind: str):
             raise ParameterError(f"missing key {kind}.name in [[{kind}]] entry {i}")
         name = _value(tbl, "name", "str", f"{kind}[{i}]")
         where, prefix = f"[[{kind}]] {name!r}", f"{kind}.{name}"
-        _check_table(tbl, kind, where, prefix)
+        _check_table(tbl, kind, where, prefix, schema, required)
         out.append((tbl, where, prefix))
     return out
 

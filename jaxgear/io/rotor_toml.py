@@ -22,7 +22,7 @@ from ..model.coupled.parts import BEARING_TERMS
 from ..model.coupled.train import DEFAULT_CUTOFF_HZ
 from ..model.params import Motor
 from .graph_schema import EXCITATION_KEYS
-from .graph_toml import _check_table, _excitation, _value
+from .graph_toml import _check_table, _excitation, _named_entries, _value
 from .paper_toml import check_source
 
 _BODY = {"name": ("str", "", "unique name"), "rotor": ("str", "", "the shaft it sits on"),
@@ -87,44 +87,31 @@ def is_rotor_dict(d: dict) -> bool:
     return isinstance(d, dict) and "rotor" in d
 
 
-def _get(tbl, key, kind, prefix, default=None):
-    if kind == "names":
-        v = tbl.get(key, default)
-        if isinstance(v, str):
-            return v
-        if isinstance(v, list) and v and all(isinstance(x, str) for x in v):
-            return tuple(v)
-        raise ParameterError(f"{prefix}.{key} = {v!r}: must be a material name or a list of names")
-    if kind == "matrix":
-        if key not in tbl:
-            return default
-        v = tbl[key]
-        a = np.asarray(v, dtype=float) if isinstance(v, list) else None
-        if a is None or a.shape != (6, 6):
-            raise ParameterError(f"{prefix}.{key}: must be 6 rows of 6 numbers over (x, y, z, tx, ty, phi)")
-        return a
-    return _value(tbl, key, kind, prefix) if default is _REQ else _value(tbl, key, kind, prefix, default)
+def _names(tbl, key, prefix):
+    """A material name, or a list of them."""
+    v = tbl.get(key)
+    if isinstance(v, str):
+        return v
+    if isinstance(v, list) and v and all(isinstance(x, str) for x in v):
+        return tuple(v)
+    raise ParameterError(f"{prefix}.{key} = {v!r}: must be a material name or a list of names")
 
 
-_REQ = object()
+def _matrix(tbl, key, prefix):
+    """A 6 x 6 matrix over (x, y, z, tx, ty, phi), or None when absent."""
+    if key not in tbl:
+        return None
+    v = tbl[key]
+    a = np.asarray(v, dtype=float) if isinstance(v, list) else None
+    if a is None or a.shape != (6, 6):
+        raise ParameterError(f"{prefix}.{key}: must be 6 rows of 6 numbers over (x, y, z, tx, ty, phi)")
+    return a
 
 
 def _entries(d, kind):
-    items = d.get(kind, [])
-    if not isinstance(items, list):
-        raise ParameterError(f"[{kind}] must be an array of tables: write [[{kind}]] for each {kind}")
-    out = []
-    for i, tbl in enumerate(items, start=1):
-        if not isinstance(tbl, dict):
-            raise ParameterError(f"[[{kind}]] entry {i} must be a table")
-        if "name" not in tbl:
-            raise ParameterError(f"missing key {kind}.name in [[{kind}]] entry {i}")
-        name = _value(tbl, "name", "str", f"{kind}[{i}]")
-        prefix = f"{kind}.{name}"
-        _check_table(tbl, kind, f"[[{kind}]] {name!r}", prefix, schema=ROTOR_SCHEMA[kind],
-                     required=_REQUIRED[kind])
-        out.append((tbl, prefix))
-    return out
+    """(table, prefix) for each entry of ``[[kind]]``, checked against :data:`ROTOR_SCHEMA`."""
+    return [(tbl, prefix) for tbl, _, prefix in
+            _named_entries(d, kind, schema=ROTOR_SCHEMA[kind], required=_REQUIRED[kind])]
 
 
 def _per_element(v, n_el, prefix, key):
@@ -165,7 +152,7 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
     for tbl, p in _entries(d, "rotor"):
         st = _value(tbl, "stations_m", "arr", p)
         n_el = max(st.size - 1, 1)
-        names = _get(tbl, "material", "names", p)
+        names = _names(tbl, "material", p)
         names = (names,) * n_el if isinstance(names, str) else names
         for m in names:
             if m not in materials:
@@ -202,8 +189,8 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
         terms = {t: _value(tbl, f"k{t}", "num", p) for t in BEARING_TERMS if f"k{t}" in tbl}
         damp = {t: _value(tbl, f"c{t}", "num", p) for t in BEARING_TERMS if f"c{t}" in tbl}
         rotor, node = _value(tbl, "rotor", "str", p), _value(tbl, "node", "int", p)
-        full_k = _get(tbl, "stiffness_matrix", "matrix", p)
-        full_c = _get(tbl, "damping_matrix", "matrix", p)
+        full_k = _matrix(tbl, "stiffness_matrix", p)
+        full_c = _matrix(tbl, "damping_matrix", p)
         if full_k is not None and terms or full_c is not None and damp:
             raise ParameterError(f"{p}: give the terms (kxx, ...) or the full matrix, not both")
         if full_k is None and not terms:
