@@ -218,7 +218,14 @@ def test_the_nonlinear_sweep_command_gives_every_bearings_force_up_and_down(caps
     code = main(["sweep", "--config", str(path), "--ripple", "0.3", "--rpm", "6000:7000:500", "--json"])
     assert code == 0
     d = json.loads(capsys.readouterr().out)
+    beta, alpha = np.deg2rad(26.67379185335806), np.deg2rad(25.0)
     for lab in ("up", "down"):
+        comps = d[lab]["mesh_force_components"]["m1"]
+        f_rms = np.asarray(d[lab]["force_rms_n"][0])
+        np.testing.assert_allclose(comps["axial"]["rms"], f_rms * np.tan(beta), rtol=1e-6)
+        np.testing.assert_allclose(comps["radial"]["mean"], np.asarray(comps["tangential"]["mean"]) * np.tan(alpha),
+                                   rtol=1e-9)
+        assert {p["bearing"] for p in d["bearing_force_peaks"] if p["branch"] == lab} == set(d["bearings"])
         forces = d[lab]["bearing_force_rms_n"]
         assert sorted(forces) == sorted(d["bearings"]) and len(forces) == 6
         for xyz in forces.values():
@@ -232,3 +239,33 @@ def test_the_nonlinear_sweep_command_gives_every_bearings_force_up_and_down(caps
     got = np.stack([np.asarray(d["up"]["bearing_force_rms_n"][b]).T for b in d["bearings"]], axis=1)
     big = want > 0.05 * want.max()
     np.testing.assert_allclose(got[big], want[big], rtol=1e-2)
+
+
+def test_what_does_not_run_on_a_coupled_train_says_so():
+    """The analyses not built for the coupled model refuse it by name at their entrance
+    instead of returning a wrong answer; the torsional modes point to coupled_modes."""
+    t = jg.example_train("two-shaft-rotor")
+    model = jg.make_model("nti")
+    for call, what in ((lambda: jg.modes(t), "coupled_modes"), (lambda: jg.simulate(t, model, 5000.0, 0.01), "simulate"),
+                       (lambda: jg.shooting(t, model), "shooting"),
+                       (lambda: jg.linear_sweep(t, np.array([5000.0])), "coupled_linear_response"),
+                       (lambda: jg.campbell(t, 1000.0, 2000.0), "coupled_campbell")):
+        with pytest.raises(jg.ParameterError, match=what):
+            call()
+
+
+def test_a_peak_is_named_by_the_crossing_behind_it():
+    """nearest_crossing: at the speed where the ripple order (12) times rpm / 60 equals a
+    coupled mode's frequency, the pair found is that order and that mode, to the speed's
+    rounding."""
+    from jaxgear.analysis.coupled_campbell import nearest_crossing
+
+    t = stiffer(1.0, ripple=0.3)
+    f = np.asarray(jg.coupled_modes(t).frequencies_hz)
+    k = int(np.argmin(np.abs(f - 1500.0)))          # a mode near 1.5 kHz
+    rpm = f[k] * 60.0 / 12.0
+    for _ in range(3):                              # the crossing speed: the mode moves with speed (gyroscopic)
+        rpm = float(np.asarray(jg.coupled_modes(t, rpm).frequencies_hz)[k]) * 60.0 / 12.0
+    near = nearest_crossing(t, rpm)
+    assert near["source"] == "ripple" and near["order"] == 12.0
+    assert near["mode"] == k + 1 and near["mismatch"] < 1e-6
