@@ -103,6 +103,7 @@ nav:
       - Ripple design: notebooks/04_ripple_design.ipynb
       - Bifurcations: notebooks/05_bifurcations.ipynb
       - Tolerance study: notebooks/06_tolerance_study.ipynb
+      - Coupled bearings: notebooks/07_coupled_bearings.ipynb
   - Benchmarks: benchmarks.md
   - Architecture: architecture.md
   - API reference:
