@@ -21,13 +21,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, SolverError, _traced, check_positive, check_speed
 from ..model.excitation import rpm_to_rad_s
 from ..model.equations import (GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare,
                                static_equilibrium)
 from ..model.graph import as_train
-from ..model.linear_form import apply_q
+from ..model.linear_form import apply_q, reported_rows, with_spin
 
 #: Largest saved record :func:`simulate` accepts (bytes): samples x saved values x 8.
 MAX_RECORD_BYTES = 2 * 1024**3
@@ -41,8 +40,11 @@ class TimeHistory(eqx.Module):
     Attributes:
         t: times (s), shape (N,).
         q: coordinates: the mesh deflections q_j (m), then the twist of every shaft of
-            the model (rad): (q1, q2[, xi]) for the paper's train; shape (N, C).
-        qd: their rates (m/s, rad/s), shape (N, C).
+            the model (rad): (q1, q2[, xi]) for the paper's train; shape (N, C). A
+            coupled train (:mod:`jaxgear.model.coupled`): the mesh deflections, then each
+            bearing's force on the housing in x, y, z (N; ``names`` ``bearing.NAME.x``
+            ..., :mod:`jaxgear.analysis.coupled_history` reads them).
+        qd: their rates (m/s, rad/s), shape (N, C); a coupled train's: the meshes' only.
         force: mesh forces F_j (N), shape (N, meshes).
         relative: q_j - e_j (m), the argument of the backlash law, shape (N, meshes).
         half_backlash: b_j (m), shape (meshes,).
@@ -102,6 +104,7 @@ def _solve(model, system, w1, y0, t_start, dt, t_end, rtol, atol, max_steps, jum
     arrays, so that runs at other tolerances use the same program (a Python float is a
     static argument of ``filter_jit``: one compilation per value)."""
     train, form = prepare(model, system)
+    form = with_spin(form, w1)               # a coupled train's gyroscopic term at this speed
     s = _scale(form.n)
     ts = jnp.minimum(t_start + dt * jnp.arange(CHUNK_SAMPLES), t_end)
     controller = diffrax.PIDController(rtol=rtol, atol=atol, jump_ts=jump_ts)
@@ -115,10 +118,11 @@ def _solve(model, system, w1, y0, t_start, dt, t_end, rtol, atol, max_steps, jum
     def outputs(t, y):
         exc = excitation(model, train, t, w1)
         ms = mesh_forces(model, form, y, exc)
-        z = coordinates(form, y, exc)
+        z = reported_rows(form, coordinates(form, y, exc), ms.force, exc.torque)   # coupled: left-out modes
         zd = apply_q(form, y[form.n:]).at[:form.n_mesh].add(-eps_rate(model, train, t, w1))
         m = form.n_mesh
-        tau = form.shaft_k * z[m:] + form.shaft_c * zd[m:]
+        ns = form.shaft_k.shape[0]                 # none on a coupled train
+        tau = form.shaft_k * z[m:m + ns] + form.shaft_c * zd[m:m + ns]
         return z, zd, ms.force, ms.relative, tau
 
     z, zd, force, rel, tau = jax.vmap(outputs)(ts, ys)
@@ -152,7 +156,8 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
     """Integrate the model at a constant input speed.
 
     Args:
-        system: the drivetrain.
+        system: the drivetrain, or a coupled train (drive-mode models nti, ntv; its
+            gyroscopic term at ``rpm``; bearing damping refused: docs/coupled.md).
         model: the model (see :func:`jaxgear.make_model`).
         rpm: nominal input-shaft speed Omega1 (rev/min), > 0.
         duration: simulated time (s) after ``t0``, > 0.
@@ -175,7 +180,6 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
             :func:`record_bytes`) above :data:`MAX_RECORD_BYTES` (2 GiB), refused before
             any work with the longest duration that fits.
     """
-    torsional_only(system, "simulate")
     check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
     check_positive("rtol", rtol)
