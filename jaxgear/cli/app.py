@@ -28,7 +28,8 @@ from ..model.presets import DRIVELINE_FREQUENCY_HZ
 from ..output import WRITING, csv_bytes, figure_bytes, history_columns, write_all
 from ..speeds import parse_speed
 from .campbell import add_campbell_command, cmd_sweep_linear
-from .coupled import coupled_modes_command, coupled_sweep_lines, coupled_sweep_payload, write_coupled
+from .coupled import (coupled_modes_command, coupled_simulate_files, coupled_simulate_text, coupled_sweep_lines,
+                      coupled_sweep_payload, write_coupled)
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, _common,
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
                      check_model_name, check_out_dir, excitation_label, is_coupled, join_negative_values, linear_dof, parse_rpm,
@@ -153,7 +154,12 @@ def cmd_simulate(args) -> int:
         row("rms q", "rms_um", ".4f", " um"), row("mean F", "mean_force_n", ".1f", " N"),
         row("max |F|/Fbar", "max_force_ratio", ".3f"), row("separated frac.", "separated_fraction", ".4f"),
         f"  {'motion':16s}= " + ", ".join(m["motion"])])
-    if args.out:
+    if is_coupled(system):
+        text += "\n" + "\n".join(coupled_simulate_text(system, hist, payload))
+    if args.out and is_coupled(system):
+        paths = write_all(args.out, coupled_simulate_files(system, hist, f"{what}, {rpm:g} rpm"))
+        text += "\nwrote " + ", ".join(paths)
+    elif args.out:
         from ..plotting import time_history_figure  # lazy: matplotlib
 
         cols = history_columns(hist, hist.contact_state)
@@ -317,7 +323,8 @@ def _parser() -> argparse.ArgumentParser:
     _model_options(c, default_model="nti")
     c.add_argument("--rpm", required=True, help="input speed Omega1 (rev/min), one speed")
     c.add_argument("--duration", type=float, default=0.3, help="simulated time (s)")
-    c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here")
+    c.add_argument("--out", metavar="DIR", help="write simulate.csv and simulate.png here (a coupled"
+                   " train: simulate.csv with every bearing's force, and bearing_spectrum.png)")
     add_excitation_options(c)
     c.set_defaults(func=cmd_simulate)
 

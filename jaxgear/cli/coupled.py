@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from .._errors import ParameterError
-from ..output import figure_bytes, write_all
+from ..output import csv_bytes, figure_bytes, write_all
 from ..speeds import parse_speed
 from .common import _emit
 
@@ -105,3 +105,46 @@ def coupled_sweep_lines(system, payload: dict) -> list[str]:
                      f" {p['label']} at {p['frequency_hz']:.1f} Hz meets mode {p['mode']} ({p['mode_hz']:.1f} Hz,"
                      f" {p['kind']}{', ' + p['whirl'] if p['whirl'] else ''})")
     return lines
+
+
+def coupled_simulate_text(system, hist, payload: dict) -> list[str]:
+    """What ``jaxgear simulate`` adds on a coupled train: each bearing's mean and rms force
+    over the second half and its largest spectral lines (JSON: ``bearing_force_mean_n``,
+    ``bearing_force_rms_n`` as [x, y, z] per bearing, ``bearing_force_lines``), and the
+    text lines that name them."""
+    from ..analysis.coupled_history import bearing_force_spectrum  # lazy: the analyses load when the command runs
+
+    spec = bearing_force_spectrum(hist, system)
+    d = spec.to_dict()
+    payload.update({k: d[k] for k in ("directions", "bearing_force_mean_n", "bearing_force_rms_n",
+                                      "bearing_force_lines")})
+    payload["bearings"] = list(spec.bearings)
+    lines = [f"  bearing forces on the housing over the second half ({spec.duration_s:.4g} s), N:",
+             f"  {'bearing':>12s}  {'mean x':>9s} {'mean y':>9s} {'mean z':>9s}  {'rms x':>8s} {'rms y':>8s}"
+             f" {'rms z':>8s}  largest line (order, amplitude)"]
+    for i, b in enumerate(spec.bearings):
+        best = max((ln | {"dir": dr} for dr, lns in d["bearing_force_lines"][b].items() for ln in lns),
+                   key=lambda ln: ln["amplitude_n"], default=None)
+        where = (f"{best['dir']} order {best['order']:.2f} ({best['frequency_hz']:.0f} Hz), {best['amplitude_n']:.4g} N"
+                 if best else "-")
+        lines.append(f"  {b:>12s}  " + " ".join(f"{v:9.4g}" for v in spec.mean[i]) + "  "
+                     + " ".join(f"{v:8.4g}" for v in spec.rms[i]) + f"  {where}")
+    return lines
+
+
+def coupled_simulate_files(system, hist, title: str) -> dict:
+    """``simulate.csv`` (t, each mesh's deflection and force, each bearing's force in x, y,
+    z; SI) and ``bearing_spectrum.png`` of a coupled train's run."""
+    from ..analysis.coupled_history import bearing_force_spectrum, bearing_forces  # lazy: the analyses load when the command runs
+    from ..plotting import bearing_spectrum_figure  # lazy: matplotlib
+
+    cols = {"t_s": np.asarray(hist.t)}
+    for j, name in enumerate(system.mesh_names):
+        cols[f"q_{name}_m"] = np.asarray(hist.q)[:, j]
+        cols[f"F_{name}_n"] = np.asarray(hist.force)[:, j]
+    f = bearing_forces(hist, system)
+    for i, b in enumerate(system.bearings):
+        for d, axis in enumerate("xyz"):
+            cols[f"F_{b.name}_{axis}_n"] = f[:, i, d]
+    fig = bearing_spectrum_figure(bearing_force_spectrum(hist, system), title)
+    return {"simulate.csv": csv_bytes(cols), "bearing_spectrum.png": figure_bytes(fig)}

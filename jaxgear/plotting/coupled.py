@@ -173,3 +173,40 @@ def bearing_sweep_figure(result, train, title: str = ""):
         ax.set_xlabel("motor speed (rpm)")
     fig.suptitle(title or "dynamic bearing forces, nonlinear sweep (coupled model)", fontsize=10)
     return fig
+
+
+def bearing_spectrum_figure(spectrum, title: str = "", max_order: float | None = None):
+    """The bearing-force spectra of one steady run of a coupled train: one panel per
+    bearing, the amplitude of x, y and z (N, log scale) over the order per motor
+    revolution (``f 60 / rpm``, so the ripple order and the mesh orders sit at their
+    numbers), up to ``max_order`` (default: the spectrum's end or 100).
+
+    Args:
+        spectrum: :class:`jaxgear.analysis.coupled_history.BearingSpectrum`.
+    """
+    orders = np.asarray(spectrum.orders)
+    amp = np.asarray(spectrum.amplitude)
+    top_order = min(float(orders[-1]), 100.0) if max_order is None else float(max_order)
+    keep = (orders > 0) & (orders <= top_order)
+    n = len(spectrum.bearings)
+    ncols = min(n, 3)
+    nrows = int(np.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.0 * nrows), squeeze=False,
+                             constrained_layout=True, sharex=True)
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_visible(False)
+            continue
+        top = max(float(np.max(amp[keep, i, :])), 1e-9)
+        for d, (axis, colour) in enumerate(zip("xyz", ("C0", "C3", "0.4"))):
+            if np.max(amp[keep, i, d]) > 1e-6 * top:
+                ax.semilogy(orders[keep], np.maximum(amp[keep, i, d], top * 1e-6), color=colour, lw=0.9,
+                            label=f"{axis} (rms {spectrum.rms[i, d]:.3g} N)")
+        ax.set_ylim(top * 1e-4, top * 2.0)
+        ax.set_title(f"bearing {spectrum.bearings[i]}", fontsize=9)
+        ax.set_ylabel("amplitude (N)")
+        ax.legend(fontsize=6, loc="upper right")
+    for ax in axes[-1]:
+        ax.set_xlabel("order (per motor revolution)")
+    fig.suptitle(title or f"bearing-force spectra at {spectrum.rpm:g} rpm (coupled model)", fontsize=10)
+    return fig
