@@ -95,6 +95,8 @@ _EXPORTS = {
     "coupled_campbell": ".analysis.coupled_campbell:coupled_campbell",
     "CoupledResponse": ".analysis.coupled_response:CoupledResponse",
     "coupled_linear_response": ".analysis.coupled_response:coupled_linear_response",
+    "BearingSpectrum": ".analysis.coupled_history:BearingSpectrum",
+    "bearing_force_spectrum": ".analysis.coupled_history:bearing_force_spectrum",
     "set_coupled": ".model.coupled.paths:set_coupled",
     "get_coupled": ".model.coupled.paths:get_coupled",
     "coupled_names": ".model.coupled.paths:coupled_names",

@@ -54,6 +54,8 @@ from .analysis.coupled_campbell import CoupledCampbell as CoupledCampbell
 from .analysis.coupled_campbell import coupled_campbell as coupled_campbell
 from .analysis.coupled_response import CoupledResponse as CoupledResponse
 from .analysis.coupled_response import coupled_linear_response as coupled_linear_response
+from .analysis.coupled_history import BearingSpectrum as BearingSpectrum
+from .analysis.coupled_history import bearing_force_spectrum as bearing_force_spectrum
 from .model.coupled.paths import set_coupled as set_coupled
 from .model.coupled.paths import get_coupled as get_coupled
 from .model.coupled.paths import coupled_names as coupled_names
@@ -168,6 +170,7 @@ __all__ = [
     'AbstractStiffness',
     'BandObjective',
     'Bearing',
+    'BearingSpectrum',
     'Bifurcation',
     'Body',
     'Branch',
@@ -226,6 +229,7 @@ __all__ = [
     'as_train',
     'band_speeds',
     'base_radius',
+    'bearing_force_spectrum',
     'calibrate_stiffness_scale',
     'calibrated_pair',
     'campbell',
