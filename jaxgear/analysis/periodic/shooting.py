@@ -39,11 +39,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ...model.coupled.train import torsional_only
+from ...model.coupled.train import CoupledTrain
 from ..._errors import ParameterError, check_speed
-from ...model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, prepare
+from ...model.equations import ExactBacklash, GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare
 from ...model.graph import as_train
-from ...model.linear_form import apply_q
+from ...model.linear_form import apply_q, reported_rows, with_spin
 from ..sweep import BLOCKS_PER_REV, choose_windows, rk4_steps
 from .problem import AbstractPeriodicProblem, as_arrays, check_parameter, check_value, period_revolutions
 
@@ -84,6 +84,7 @@ class Shooting(AbstractPeriodicProblem):
         """Phi_i(y): RK4 over segment i (start time i period / M); (step-end states, step-end excitations)."""
         model = self.model
         train, form = prepare(model, system)
+        form = with_spin(form, w1)               # a coupled train's gyroscopic term at this speed
         per = self.steps // self.segments
         h = period / self.steps
         if self.located:
@@ -188,9 +189,16 @@ class Shooting(AbstractPeriodicProblem):
         ys = self._states(u)
         idx = jnp.arange(self.segments, dtype=float)
 
+        def rows(yy, e):
+            # a coupled form's bearing rows with their left-out modes' part (reported_rows)
+            z = coordinates(form, yy, e)
+            if form.feed_force is None:          # a torsional form: nothing to add
+                return z
+            return reported_rows(form, z, mesh_forces(self.model, form, yy, e).force, e.torque)
+
         def one(i, y):
             ys_i, ends = self._segment(system, w1, period, i, y)
-            return jax.vmap(lambda yy, e: coordinates(form, yy, e))(ys_i, ends)
+            return jax.vmap(rows)(ys_i, ends)
 
         z = jax.vmap(one)(idx, ys)
         return z.reshape(-1, z.shape[-1])
@@ -364,7 +372,11 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
     """The multiple-shooting problem of ``system`` under ``model``.
 
     Args:
-        system: a :class:`GearTrain` or the paper's Drivetrain (SI units).
+        system: a :class:`GearTrain` or the paper's Drivetrain (SI units), or a coupled
+            train (:mod:`jaxgear.model.coupled`: drive-mode models, its modal form with
+            the gyroscopic term at each speed; ``rpm_min`` required, since its stiffest
+            kept mode sets the step; the reported rows after the meshes are the bearing
+            forces, N).
         model: :func:`jaxgear.make_model` (NTI, NTV or 3-DOF; exact or smooth backlash).
         parameter: the continuation parameter: "rpm" (input speed, rev/min) or a design
             parameter name (:func:`jaxgear.analysis.design.set_param`).
@@ -381,7 +393,10 @@ def shooting(system, model: GearTrainModel, *, parameter: str = "rpm", rpm=None,
             the speed; continuing in speed, give the low end of the range (``jaxgear
             orbits`` does), else the steps are not raised.
     """
-    torsional_only(system, "shooting")
+    if isinstance(system, CoupledTrain) and rpm_min is None and steps is None and parameter == "rpm":
+        raise ParameterError(f"{system.name}: a coupled train's stiffest kept mode sets the RK4 step;"
+                             " give rpm_min, the lowest speed the orbits will be solved at (the steps"
+                             " are raised for it as the sweeps raise theirs)")
     parameter = check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != "rpm" and rpm is None:

@@ -236,12 +236,17 @@ class CoupledTrain(eqx.Module):
     def _ratio(self, rotor) -> Fraction:
         return Fraction(self.speed_ratio(rotor)).limit_denominator(10 ** 6)
 
+    @property
+    def exact_mesh_orders(self) -> tuple:
+        """Each mesh's tooth order per motor revolution as an exact fraction (``Z_driver
+        |ratio|``), as a torsional train's ``structure.orders``."""
+        return tuple(Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor))
+                     for m in self.meshes)
+
     def fundamental_order(self, ze=None) -> Fraction:
         """w_f / w_motor = GCD of every mesh order and Ze over the rationals (docs/model.md 8)."""
         ze = float(np.asarray(self.motor.ze if ze is None else ze))
-        orders = [Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor))
-                  for m in self.meshes]
-        return rational_gcd(orders + [Fraction(ze).limit_denominator(1000)])
+        return rational_gcd(list(self.exact_mesh_orders) + [Fraction(ze).limit_denominator(1000)])
 
     def has_ground_shaft(self) -> bool:
         """False: a coupled train's load is the balanced torque on its [load] body."""
