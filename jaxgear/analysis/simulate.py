@@ -157,7 +157,7 @@ def simulate(system, model: GearTrainModel, rpm: float, duration: float, *,
 
     Args:
         system: the drivetrain, or a coupled train (drive-mode models nti, ntv; its
-            gyroscopic term at ``rpm``; bearing damping refused: docs/coupled.md).
+            gyroscopic term at ``rpm``; docs/coupled.md).
         model: the model (see :func:`jaxgear.make_model`).
         rpm: nominal input-shaft speed Omega1 (rev/min), > 0.
         duration: simulated time (s) after ``t0``, > 0.

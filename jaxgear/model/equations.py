@@ -393,6 +393,8 @@ def dynamics(model: GearTrainModel, form, y, exc: Excitation, side=None):
         acc = acc - form.modal_k * x - form.modal_c * v
     if form.gyro is not None:                  # a coupled train's spinning shafts
         acc = acc - form.spin * (form.gyro @ v)
+    if form.damping is not None:               # a coupled train's bearing dampers
+        acc = acc - form.damping @ v
     return jnp.concatenate([v, acc])
 
 
@@ -412,7 +414,7 @@ def vector_field(t, y, args):
 def coordinates(form: LinearForm, y, exc: Excitation):
     """Reported coordinates: mesh deflections q_j (m) then shaft twists (rad) (a coupled
     train: then its bearing forces, N, :func:`jaxgear.model.linear_form.reported`)."""
-    z = reported(form, y[..., :form.n])
+    z = reported(form, y[..., :form.n], y[..., form.n:])
     return z.at[..., :form.n_mesh].add(-exc.eps)
 
 

@@ -65,6 +65,10 @@ class LinearForm(eqx.Module):
             (``- modal_k x - modal_c x'``), where rows would cost a dense product.
         out_rows: None, or rows reported after ``Q x`` that carry no force (a coupled
             train's bearing forces, N per unit x), shape (r, n).
+        damping: None, or a dense damping matrix on the coordinates (1/s), applied as
+            ``- damping x'`` (a coupled train's bearing dampers, ``Phi^T C_b Phi``).
+        out_rate_rows: None, or the reported rows' part per unit x' (a coupled train's
+            bearing damper forces, N s per unit x), shape (r, n).
     """
 
     n: int = eqx.field(static=True)
@@ -89,15 +93,22 @@ class LinearForm(eqx.Module):
     modal_k: jnp.ndarray | None = None
     modal_c: jnp.ndarray | None = None
     out_rows: jnp.ndarray | None = None
+    damping: jnp.ndarray | None = None
+    out_rate_rows: jnp.ndarray | None = None
 
 
-def reported(form: LinearForm, x):
-    """The reported rows of coordinates ``x`` (..., n): ``Q x``, then a coupled train's
-    :attr:`LinearForm.out_rows` (before :func:`reported_rows` adds their feedthrough)."""
+def reported(form: LinearForm, x, v=None):
+    """The reported rows of coordinates ``x`` (..., n) with rates ``v`` (default none):
+    ``Q x``, then a coupled train's :attr:`LinearForm.out_rows` ``x`` (plus
+    ``out_rate_rows v``, its bearing dampers), before :func:`reported_rows` adds their
+    feedthrough."""
     z = apply_q(form, x)
     if form.out_rows is None:
         return z
-    return jnp.concatenate([z, jnp.sum(form.out_rows * x[..., None, :], axis=-1)], axis=-1)
+    out = jnp.sum(form.out_rows * x[..., None, :], axis=-1)
+    if form.out_rate_rows is not None and v is not None:
+        out = out + jnp.sum(form.out_rate_rows * v[..., None, :], axis=-1)
+    return jnp.concatenate([z, out], axis=-1)
 
 
 def reported_rows(form: LinearForm, z, force, torque):

@@ -30,9 +30,12 @@ after the meshes are
 ``b_m = Phi^T e_m``, ``b_l T_load = -Phi^T e_l T``, and
 the gyroscopic term ``- w1 Phi^T G Phi x'`` at the motor speed w1 of each step
 (:attr:`LinearForm.gyro`, set per speed by the integrator).
-With every mesh in contact at kbar this is ``M u'' + C u' + K u = f`` (``C = alpha M +
-beta K``) restricted to the kept modes. Bearing damping is not carried into this form
-and is refused. The structure's modes above the cutoff are left out (their response is
+The bearings' dampers act through ``- Phi^T C_b Phi x'`` (:attr:`LinearForm.damping`,
+dense: they couple the modes) and add ``C_b Phi x'`` to the bearing rows
+(:attr:`LinearForm.out_rate_rows`); the left-out modes' quasi-static part is that of
+their springs only (its rate through the dampers is neglected). With every mesh in contact at kbar
+this is ``M u'' + C u' + K u = f`` (``C = alpha M + beta K + C_b``) restricted to the kept
+modes. The structure's modes above the cutoff are left out (their response is
 taken as zero); :func:`jaxgear.analysis.windows.choose_windows` raises the RK4 steps per
 revolution until the highest frequency of the reduced model is stable at the lowest
 speed of a sweep.
@@ -92,19 +95,17 @@ def coupled_form(train, grounded: bool) -> LinearForm:
     if grounded:
         raise ParameterError(f"{train.name}: the coupled model runs the drive-mode models (nti, ntv):"
                              " its load is the balanced torque on the [load] body")
-    if any(np.any(np.asarray(b.damping) != 0) for b in train.bearings if not _traced(b.damping)):
-        raise ParameterError(f"{train.name}: bearing damping is not carried into the coupled model's"
-                             " time integration yet; give the bearings no damping (c...) and use"
-                             " [damping] alpha, beta")
+    damped = any(_traced(b.damping) or np.any(np.asarray(b.damping) != 0) for b in train.bearings)
     w2, phi, res = modal_basis(train, residual=True)
     vfull = train.mesh_rows()
     v = vfull @ phi                                        # (m, n)
     n = phi.shape[1]
     m_count = v.shape[0]
-    out, sense = [], []
+    out, out_rate, sense = [], [], []
     for b in train.bearings:
         o = train.node_offset(b.rotor, b.node)
         out.append(b.stiffness[:3, :] @ phi[o:o + 6, :])
+        out_rate.append(b.damping[:3, :] @ phi[o:o + 6, :])
         sense.append(jnp.zeros((3, train.n_dof)).at[:, o:o + 6].set(b.stiffness[:3, :]))
     # the bearing rows' quasi-static part from the left-out modes (mode acceleration):
     # K_b R f with f = -V^T F + e_m Te + e_l T (the loads on the structure)
@@ -122,7 +123,9 @@ def coupled_form(train, grounded: bool) -> LinearForm:
                       half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
                       gyro=phi.T @ g @ phi, feed_force=feed_force, feed_torque=feed_torque,
                       feed_const=feed_const, modal_k=w2, modal_c=train.beta * w2,
-                      out_rows=jnp.concatenate(out, axis=0))
+                      out_rows=jnp.concatenate(out, axis=0),
+                      damping=phi.T @ train.bearing_matrices()[1] @ phi if damped else None,
+                      out_rate_rows=jnp.concatenate(out_rate, axis=0) if damped else None)
 
 
 def _unit_loads(train):
