@@ -120,3 +120,34 @@ def test_simulate_command_gives_the_bearing_forces(capsys, tmp_path, run):
     header = (tmp_path / "simulate.csv").read_text().splitlines()[0].split(",")
     assert "F_output_a_y_n" in header and "q_m1_m" in header
     assert (tmp_path / "bearing_spectrum.png").stat().st_size > 10_000
+
+
+#: Radial damping of every bearing in the damped case (N s/m): a few % of critical on the
+#: shafts' lateral modes, enough to move the bearing forces by more than the cutoff's error.
+BEARING_DAMPING = 3.0e3
+
+
+def test_bearing_dampers_in_the_run_are_the_linear_responses(train, run):
+    """With every bearing damped radially (cxx = cyy), the run's ripple line of every
+    bearing against the linear response of the damped train ((K_b + i w C_b) U, the dampers
+    in the dynamic stiffness): within 0.5 %; and the dampers move the forces by more than
+    that (the check could fail)."""
+    damped = train
+    for b in train.bearings:
+        for term in ("cxx", "cyy"):
+            damped = jg.set_coupled(damped, f"bearing.{b.name}.{term}", BEARING_DAMPING)
+    hist = jg.simulate(damped, jg.make_model("nti"), RPM, DURATION)
+    spec = bearing_force_spectrum(hist, damped)
+    lin = coupled_linear_response(damped, np.array([RPM]))
+    h = [k for k, s in enumerate(lin.sources) if s == "ripple"][0]
+    ref = np.abs(np.asarray(lin.bearing))[0, h, :, :3]
+    _, undamped = run
+    moved = 0.0
+    for i, b in enumerate(spec.bearings):
+        for d, axis in enumerate("xy"):
+            if ref[i, d] < 0.05 * ref[:, :2].max():
+                continue
+            a = spec.line(12.0, b, axis)[1]
+            assert a == pytest.approx(ref[i, d], rel=5e-3), (b, axis)
+            moved = max(moved, abs(a / undamped.line(12.0, b, axis)[1] - 1))
+    assert moved > 0.02
