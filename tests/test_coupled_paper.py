@@ -215,9 +215,17 @@ def test_the_nonlinear_sweep_command_gives_every_bearings_force_up_and_down(caps
         text = text.replace(f"{key} = {value:.1e}".replace("e+0", "e"), f"{key} = {value * 1e4!r}")
     path = tmp_path / "stiff.toml"
     path.write_text(text)
-    code = main(["sweep", "--config", str(path), "--ripple", "0.3", "--rpm", "6000:7000:500", "--json"])
+    out = tmp_path / "out"
+    code = main(["sweep", "--config", str(path), "--ripple", "0.3", "--rpm", "6000:7000:500", "--json",
+                 "--out", str(out)])
     assert code == 0
     d = json.loads(capsys.readouterr().out)
+    # sweep.csv: the same bearing forces, a column per branch, bearing and direction
+    table = np.genfromtxt(out / "sweep.csv", delimiter=",", names=True)
+    np.testing.assert_allclose(table["rpm"], d["rpm"])
+    np.testing.assert_allclose(table["down_output_a_y_rms_n"], d["down"]["bearing_force_rms_n"]["output_a"][1], rtol=1e-9)
+    np.testing.assert_allclose(table["up_counter_a_z_mean_n"], d["up"]["bearing_force_mean_n"]["counter_a"][2], rtol=1e-9)
+    assert (out / "bearing_forces.png").stat().st_size > 10_000
     beta, alpha = np.deg2rad(26.67379185335806), np.deg2rad(25.0)
     for lab in ("up", "down"):
         comps = d[lab]["mesh_force_components"]["m1"]

@@ -28,8 +28,8 @@ from ..model.presets import DRIVELINE_FREQUENCY_HZ
 from ..output import WRITING, csv_bytes, figure_bytes, history_columns, write_all
 from ..speeds import parse_speed
 from .campbell import add_campbell_command, cmd_sweep_linear
-from .coupled import (coupled_modes_command, coupled_simulate_files, coupled_simulate_text, coupled_sweep_lines,
-                      coupled_sweep_payload, write_coupled)
+from .coupled import (coupled_modes_command, coupled_simulate_files, coupled_simulate_text, coupled_sweep_columns,
+                      coupled_sweep_lines, coupled_sweep_payload, write_coupled)
 from .common import (ALL_FIGURES, EXIT_BAD_INPUT, EXIT_SOLVER, LINEAR_MODEL_HELP, _common,
                      _emit, _model_options, _with_damping, add_model_option, backlash_label, build_system,
                      check_model_name, check_out_dir, excitation_label, is_coupled, join_negative_values, linear_dof, parse_rpm,
@@ -234,6 +234,7 @@ def cmd_sweep(args) -> int:
         fig = bearing_sweep_figure(res, system, f"{system.name}: {model.name}, {backlash_label(model)},"
                                                 f" {excitation_label(args)}")
         paths = write_all(args.out, {"bearing_forces.png": figure_bytes(fig),
+                                     "sweep.csv": csv_bytes(coupled_sweep_columns(system, res)),
                                      "sweep.json": json.dumps(payload, indent=1).encode()})
         lines.append("wrote " + ", ".join(paths))
     elif args.out:

@@ -94,6 +94,24 @@ def coupled_sweep_payload(system, res, payload: dict) -> None:
     payload["bearing_force_peaks"] = peaks
 
 
+def coupled_sweep_columns(system, res) -> dict:
+    """``sweep.csv`` of a coupled sweep: rpm, then per branch (up, down) each mesh's rms
+    deflection (um) and each bearing's mean and rms force in x, y, z (N)."""
+    rows = system.bearing_rows()
+    first = next(iter(res.branches.values()))
+    cols = {"rpm": np.asarray(first.rpm)}
+    for lab, br in res.branches.items():
+        for j, name in enumerate(system.mesh_names):
+            cols[f"{lab}_{name}_rms_um"] = np.asarray(br.rms)[:, j] * 1e6
+        f = np.asarray(br.rms)[:, rows].reshape(br.rpm.size, -1, 3)
+        fm = np.asarray(br.mean)[:, rows].reshape(br.rpm.size, -1, 3)
+        for i, b in enumerate(system.bearings):
+            for d, axis in enumerate("xyz"):
+                cols[f"{lab}_{b.name}_{axis}_mean_n"] = fm[:, i, d]
+                cols[f"{lab}_{b.name}_{axis}_rms_n"] = f[:, i, d]
+    return cols
+
+
 def coupled_sweep_lines(system, payload: dict) -> list[str]:
     """The text lines of a coupled sweep: the modal coordinates and each bearing's peak."""
     lines = []
