@@ -28,10 +28,9 @@ def coupled_mode_shapes_figure(modes, train, count: int = 9, title: str = ""):
     radius = {r.name: max([float(b.base_radius) for b in train.bodies
                            if getattr(b, "base_radius", None) is not None and b.rotor == r.name] or [0.01])
               for r in train.rotors}
-    for i, ax in enumerate(axes.flat):
-        if i >= n:
-            ax.set_visible(False)
-            continue
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    for i, ax in enumerate(axes.flat[:n]):
         v = shapes[:, i].reshape(-1, 6)
         parts, gap, x0 = [], 0.0, 0.0
         for r in train.rotors:
@@ -99,6 +98,32 @@ def coupled_campbell_figure(result, title: str = ""):
     return fig
 
 
+def _bearing_panels(n: int, height: float):
+    """A figure with one panel per bearing (three per row, shared x), the spare panels hidden."""
+    ncols = min(n, 3)
+    nrows = int(np.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, height * nrows), squeeze=False,
+                             constrained_layout=True, sharex=True)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _finish_bearing_panel(ax, name: str, top: float, ylabel: str, loc: str):
+    """A bearing's panel on a log scale four decades under its largest value ``top``."""
+    ax.set_ylim(top * 1e-4, top * 2.0)
+    ax.set_title(f"bearing {name}", fontsize=9)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=6, loc=loc)
+
+
+def _finish_bearing_figure(fig, axes, xlabel: str, title: str):
+    for ax in axes[-1]:
+        ax.set_xlabel(xlabel)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
 def bearing_force_figure(response, title: str = ""):
     """The bearing-force order map over speed: one panel per bearing, the rms of its
     radial force sqrt(rms_x^2 + rms_y^2) and axial rms (thick), and the radial amplitude
@@ -112,14 +137,8 @@ def bearing_force_figure(response, title: str = ""):
     rms = np.asarray(response.bearing_force_rms())                    # (S, B, 3)
     orders = np.asarray(response.orders)
     n = len(response.bearings)
-    ncols = min(n, 3)
-    nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.2 * nrows), squeeze=False,
-                             constrained_layout=True, sharex=True)
-    for i, ax in enumerate(axes.flat):
-        if i >= n:
-            ax.set_visible(False)
-            continue
+    fig, axes = _bearing_panels(n, 3.2)
+    for i, ax in enumerate(axes.flat[:n]):
         radial = np.hypot(rms[:, i, 0], rms[:, i, 1])
         ax.semilogy(rpm, np.maximum(radial, 1e-3), color="k", lw=1.8, label="radial rms")
         if np.any(rms[:, i, 2] > 0):
@@ -129,14 +148,9 @@ def bearing_force_figure(response, title: str = ""):
             if np.max(r) > 1e-3 * max(np.max(radial), 1e-9):
                 ax.semilogy(rpm, np.maximum(r, 1e-3), lw=0.8, label=f"{src}, order {o:.4g}")
         top = max(float(np.max(radial)), float(np.max(rms[:, i, 2])), 1e-9)
-        ax.set_ylim(top * 1e-4, top * 2.0)
-        ax.set_title(f"bearing {response.bearings[i]}", fontsize=9)
-        ax.set_ylabel("force (N)")
-        ax.legend(fontsize=6, loc="lower right")
-    for ax in axes[-1]:
-        ax.set_xlabel("motor speed (rpm)")
-    fig.suptitle(title or "dynamic bearing forces by excitation order (linear, coupled model)", fontsize=10)
-    return fig
+        _finish_bearing_panel(ax, response.bearings[i], top, "force (N)", "lower right")
+    return _finish_bearing_figure(fig, axes, "motor speed (rpm)",
+                                  title or "dynamic bearing forces by excitation order (linear, coupled model)")
 
 
 def bearing_sweep_figure(result, train, title: str = ""):
@@ -151,10 +165,7 @@ def bearing_sweep_figure(result, train, title: str = ""):
     rows = train.bearing_rows()
     names = [b.name for b in train.bearings]
     n = len(names)
-    ncols = min(n, 3)
-    nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.0 * nrows), squeeze=False,
-                             constrained_layout=True, sharex=True)
+    fig, axes = _bearing_panels(n, 3.0)
     for lab, br in result.branches.items():
         f = np.asarray(br.rms)[:, rows].reshape(br.rpm.size, -1, 3)
         style = "-" if lab == "up" else "--"
@@ -162,17 +173,12 @@ def bearing_sweep_figure(result, train, title: str = ""):
             ax.plot(br.rpm, np.hypot(f[:, i, 0], f[:, i, 1]), style, color="k", lw=1.4, label=f"radial, {lab}")
             if np.any(f[:, i, 2] > 0):
                 ax.plot(br.rpm, f[:, i, 2], style, color="C1", lw=1.2, label=f"axial, {lab}")
-    for i, ax in enumerate(axes.flat):
-        if i >= n:
-            ax.set_visible(False)
-            continue
+    for i, ax in enumerate(axes.flat[:n]):
         ax.set_title(f"bearing {names[i]}", fontsize=9)
         ax.set_ylabel("rms force (N)")
         ax.legend(fontsize=6)
-    for ax in axes[-1]:
-        ax.set_xlabel("motor speed (rpm)")
-    fig.suptitle(title or "dynamic bearing forces, nonlinear sweep (coupled model)", fontsize=10)
-    return fig
+    return _finish_bearing_figure(fig, axes, "motor speed (rpm)",
+                                  title or "dynamic bearing forces, nonlinear sweep (coupled model)")
 
 
 def bearing_spectrum_figure(spectrum, title: str = "", max_order: float | None = None):
@@ -189,24 +195,13 @@ def bearing_spectrum_figure(spectrum, title: str = "", max_order: float | None =
     top_order = min(float(orders[-1]), 100.0) if max_order is None else float(max_order)
     keep = (orders > 0) & (orders <= top_order)
     n = len(spectrum.bearings)
-    ncols = min(n, 3)
-    nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.0 * nrows), squeeze=False,
-                             constrained_layout=True, sharex=True)
-    for i, ax in enumerate(axes.flat):
-        if i >= n:
-            ax.set_visible(False)
-            continue
+    fig, axes = _bearing_panels(n, 3.0)
+    for i, ax in enumerate(axes.flat[:n]):
         top = max(float(np.max(amp[keep, i, :])), 1e-9)
         for d, (axis, colour) in enumerate(zip("xyz", ("C0", "C3", "0.4"))):
             if np.max(amp[keep, i, d]) > 1e-6 * top:
                 ax.semilogy(orders[keep], np.maximum(amp[keep, i, d], top * 1e-6), color=colour, lw=0.9,
                             label=f"{axis} (rms {spectrum.rms[i, d]:.3g} N)")
-        ax.set_ylim(top * 1e-4, top * 2.0)
-        ax.set_title(f"bearing {spectrum.bearings[i]}", fontsize=9)
-        ax.set_ylabel("amplitude (N)")
-        ax.legend(fontsize=6, loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("order (per motor revolution)")
-    fig.suptitle(title or f"bearing-force spectra at {spectrum.rpm:g} rpm (coupled model)", fontsize=10)
-    return fig
+        _finish_bearing_panel(ax, spectrum.bearings[i], top, "amplitude (N)", "upper right")
+    return _finish_bearing_figure(fig, axes, "order (per motor revolution)",
+                                  title or f"bearing-force spectra at {spectrum.rpm:g} rpm (coupled model)")
