@@ -1,0 +1,123 @@
+"""Derivatives of a bearing-force objective of a coupled train with respect to its named
+parameters (bearing stiffnesses and dampers, shaft diameters and element lengths,
+materials, gears, meshes: :func:`jaxgear.model.coupled.paths.coupled_names`).
+
+The objective is the linear response's (:func:`jaxgear.analysis.coupled_response.coupled_linear_response`:
+every mesh in contact at kbar, every structure DOF, one complex solve per harmonic):
+
+    J = mean over the speeds of  sum over the bearings B of (Fx_ms + Fy_ms)      (N^2)
+
+the band mean of the radial mean-square force (about the mean, all harmonics; those at
+one order added as complex first) of one bearing or of every bearing. It is smooth where
+the rms is not (its square root has no derivative where a force vanishes). The gradient
+is exact, by reverse-mode automatic differentiation through the assembly of the shafts,
+the 3D mesh geometry and the complex solves; :func:`coupled_finite_differences` gives
+central differences to check it (measured on paper-on-bearings, output_a over 8500-11000
+rpm: 7e-8 to 1.5e-6 relative for a bearing stiffness, a shaft diameter, an element length
+and a gear mass; ``tests/test_coupled_sensitivity.py`` holds them to 1e-5).
+
+The nonlinear objectives of :mod:`jaxgear.analysis.sensitivity` do not run on a coupled
+train yet (docs/coupled.md, Status). Numerics only; SI units.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._errors import ParameterError, check_speed
+from ..model.coupled.paths import coupled_names, get_coupled, set_coupled
+from ..model.coupled.train import CoupledTrain
+from .coupled_response import coupled_linear_response
+
+#: Relative step of the central differences (h = REL_STEP |p|).
+REL_STEP = 1e-4
+
+def coupled_unit(name: str) -> str:
+    """The SI unit of a coupled parameter name (:mod:`jaxgear.model.coupled.paths`; "-" for
+    the ripple ratio, the ripple order and a stiffness harmonic's ratio)."""
+    parts = name.split(".")
+    table, field = parts[0], (parts[2] if len(parts) > 2 else "")
+    if table == "bearing":
+        rot = field[1:] in ("tilt", "torsion")
+        return {"k": "N m/rad" if rot else "N/m", "c": "N m s/rad" if rot else "N s/m"}.get(field[:1], "N/m")
+    if table == "rotor":
+        return "m"
+    if table == "material":
+        return "kg/m^3" if field == "density" else "Pa"
+    if table == "mesh":
+        return {"kbar": "N/m", "load": "N", "kappa": "-", "phi": "rad", "psi": "rad", "theta": "rad"}.get(field, "m")
+    if table in ("gear", "disc"):
+        return "kg" if field == "mass" else "kg m^2"
+    return {"torque": "N m", "motor.torque": "N m", "damping.alpha": "1/s", "damping.beta": "s"}.get(name, "-")
+
+
+def bearing_force_objective(train: CoupledTrain, rpm, bearing: str | None = None):
+    """The objective J(train) of the module docstring over the speeds ``rpm`` (rev/min),
+    for ``bearing`` (a name) or every bearing (None); returns a function of a train."""
+    if not isinstance(train, CoupledTrain):
+        raise ParameterError("the bearing-force objective is of a coupled train (shafts on bearings)")
+    rpm = np.atleast_1d(np.asarray(rpm, float))
+    if rpm.size == 0:
+        raise ParameterError("rpm: the objective needs at least one speed")
+    for r in rpm:
+        check_speed("rpm", float(r))
+    names = [b.name for b in train.bearings]
+    if bearing is not None and bearing not in names:
+        raise ParameterError(f"--bearing {bearing!r}: not a bearing of {train.name} ({', '.join(names)})")
+    pick = slice(None) if bearing is None else slice(names.index(bearing), names.index(bearing) + 1)
+
+    def objective(t):
+        p = coupled_linear_response(t, rpm).bearing_force_power()           # (S, B, 3) N^2
+        return jnp.mean(jnp.sum(p[:, pick, 0] + p[:, pick, 1], axis=1))
+
+    return objective
+
+
+def _check(train, names):
+    known = set(coupled_names(train))
+    for n in names:
+        if n not in known:
+            get_coupled(train, n)             # raises with the name and a did-you-mean
+    return [float(np.asarray(get_coupled(train, n))) for n in names]
+
+
+def _apply(train, names, values):
+    for n, v in zip(names, values):
+        train = set_coupled(train, n, v)
+    return train
+
+
+def coupled_value_and_gradient(objective, train: CoupledTrain, names) -> tuple[float, dict]:
+    """(J, {name: dJ/dp}) at ``train``, reverse mode; raises where J or a derivative is not
+    finite."""
+    names = list(names)
+    p0 = _check(train, names)
+    value, grad = jax.value_and_grad(lambda p: objective(_apply(train, names, p)))(
+        [jnp.asarray(v, float) for v in p0])
+    value, grad = float(value), {n: float(g) for n, g in zip(names, grad)}
+    bad = [n for n, g in grad.items() if not np.isfinite(g)]
+    if not np.isfinite(value) or bad:
+        raise ParameterError(f"the objective ({value}) or its derivative in {', '.join(bad) or '-'} is not finite")
+    return value, grad
+
+
+def coupled_finite_differences(objective, train: CoupledTrain, names, rel_step: float = REL_STEP) -> dict:
+    """Central differences ``(J(p + h) - J(p - h)) / 2h`` per name, ``h = rel_step |p|``
+    (p = 0 is refused: a relative step cannot be taken there)."""
+    names = list(names)
+    out = {}
+    for n, v in zip(names, _check(train, names)):
+        if v == 0.0:
+            raise ParameterError(f"{n} = 0: a relative step cannot be taken; check it at a nonzero value")
+        h = rel_step * abs(v)
+        up = float(objective(set_coupled(train, n, v + h)))
+        down = float(objective(set_coupled(train, n, v - h)))
+        out[n] = (up - down) / (2.0 * h)
+    return out
+
+
+def coupled_values(train: CoupledTrain, names) -> dict:
+    """{name: value} (SI) of the named parameters."""
+    return dict(zip(names, _check(train, list(names))))
