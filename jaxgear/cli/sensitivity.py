@@ -39,7 +39,9 @@ from .contact_options import modifications_from_args, solver_from_args
 FD_NEGLIGIBLE = 1e-6
 
 OBJECTIVE_HELP = ("rms (one speed: --at, or a single --rpm), band-rms (mean over the speeds),"
-                  " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j)")
+                  " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j);"
+                  " a coupled train (--config with [[rotor]]): bearing-force (the linear response's"
+                  " band-mean radial mean-square force at --bearing, N^2)")
 
 
 def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
@@ -63,6 +65,9 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
                         " alpha, beta, k1, k2, kt (3dof), crown (default I1,I23,I4,ze,ripple);"
                         " with --excitation ltca also profile_crown1/2, lead_crown1/2,"
                         " tip_relief1/2 (m) in place of k1, k2, crown")
+    c.add_argument("--bearing", default=None,
+                   help="coupled trains, --objective bearing-force: the bearing whose band-mean radial"
+                        " mean-square force (N^2) is J (default: every bearing's, summed)")
     c.add_argument("--coordinate", type=int, default=1,
                    help="q_j of the rms objectives, or mesh j of force-peak (1 or 2; 3 = xi in 3dof)")
     c.add_argument("--branch", choices=["up", "down", "both", "equilibrium"], default="up",
@@ -90,14 +95,16 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
     return c
 
 
-def _build(args):
+def _build(args, system):
     from ..analysis.design import check_names, get_params  # lazy: a fast jaxgear --help
     from ..model.equations import make_model  # lazy: a fast jaxgear --help
     from ..analysis.sensitivity import (  # lazy: a fast jaxgear --help
         GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective)
 
     rpm = cli.parse_rpm(args.rpm)
-    system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    if args.bearing is not None:
+        raise ParameterError(f"--bearing {args.bearing}: names a bearing of a coupled train (a --config"
+                             " file with [[rotor]] and [[bearing]] tables); this train is torsional")
     design = None
     if getattr(args, "excitation", "tables") != "tables":
         from ..analysis.design import ContactDesign, GraphContactDesign  # lazy: a fast jaxgear --help
@@ -165,7 +172,11 @@ def run_sensitivity(args) -> dict:
     from ..analysis.sensitivity import (  # lazy: a fast jaxgear --help
         elasticities, exact_is_smooth, finite_differences, value_and_gradient)
 
-    system, model, objective, names, rpm, design = _build(args)
+    cli.parse_rpm(args.rpm)                # a bad --rpm is refused before any work
+    system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    if cli.is_coupled(system):
+        return _coupled_sensitivity(args, system)
+    system, model, objective, names, rpm, design = _build(args, system)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
     _status(f"differentiating ({mode} mode, {objective.starts.size} runs, {len(names)} parameters) ...")
     value, grad = value_and_gradient(objective, system, names, mode=mode, design=design)
@@ -193,6 +204,47 @@ def run_sensitivity(args) -> dict:
         fd = finite_differences(objective, system, names, design=design)
         payload["finite_difference"] = fd
         payload.update(fd_comparison(value, grad, fd, payload["values"]))
+    return payload
+
+
+def _coupled_sensitivity(args, system) -> dict:
+    """``jaxgear sensitivity`` on a coupled train: the payload of the torsional command
+    (objective, gradient, elasticities, units, values, ``--check-fd``) for the linear
+    response's bearing-force objective (:mod:`jaxgear.analysis.coupled_sensitivity`)."""
+    from ..analysis.coupled_sensitivity import (  # lazy: the analyses load when the command runs
+        bearing_force_objective, coupled_finite_differences, coupled_unit, coupled_value_and_gradient,
+        coupled_values)
+
+    if args.objective != "bearing-force":
+        raise ParameterError(f"--objective {args.objective}: a coupled train's objective is bearing-force"
+                             " (the linear response's band-mean radial mean-square force at --bearing);"
+                             " the nonlinear objectives do not run on the coupled model yet (docs/coupled.md)")
+    for flag, given in (("--at", args.at is not None), ("--backlash exact", args.backlash == "exact"),
+                        ("--mode forward", args.mode == "forward"), ("--width", args.width is not None),
+                        ("--steps-per-cycle", args.steps_per_cycle is not None)):
+        if given:
+            raise ParameterError(f"{flag}: does not apply to the coupled bearing-force objective (the linear"
+                                 " response, reverse mode)")
+    rpm = cli.parse_rpm(args.rpm)
+    names = [n.strip() for n in str(args.wrt).split(",") if n.strip()]
+    if not names:
+        raise ParameterError(f"--wrt {args.wrt!r}: name at least one parameter (jaxgear config --names)")
+    objective = bearing_force_objective(system, rpm, args.bearing)
+    values = coupled_values(system, names)
+    value, grad = coupled_value_and_gradient(objective, system, names)
+    payload = {
+        "objective": value, "gradient": grad,
+        "elasticity": {n: (values[n] * g / value if value else 0.0) for n, g in grad.items()},
+        "unit": "N^2", "kind": "bearing-force", "bearing": args.bearing or "all",
+        "parameter_units": {n: coupled_unit(n) for n in names}, "values": values,
+        "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size)},
+        "branch": "linear", "model": "coupled linear response (every mesh in contact at kbar)",
+        "mode": "reverse", "separation": False, "windows": "frequency domain (no time windows)",
+    }
+    if args.check_fd:
+        fd = coupled_finite_differences(objective, system, names)
+        payload["finite_difference"] = fd
+        payload.update(fd_comparison(value, grad, fd, values))
     return payload
 
 
