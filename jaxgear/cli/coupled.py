@@ -166,4 +166,3 @@ def coupled_simulate_files(system, hist, title: str) -> dict:
             cols[f"F_{b.name}_{axis}_n"] = f[:, i, d]
     fig = bearing_spectrum_figure(bearing_force_spectrum(hist, system), title)
     return {"simulate.csv": csv_bytes(cols), "bearing_spectrum.png": figure_bytes(fig)}
-
