@@ -85,9 +85,52 @@ def modal_basis(train, residual: bool = False):
     else:
         basis = psi
     w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
+    phi = canonical_gauge(w2, basis @ y, m)
     if residual:
-        return jnp.clip(w2, 0.0, None), basis @ y, res
-    return jnp.clip(w2, 0.0, None), basis @ y
+        return jnp.clip(w2, 0.0, None), phi, res
+    return jnp.clip(w2, 0.0, None), phi
+
+
+#: Relative gap under which two neighbouring modes count as one repeated frequency
+#: (:func:`canonical_gauge`): isotropic bearings give x and y pairs equal to rounding.
+REPEATED = 1e-7
+
+
+def canonical_gauge(w2, phi, m):
+    """``phi`` (n_dof, s; M-orthonormal, ascending ``w2``) in a gauge fixed by the train alone.
+
+    An eigensolver returns each mode up to its sign, and a repeated frequency (the x and y
+    whirl pair of an isotropic bearing, the free rotations at 0 Hz) up to a rotation within
+    its pair, and which one it returns depends on the rounding of its input: two compiled
+    programs (or one compiled and one eager) can hand back different bases of the same
+    modes. Every response is the same in either, but a state vector is not: a state from
+    one program read by another would be wrong. So the signs are fixed by a reference
+    vector ``r1 = M g`` (g a fixed ramp over the DOFs; ``r1 . phi_k >= 0``), and each pair
+    closer than :data:`REPEATED` (relative, floored at (2 pi 1 Hz)^2) is rotated so that
+    its first mode holds the pair's whole projection on r1, its second a positive
+    projection on a second reference ``r2``. In a run of three or more repeated modes only
+    its first pair is rotated (not canonical; none arise from isotropic bearings). All
+    pairs at once, vectorised: a loop over them made the compiled programs that build the
+    form several times slower to compile."""
+    n_dof, s = phi.shape
+    if s < 2:
+        return phi * jnp.where(m @ jnp.linspace(1.0, 2.0, n_dof) @ phi < 0, -1.0, 1.0)[None, :]
+    r1 = m @ jnp.linspace(1.0, 2.0, n_dof)
+    r2 = m @ jnp.cos(0.7 * jnp.arange(n_dof))
+    phi = phi * jnp.where(r1 @ phi < 0, -1.0, 1.0)[None, :]
+    floor = (2 * jnp.pi) ** 2
+    repeated = jnp.abs(w2[1:] - w2[:-1]) <= REPEATED * jnp.maximum(jnp.abs(w2[:-1]), floor)   # pair (i, i+1)
+    start = repeated & ~jnp.concatenate([jnp.zeros(1, bool), repeated[:-1]])                  # a run's first pair
+    a, b = phi[:, :-1], phi[:, 1:]
+    th = jnp.arctan2(r1 @ b, r1 @ a)
+    a2 = jnp.cos(th)[None, :] * a + jnp.sin(th)[None, :] * b
+    b2 = -jnp.sin(th)[None, :] * a + jnp.cos(th)[None, :] * b
+    b2 = b2 * jnp.where(r2 @ b2 < 0, -1.0, 1.0)[None, :]
+    first = jnp.concatenate([start, jnp.zeros(1, bool)])           # column i is a pair's first
+    second = jnp.concatenate([jnp.zeros(1, bool), start])          # column i is a pair's second
+    a2 = jnp.concatenate([a2, phi[:, -1:]], axis=1)
+    b2 = jnp.concatenate([phi[:, :1], b2], axis=1)
+    return jnp.where(first[None, :], a2, jnp.where(second[None, :], b2, phi))
 
 
 def coupled_form(train, grounded: bool) -> LinearForm:
