@@ -201,10 +201,16 @@ class GearTrain(eqx.Module):
         """Mesh frequency per motor revolution, one per mesh (floats)."""
         return tuple(float(o) for o in self.structure.orders)
 
+    @property
+    def exact_mesh_orders(self) -> tuple:
+        """Each mesh's tooth order per motor revolution as an exact fraction (the coupled
+        train offers the same)."""
+        return tuple(self.structure.orders)
+
     def fundamental_order(self, ze=None) -> Fraction:
         """w_f / w_motor = GCD of every mesh order and Ze over the rationals (docs/model.md 8)."""
         ze = float(np.asarray(self.motor.ze if ze is None else ze))
-        return rational_gcd(list(self.structure.orders) + [Fraction(ze).limit_denominator(1000)])
+        return rational_gcd(list(self.exact_mesh_orders) + [Fraction(ze).limit_denominator(1000)])
 
     def speed_ratio(self, body: str) -> float:
         """Nominal speed of ``body`` per unit motor speed (signed in the body's own sense)."""

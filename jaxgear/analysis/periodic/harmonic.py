@@ -76,11 +76,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ...model.coupled.train import torsional_only
+from ...model.coupled.train import CoupledTrain
 from ..._errors import ParameterError, _traced
-from ...model.equations import GearTrainModel, coordinates, dynamics, excitation, prepare
+from ...model.equations import GearTrainModel, coordinates, dynamics, excitation, mesh_forces, prepare
 from ...model.graph import as_train
-from ...model.linear_form import mass_matrices
+from ...model.linear_form import mass_matrices, reported_rows, with_spin
 from ..sweep import rk4_steps
 from .problem import (AbstractPeriodicProblem, SPEED, as_arrays, check_parameter, check_value,
                       period_revolutions)
@@ -107,7 +107,7 @@ def base_indices(system) -> tuple[int, tuple[int, ...]]:
     if f <= 0:
         raise ParameterError("the excitation orders have no common period (fundamental order 0)")
     ze = Fraction(float(np.asarray(train.motor.ze))).limit_denominator(1000)
-    idx = [ze / f] + [Fraction(o) / f for o in train.structure.orders]
+    idx = [ze / f] + [Fraction(o) / f for o in train.exact_mesh_orders]
     for v in idx:
         if v.denominator != 1:      # cannot happen for a GCD; guard anyway
             raise ParameterError(f"order {float(v * f)!r} is not a multiple of the fundamental {float(f)!r}")
@@ -288,6 +288,7 @@ class HarmonicBalance(AbstractPeriodicProblem):
     def residual(self, u, lam):
         system, w1, period = self.at(lam)
         train, form = prepare(self.model, system)
+        form = with_spin(form, w1)               # a coupled train's gyroscopic term at this speed
         w_f = 2 * jnp.pi / period
         x, v, acc_x = self._grid(u, w_f)
         exc = self._excitation_grid(train, w1, period, self.samples)
@@ -341,6 +342,7 @@ class HarmonicBalance(AbstractPeriodicProblem):
         """
         system, w1, period = self.at(lam)
         train, form = prepare(self.model, system)
+        form = with_spin(form, w1)
         steps = self.march_steps
         h = period / steps
         t = jnp.arange(2 * steps + 1) * (h / 2)
@@ -376,7 +378,7 @@ class HarmonicBalance(AbstractPeriodicProblem):
         x, v, _ = self._grid(u, 2 * jnp.pi / period)
         exc = self._excitation_grid(train, w1, period, self.samples)
         y = jnp.concatenate([x, v], axis=1)
-        z = jax.vmap(lambda yy, e: coordinates(form, yy, e))(y, exc)
+        z = jax.vmap(lambda yy, e: reported_at(self.model, form, yy, e))(y, exc)
         return jnp.arange(self.samples) * (period / self.samples), y, z
 
     def rms(self, u, lam):
@@ -384,8 +386,23 @@ class HarmonicBalance(AbstractPeriodicProblem):
         return jnp.sqrt(jnp.mean((z - jnp.mean(z, 0)) ** 2, axis=0))
 
 
+def reported_at(model, form, y, exc):
+    """The reported rows at state y: :func:`coordinates`, with a coupled form's bearing rows
+    carrying their left-out modes' quasi-static part (:func:`reported_rows`)."""
+    z = coordinates(form, y, exc)
+    if form.feed_force is None:
+        return z
+    return reported_rows(form, z, mesh_forces(model, form, y, exc).force, exc.torque)
+
+
 def _reference_frequency(model, system) -> float:
+    """The highest natural frequency (rad/s) of the linearised train: the residual's scale."""
     train = as_train(system)
+    if isinstance(train, CoupledTrain):
+        form = train.modal_form(model.grounded)
+        q = np.asarray(form.q)
+        k = np.diag(np.asarray(form.modal_k)) + q.T @ (np.asarray(train.kbar)[:, None] * q)
+        return float(np.sqrt(np.max(np.linalg.eigvalsh(k))))
     _, a, kx = mass_matrices(train, model.grounded)
     ev = np.linalg.eigvals(np.asarray(a) @ np.asarray(kx))
     return float(np.sqrt(np.max(np.abs(ev))))
@@ -411,7 +428,6 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
             where a stiff mode needs it (as :func:`jaxgear.analysis.periodic.shooting.shooting`;
             default ``rpm`` when the parameter is not the speed).
     """
-    torsional_only(system, "harmonic_balance")
     check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:
@@ -456,7 +472,7 @@ def _march(problem, y0, lam, periods):
     y, _ = jax.lax.scan(one, y0, None, length=periods - 1) if periods > 1 else (y0, None)
     starts, exc, y_end = problem.march_period(y, lam)
     _, form = prepare(problem.model, problem.at(lam)[0])
-    z = jax.vmap(lambda yy, e: coordinates(form, yy, e))(starts, exc)
+    z = jax.vmap(lambda yy, e: reported_at(problem.model, form, yy, e))(starts, exc)
     return y_end, jnp.sqrt(jnp.mean((z - jnp.mean(z, 0)) ** 2, axis=0))
 
 

@@ -38,7 +38,6 @@ import numpy as np
 from ..._errors import ParameterError, check_speed
 from ...model.equations import GearTrainModel, TimeVaryingStiffness, coordinate_count
 from ...model.excitation import rpm_to_rad_s
-from ...model.coupled.train import CoupledTrain
 from ...model.graph import GearTrain, as_train, rational_gcd
 from ...model.paths import resolve_name
 from ..design import check_names as design_check_names
@@ -54,7 +53,7 @@ def excited_orders(system, model: GearTrainModel | None = None) -> list:
     stiffness model, a stiffness harmonic); the ripple order Ze when a ripple harmonic is on.
     With ``model`` None every mesh order and Ze count."""
     train = as_train(system)
-    orders = list(train.exact_mesh_orders if isinstance(train, CoupledTrain) else train.structure.orders)
+    orders = list(train.exact_mesh_orders)
     ze = Fraction(float(np.asarray(train.motor.ze))).limit_denominator(1000)
     if model is None:
         return orders + [ze]

@@ -239,7 +239,7 @@ class CoupledTrain(eqx.Module):
     @property
     def exact_mesh_orders(self) -> tuple:
         """Each mesh's tooth order per motor revolution as an exact fraction (``Z_driver
-        |ratio|``), as a torsional train's ``structure.orders``."""
+        |ratio|``), as a torsional train's (:attr:`jaxgear.model.graph.GearTrain.exact_mesh_orders`)."""
         return tuple(Fraction(self.body(m.gears[0]).teeth) * abs(self._ratio(self.body(m.gears[0]).rotor))
                      for m in self.meshes)
 
