@@ -3,14 +3,17 @@ ripple-only orbit of paper-on-bearings at 6000 rpm (That = 0.3, Ze = 12; every m
 contact, so the motion is linear) against two independent results: the frequency-domain
 linear response (every structure DOF; the orbit carries the kept modes below the 20 kHz
 cutoff, docs/coupled.md section 8) and the Floquet multipliers of a linear time-invariant
-system, ``|mu| = exp(-sigma_k T)`` with the modes' decay rates ``sigma_k = zeta_k w_k``."""
+system, ``|mu| = exp(-sigma_k T)`` with the modes' decay rates ``sigma_k = zeta_k w_k``; and
+the same orbit by harmonic balance."""
 
 from __future__ import annotations
 
+import equinox as eqx
 import numpy as np
 import pytest
 
 import jaxgear as jg
+from jaxgear.model.equations import prepare
 
 RPM = 6000.0
 
@@ -61,3 +64,32 @@ def test_a_coupled_orbit_needs_its_lowest_speed(orbit):
     train, _, _ = orbit
     with pytest.raises(jg.ParameterError, match="rpm_min"):
         jg.shooting(train, jg.make_model("nti"))
+
+
+def test_the_modal_gauge_is_the_same_compiled_or_not(orbit):
+    """The coupled form's modes are fixed in sign and, for a repeated frequency (the x and
+    y pairs of isotropic bearings), in their rotation within the pair, by the train alone
+    (form.canonical_gauge): built eagerly and inside a compiled program, the mesh rows and
+    the bearing rows agree to rounding, so a state from one program means the same in
+    another (without it the pairs differ by arbitrary rotations: measured O(1))."""
+    train, problem, _ = orbit
+    model = problem.model
+    eager = prepare(model, train)[1]
+    compiled = eqx.filter_jit(lambda t: prepare(model, t)[1])(train)
+    for name in ("q", "b_motor", "gyro", "out_rows"):
+        a, b = np.asarray(getattr(eager, name)), np.asarray(getattr(compiled, name))
+        assert np.max(np.abs(a - b)) < 1e-6 * np.max(np.abs(a)), name
+
+
+def test_harmonic_balance_gives_the_same_orbit(orbit):
+    """The harmonic balance of the same train (one ripple harmonic: the motion is linear)
+    against the shooting orbit, every reported row within 1e-3 (measured 1.4e-4: the two
+    carry the same kept modes; the shooting's RK4 error is the difference)."""
+    train, problem, o = orbit
+    hb = jg.harmonic_balance(train, problem.model, rpm_min=RPM, harmonics=(246,))
+    u, info = jg.solve_hbm(hb, RPM, hb.from_state(np.asarray(o.state), RPM))
+    rms = np.asarray(hb.rms(u, RPM))
+    ref = np.asarray(o.rms)
+    big = ref > 0.05 * np.max(ref[len(train.meshes):])
+    big[:len(train.meshes)] = True
+    np.testing.assert_allclose(rms[big], ref[big], rtol=1e-3)

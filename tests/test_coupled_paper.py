@@ -255,7 +255,7 @@ def test_what_does_not_run_on_a_coupled_train_says_so():
     t = jg.example_train("two-shaft-rotor")
     model = jg.make_model("nti")
     for call, what in ((lambda: jg.modes(t), "coupled_modes"), (lambda: jg.run_transient(t, jg.make_model("3dof"), 5000.0, None, 0.01), "run_transient"),
-                       (lambda: jg.harmonic_balance(t, model), "harmonic_balance"),
+                       (lambda: jg.torus_balance(t, model), "torus_balance"),
                        (lambda: jg.linear_sweep(t, np.array([5000.0])), "coupled_linear_response"),
                        (lambda: jg.campbell(t, 1000.0, 2000.0), "coupled_campbell")):
         with pytest.raises(jg.ParameterError, match=what):
