@@ -83,7 +83,7 @@ def test_the_modal_gauge_is_the_same_compiled_or_not(orbit):
 
 def test_harmonic_balance_gives_the_same_orbit(orbit):
     """The harmonic balance of the same train (one ripple harmonic: the motion is linear)
-    against the shooting orbit, every reported row within 1e-3 (measured 1.4e-4: the two
+    against the shooting orbit, every reported row within 1e-3 (measured 1.1e-4: the two
     carry the same kept modes; the shooting's RK4 error is the difference)."""
     train, problem, o = orbit
     hb = jg.harmonic_balance(train, problem.model, rpm_min=RPM, harmonics=(246,))

@@ -415,6 +415,10 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
                      rpm_min: float | None = None) -> HarmonicBalance:
     """The harmonic-balance problem of ``system`` under ``model``.
 
+    ``system`` may be a coupled train (:mod:`jaxgear.model.coupled`: its modal form with
+    the gyroscopic term at the speed; the reported rows after the meshes are the bearing
+    forces, N).
+
     Args:
         parameter: "rpm" (the input speed, rev/min) or a design-parameter name.
         rpm: the speed (rev/min) when the parameter is not the speed.
