@@ -218,7 +218,7 @@ class Bearing(eqx.Module):
             if np.any(d < 0):
                 i = int(np.argmax(d < 0))
                 raise ParameterError(f"{p}.{field}: the diagonal term {i} ({('x', 'y', 'z', 'tx', 'ty', 'phi')[i]})"
-                                     f" = {d[i]!r} is negative; a support pushes back")
+                                     f" = {float(d[i])!r} is negative; a support pushes back")
             if not np.any(d > 0) and field == "stiffness":
                 raise ParameterError(f"{p}.stiffness is zero: a bearing with no stiffness holds nothing")
 
