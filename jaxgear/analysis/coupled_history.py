@@ -98,11 +98,12 @@ def bearing_forces(history, train) -> np.ndarray:
     """Each bearing's force on the housing (N) per sample, shape (samples, bearings, 3)
     over x, y, z: the rows of ``history.q`` after the meshes (module docstring)."""
     names = tuple(history.names)
-    want = train.coordinate_names()
+    grounded = train.load_shaft is not None and train.load_shaft in names    # a general-model run
+    want = train.coordinate_names(grounded)
     if names != want:
         raise ParameterError(f"this history's rows {names[:4]}... are not those of {train.name}'s"
                              " coupled form: give the train it was run on")
-    q = np.asarray(history.q)[:, train.bearing_rows()]
+    q = np.asarray(history.q)[:, train.bearing_rows(grounded)]
     return q.reshape(q.shape[0], -1, 3)
 
 
@@ -128,3 +129,32 @@ def bearing_force_spectrum(history, train, start: float | None = None) -> Bearin
     return BearingSpectrum(bearings=tuple(b.name for b in train.bearings), rpm=float(history.rpm),
                            frequencies_hz=freqs, orders=freqs * 60.0 / float(history.rpm), amplitude=amp,
                            mean=mean, rms=rms, duration_s=float(t[keep][-1] - t[keep][0]))
+
+
+def transient_bearing_loads(result, train) -> dict:
+    """What a drive-regen transient (:func:`jaxgear.run_transient` on a coupled ``train``,
+    the general model) does to the bearings: per bearing, the force on the housing (N,
+    [x, y, z]) as the mean over the steady run before the first reversal, the largest
+    |force| after it, and the largest radial force sqrt(x^2 + y^2) after it over the
+    radial force before (the clunk's overload factor on the bearing).
+
+    Returns a dict of JSON-ready lists (``bearing_force_before_n``, ``bearing_force_peak_n``:
+    {bearing: [x, y, z]}; ``bearing_radial_peak_ratio``: {bearing: ratio}).
+    """
+    h = result.history
+    t = np.asarray(h.t)
+    f = bearing_forces(h, train)
+    t_star = float(result.scenario.times[0])
+    before, after = t < t_star, t >= t_star
+    if not np.any(before) or not np.any(after):
+        raise ParameterError(f"the record ({t[0]:g}-{t[-1]:g} s) must hold samples before and after"
+                             f" t* = {t_star:g} s")
+    mean = f[before].mean(axis=0)
+    peak = np.max(np.abs(f[after]), axis=0)
+    radial0 = np.hypot(mean[:, 0], mean[:, 1])
+    radial = np.max(np.hypot(f[after][:, :, 0], f[after][:, :, 1]), axis=0)
+    names = [b.name for b in train.bearings]
+    return {"bearing_force_before_n": {b: mean[i].tolist() for i, b in enumerate(names)},
+            "bearing_force_peak_n": {b: peak[i].tolist() for i, b in enumerate(names)},
+            "bearing_radial_peak_ratio": {b: float(radial[i] / radial0[i]) if radial0[i] > 0 else None
+                                          for i, b in enumerate(names)}}

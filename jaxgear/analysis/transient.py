@@ -1,5 +1,9 @@
 """Drive-regen transients with vibro-impacts (paper Sec. 4, Eq. 10), on the 3-DOF model.
 
+A coupled train (:mod:`jaxgear.model.coupled`) runs the same transients in its general
+model, where its driveline spring (``[load] driveline_stiffness``) holds the load body to
+the vehicle (docs/coupled.md); its histories then carry the bearings' forces too.
+
 A *scenario* is a schedule of mean motor torques: ``torques[0]`` until ``times[0]``,
 then ``torques[1]`` (reached linearly over ``ramp`` seconds, a step when ``ramp = 0``,
 Eq. 10), and for a drive-regen-drive sequence ``torques[2]`` after ``times[1]``. Each
@@ -46,10 +50,10 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.coupled.train import torsional_only
 from .._errors import ParameterError, SolverError, check_positive, check_speed
 from ..model.equations import GearTrainModel, prepare
 from ..model.graph import GearTrain, as_train
+from ..model.linear_form import linear_form
 from ..model.params import Drivetrain, validate
 from .scenarios import (Scenario, _with_schedule, drive_regen_drive, reversal,  # noqa: F401
                         segment_system, steady_system, with_ripple)
@@ -101,7 +105,10 @@ def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: fl
     Args:
         system: the drivetrain; its damping is used throughout (the paper's Sec. 4
             uses ``paper_train(..., damping="transient")``). The motor's
-            torque/regen_torque/t_star/ramp are replaced by the scenario's.
+            torque/regen_torque/t_star/ramp are replaced by the scenario's. A coupled
+            train with a driveline (:attr:`jaxgear.CoupledTrain.driveline_stiffness`) runs
+            its general model; :func:`jaxgear.analysis.coupled_history.transient_bearing_loads`
+            reads its bearings' forces.
         model: the 3-DOF model, ``make_model("3dof")``.
         rpm: input speed Omega1 (rev/min), constant.
         scenario: the torque schedule (:func:`reversal`, :func:`drive_regen_drive`).
@@ -125,8 +132,9 @@ def run_transient(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: fl
         ParameterError: bad arguments (2-DOF model, reversal outside the record, ...).
         SolverError: an integration failed (raise ``max_steps`` if it ran out).
     """
-    torsional_only(system, "run_transient")
     _need_3dof(model)
+    if not as_train(system).has_ground_shaft():     # no load path: raises, naming what to give
+        linear_form(as_train(system), True)
     check_speed("rpm", rpm)
     check_positive("duration", duration, "s")
     if not isinstance(scenario, Scenario):

@@ -91,6 +91,17 @@ def _settle(system, model, rpm, y0, settle, rate, rtol, atol, max_steps):
                     rtol=rtol, atol=atol, max_steps=max_steps)
 
 
+def _kicked(model, system, y, kick):
+    """``y`` with the pinion's mesh-deflection rate q1' raised by ``kick`` (m/s): the first
+    rate of a torsional state; a coupled train's modal rates that move mesh 1 alone (the
+    least-norm ones: its other reported rows keep their rates)."""
+    form = prepare(model, system)[1]
+    if form.modal_k is None:
+        return y.at[form.n].add(kick)
+    rows = jnp.zeros(form.q.shape[0]).at[0].set(kick)
+    return y.at[form.n:].add(jnp.linalg.lstsq(form.q, rows)[0])
+
+
 def _need_3dof(model: GearTrainModel) -> None:
     if not model.grounded:
         raise ParameterError(
@@ -144,7 +155,7 @@ def steady_start(system: Drivetrain | GearTrain, model: GearTrainModel, rpm: flo
     if not tried:
         raise ParameterError("kicks = (): the upper-branch search needs at least one kick (m/s)")
     for kick in tried:
-        h = _settle(s, model, rpm, y_eq.at[y_eq.shape[0] // 2].add(sign * kick), settle, rate, rtol, atol, max_steps)
+        h = _settle(s, model, rpm, _kicked(model, s, y_eq, sign * kick), settle, rate, rtol, atol, max_steps)
         mask = h.t >= h.t[-1] - check_window
         mt = motion_type(sign * h.relative, h.half_backlash, mask, depth)
         names = tuple(MOTION_NAMES[int(i)] for i in np.asarray(mt))

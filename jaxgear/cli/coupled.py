@@ -166,3 +166,23 @@ def coupled_simulate_files(system, hist, title: str) -> dict:
             cols[f"F_{b.name}_{axis}_n"] = f[:, i, d]
     fig = bearing_spectrum_figure(bearing_force_spectrum(hist, system), title)
     return {"simulate.csv": csv_bytes(cols), "bearing_spectrum.png": figure_bytes(fig)}
+
+
+def coupled_transient_text(system, res, payload: dict) -> list[str]:
+    """What ``jaxgear transient`` adds on a coupled train: each bearing's force before the
+    reversal and its peaks after it (JSON: ``bearing_force_before_n``, ``bearing_force_peak_n``
+    as [x, y, z] per bearing, ``bearing_radial_peak_ratio``), and the text lines that say so."""
+    from ..analysis.coupled_history import transient_bearing_loads  # lazy: the analyses load when the command runs
+
+    d = transient_bearing_loads(res, system)
+    payload.update(d)
+    payload["bearings"] = [b.name for b in system.bearings]
+    lines = ["  bearing forces on the housing, N (before: mean of the steady run; peak: largest |F| after t*):",
+             f"  {'bearing':>12s}  {'radial before':>13s} {'radial peak':>11s} {'ratio':>6s}  {'axial before':>12s}"
+             f" {'axial peak':>10s}"]
+    for b in payload["bearings"]:
+        f0, fp = d["bearing_force_before_n"][b], d["bearing_force_peak_n"][b]
+        ratio = d["bearing_radial_peak_ratio"][b]
+        lines.append(f"  {b:>12s}  {np.hypot(f0[0], f0[1]):13.5g} {np.hypot(fp[0], fp[1]):11.5g}"
+                     f" {'-' if ratio is None else format(ratio, '6.2f'):>6s}  {f0[2]:12.5g} {fp[2]:10.5g}")
+    return lines

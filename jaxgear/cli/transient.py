@@ -20,7 +20,8 @@ from .._errors import ParameterError
 from ..output import csv_bytes, figure_bytes, history_columns as output_history_columns, write_all
 from ..speeds import parse_speed
 from . import common as cli
-from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, with_ltca_report
+from .common import RIPPLE_HELP, ZE_HELP, check_out_dir, is_coupled, with_ltca_report
+from .coupled import coupled_transient_text
 
 FIGURES = cli.TRANSIENT_FIGURES
 
@@ -51,7 +52,8 @@ def add_transient_command(subparsers, common) -> argparse.ArgumentParser:
     c.add_argument("--settle", type=float, default=None,
                    help="settling time before the record (s, default 0.3)")
     c.add_argument("--out", metavar="DIR",
-                   help="write transient.csv and transient_{displacements,forces,spectrograms}.png")
+                   help="write transient.csv and transient_{displacements,forces,spectrograms}.png"
+                        " (a coupled train: also transient_bearing_forces.png)")
     # the paper's tables take Sec. 4's set; a --config file keeps its own (common.damping_asked)
     c.set_defaults(func=cmd_transient, damping="transient")
     return c
@@ -147,11 +149,18 @@ def cmd_transient(args) -> int:
             text.append(f" reversal {i + 1} at {float(scen.times[i]):g} s:")
         text.append(metrics_text(r, res.history.names[:len(r["impacts"])], res.driveline))
 
+    coupled = is_coupled(system)
+    if coupled:                       # the bearings' forces through the clunk
+        text += coupled_transient_text(system, res, payload)
     payload = with_ltca_report(args, payload)
     if args.out:
         title = f"{rpm:g} rpm, {tq} N m"
         files = {"transient.csv": csv_bytes(history_columns(res))}
         files.update({f"transient_{k}.png": figure_bytes(f) for k, f in result_figures(res, title).items()})
+        if coupled:
+            from ..plotting import transient_bearing_figure  # lazy: matplotlib
+
+            files["transient_bearing_forces.png"] = figure_bytes(transient_bearing_figure(res, system, title))
         files["transient.json"] = json.dumps(payload, indent=1).encode()
         text.append("wrote " + ", ".join(write_all(args.out, files)))
     if args.json:

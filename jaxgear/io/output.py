@@ -147,13 +147,19 @@ def history_columns(history, states=None) -> dict:
     backlash, -1 coast; when ``states`` is given); other names give ``q_NAME_m``,
     ``qdot_NAME_m_s``, ``rel_NAME_m``, ``F_NAME_n``, ``state_NAME``. Shafts:
     ``xi_rad`` / ``xidot_rad_s`` and ``T_driveline_nm`` for the paper's driveline, else
-    ``twist_NAME_rad``, ``twistdot_NAME_rad_s`` and ``T_NAME_nm``.
+    ``twist_NAME_rad``, ``twistdot_NAME_rad_s`` and ``T_NAME_nm``. A coupled train's
+    bearing forces (rows ``bearing.NAME.x`` ...): ``F_NAME_x_n`` (N, on the housing).
     """
     m = np.shape(history.half_backlash)[0]
     q, qd = np.asarray(history.q), np.asarray(history.qd)
     cols = {"t_s": np.asarray(history.t)}
     names = list(history.names) if history.names else [f"shaft{i + 1}" for i in range(q.shape[1] - m)]
     shafts = names[m:] if history.names else names
+    # a coupled train's rows after its meshes and driveline (those with no rate) are its
+    # bearings' forces (N): "bearing.NAME.x" is written as F_NAME_x_n
+    n_rates = qd.shape[1] - m
+    forces = [(i, n) for i, n in enumerate(shafts) if i >= n_rates]
+    shafts = shafts[:n_rates]
     meshes = names[:m] if history.names else [f"m{j + 1}" for j in range(m)]
 
     def label(symbol):
@@ -175,6 +181,8 @@ def history_columns(history, states=None) -> dict:
         cols[f"{key}_m_s"] = qd[:, j]
     for i, name in enumerate(shafts):
         cols[shaft_key(name, "rate")] = qd[:, m + i]
+    for i, name in forces:
+        cols[f"F_{name.split('.', 1)[-1].replace('.', '_')}_n"] = q[:, m + i]
     rel, force = np.asarray(history.relative), np.asarray(history.force)
     for j, key in enumerate(label("rel")):
         cols[f"{key}_m"] = rel[:, j]

@@ -62,7 +62,9 @@ ROTOR_SCHEMA = {
     "motor": {"body": ("str", "", "gear or disc the motor drives"), "torque": ("num", "N m", "mean torque"),
               "ripple": ("arr", "", "ripple ratios per harmonic"), "ripple_phase": ("arr", "rad", "ripple phases"),
               "ze": ("num", "", "ripple order")},
-    "load": {"body": ("str", "", "gear or disc that takes the balanced output torque")},
+    "load": {"body": ("str", "", "gear or disc that takes the balanced output torque"),
+             "driveline_stiffness": ("num", "N m/rad", "the general model's driveline from the load body"
+                                     " to the vehicle (transients; optional)")},
     "damping": {"alpha": ("num", "1/s", "Rayleigh mass-proportional"),
                 "beta": ("num", "s", "Rayleigh stiffness-proportional (shafts and meshes)")},
 }
@@ -219,6 +221,8 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
                          alpha=_value(damping, "alpha", "num", "damping", 0.0),
                          beta=_value(damping, "beta", "num", "damping", 0.0),
                          name=d.get("name", "coupled gear train"),
+                         driveline_stiffness=(_value(d["load"], "driveline_stiffness", "num", "load", None)
+                                              if "load" in d else None),
                          modal_cutoff_hz=_value(d, "modal_cutoff_hz", "num", "top level", DEFAULT_CUTOFF_HZ))
     _check_centres(train)
     return train

@@ -52,7 +52,10 @@ def rotor_to_toml(train) -> str:
     lines += ["[motor]", f"body = {_str(train.motor_body)}", f"torque = {_num(m.torque)}",
               f"ripple = {_arr(m.ripple)}", f"ripple_phase = {_arr(m.ripple_phase)}", f"ze = {_num(m.ze)}", ""]
     if train.load_body is not None:
-        lines += ["[load]", f"body = {_str(train.load_body)}", ""]
+        lines += ["[load]", f"body = {_str(train.load_body)}"]
+        if train.driveline_stiffness is not None:
+            lines.append(f"driveline_stiffness = {_num(train.driveline_stiffness)}")
+        lines.append("")
     lines += ["[damping]", f"alpha = {_num(train.alpha)}", f"beta = {_num(train.beta)}", ""]
     materials = {}
     for r in train.rotors:

@@ -32,7 +32,7 @@ from ..analysis.spectrum_lines import spectrum_limit_hz  # noqa: E402,F401  (imp
 from ..output import spectrum  # noqa: E402,F401  (importable from here, as it was)
 from .campbell import _HARMONIC_STYLES, campbell_figure, campbell_top_hz  # noqa: E402,F401
 from .coupled import (bearing_force_figure, bearing_spectrum_figure, bearing_sweep_figure, coupled_campbell_figure,  # noqa: E402,F401
-                      coupled_mode_shapes_figure)
+                      coupled_mode_shapes_figure, transient_bearing_figure)
 from .labels import (backlash_text, mesh_marks, mesh_names_of, mesh_text, panel_letter,  # noqa: E402,F401
                      paper_notation, sweep_title)
 from .layout import (ClearLabel, _obstacles, _segments_hit, clear_label, legend_outside,  # noqa: E402,F401

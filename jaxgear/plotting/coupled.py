@@ -205,3 +205,32 @@ def bearing_spectrum_figure(spectrum, title: str = "", max_order: float | None =
         _finish_bearing_panel(ax, spectrum.bearings[i], top, "amplitude (N)", "upper right")
     return _finish_bearing_figure(fig, axes, "order (per motor revolution)",
                                   title or f"bearing-force spectra at {spectrum.rpm:g} rpm (coupled model)")
+
+
+def transient_bearing_figure(result, train, title: str = ""):
+    """The bearing forces through a drive-regen transient of a coupled train: per bearing,
+    the radial force sqrt(x^2 + y^2) and the axial force z on the housing (N) over time,
+    with the reversal instants marked.
+
+    Args:
+        result: :class:`jaxgear.analysis.transient.TransientResult` of ``train`` (general model).
+        train: the :class:`jaxgear.model.coupled.CoupledTrain`.
+    """
+    from ..analysis.coupled_history import bearing_forces  # lazy: numerics stay free of plots
+
+    h = result.history
+    t = np.asarray(h.t)
+    f = bearing_forces(h, train)
+    names = [b.name for b in train.bearings]
+    n = len(names)
+    fig, axes = _bearing_panels(n, 2.6)
+    for i, ax in enumerate(axes.flat[:n]):
+        ax.plot(t, np.hypot(f[:, i, 0], f[:, i, 1]), color="k", lw=0.9, label="radial")
+        if np.any(f[:, i, 2] != 0):
+            ax.plot(t, f[:, i, 2], color="C1", lw=0.9, label="axial")
+        for k, ts in enumerate(result.scenario.times):
+            ax.axvline(float(ts), color="C3", ls="--", lw=0.8, label="t* (reversal)" if k == 0 else None)
+        ax.set_title(f"bearing {names[i]}", fontsize=9)
+        ax.set_ylabel("force (N)")
+        ax.legend(fontsize=6, loc="upper right")
+    return _finish_bearing_figure(fig, axes, "t (s)", title or "bearing forces through the transient (coupled model)")

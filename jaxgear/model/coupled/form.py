@@ -59,29 +59,37 @@ def _shift_inverted(m, k, sigma):
     return 1.0 / mu - sigma, jnp.linalg.solve(chol.T, y)
 
 
-def structure_stiffness(train):
-    """(M, K_s, K): mass, the structure's stiffness without the meshes, and with them."""
-    m, k, _, _ = train.matrices()
+def structure_stiffness(train, grounded: bool = False):
+    """(M, K_s, K): mass, the structure's stiffness without the meshes (and without the
+    driveline), and the whole stiffness with them (the driveline in the general model)."""
+    m, k, _, _ = train.matrices(grounded)
     v = train.mesh_rows()
-    return m, k - v.T @ (train.kbar[:, None] * v), k
+    ks = k - v.T @ (train.kbar[:, None] * v)
+    if grounded:
+        r = train.driveline_row()
+        ks = ks - train.shaft_stiffness(True)[0] * jnp.outer(r, r)
+    return m, ks, k
 
 
-def modal_basis(train, residual: bool = False):
+def modal_basis(train, residual: bool = False, grounded: bool = False):
     """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring,
     ascending. JAX throughout. With ``residual``, also the residual flexibility of the
-    structure modes left out, ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof)."""
-    m, ks, k = structure_stiffness(train)
+    structure modes left out, ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof).
+    ``grounded``: the general model's coordinates, where the driveline holds the free
+    rotation, so that it is kept (the structure's modes are the same)."""
+    m, ks, k = structure_stiffness(train, grounded)
+    rigid_count = train.grounded_counts[0] if grounded else train.rigid_count
     sigma = (2 * jnp.pi * 1.0) ** 2
     ws2, psi_all = _shift_inverted(m, ks, sigma)
     psi = psi_all[:, :train.structure_count]
     drop = psi_all[:, train.structure_count:]
     res = (drop / jnp.clip(ws2[train.structure_count:], 1e-300, None)[None, :]) @ drop.T
     _, rig = _shift_inverted(m, k, sigma)
-    rig = rig[:, :train.rigid_count]
-    if train.rigid_count:
+    rig = rig[:, :rigid_count]
+    if rigid_count:
         c = psi.T @ (m @ rig)                              # (s, g)
         u, _, _ = jnp.linalg.svd(c, full_matrices=True)
-        basis = psi @ u[:, train.rigid_count:]
+        basis = psi @ u[:, rigid_count:]
     else:
         basis = psi
     w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
@@ -134,16 +142,19 @@ def canonical_gauge(w2, phi, m):
 
 
 def coupled_form(train, grounded: bool) -> LinearForm:
-    """The :class:`LinearForm` of a coupled train (module docstring); drive-mode only."""
-    if grounded:
-        raise ParameterError(f"{train.name}: the coupled model runs the drive-mode models (nti, ntv):"
-                             " its load is the balanced torque on the [load] body")
+    """The :class:`LinearForm` of a coupled train (module docstring): the drive-mode models
+    (balanced load on the [load] body), or with ``grounded`` the general model, whose
+    driveline spring to the vehicle (:attr:`CoupledTrain.driveline_stiffness`) is a row
+    after the meshes as the torsional model's shafts are."""
+    if grounded and train.driveline_stiffness is None:
+        train.shaft_stiffness(True)                        # raises, naming what to give
     damped = any(_traced(b.damping) or np.any(np.asarray(b.damping) != 0) for b in train.bearings)
-    w2, phi, res = modal_basis(train, residual=True)
+    w2, phi, res = modal_basis(train, residual=True, grounded=grounded)
     vfull = train.mesh_rows()
-    v = vfull @ phi                                        # (m, n)
+    rows = jnp.concatenate([vfull, train.driveline_row()[None, :]]) if grounded else vfull
+    v = rows @ phi                                         # (rows, n)
     n = phi.shape[1]
-    m_count = v.shape[0]
+    m_count = vfull.shape[0]
     out, out_rate, sense = [], [], []
     for b in train.bearings:
         o = train.node_offset(b.rotor, b.node)
@@ -151,18 +162,22 @@ def coupled_form(train, grounded: bool) -> LinearForm:
         out_rate.append(b.damping[:3, :] @ phi[o:o + 6, :])
         sense.append(jnp.zeros((3, train.n_dof)).at[:, o:o + 6].set(b.stiffness[:3, :]))
     # the bearing rows' quasi-static part from the left-out modes (mode acceleration):
-    # K_b R f with f = -V^T F + e_m Te + e_l T (the loads on the structure)
+    # K_b R f with f = -V^T F + e_m Te + e_l T (the loads on the structure; the general
+    # model's driveline torque on the load body is left out of it)
     e_m, e_l = _unit_loads(train)
+    if grounded:
+        e_l = jnp.zeros_like(e_l)                          # the driveline carries the load
     kb_r = jnp.concatenate(sense, axis=0) @ res             # (3 B, n_dof)
-    top = jnp.zeros((m_count,))
-    feed_force = jnp.concatenate([jnp.zeros((m_count, m_count)), -(kb_r @ vfull.T)], axis=0)
+    top = jnp.zeros((rows.shape[0],))
+    feed_force = jnp.concatenate([jnp.zeros((rows.shape[0], m_count)), -(kb_r @ vfull.T)], axis=0)
     feed_torque = jnp.concatenate([top, kb_r @ e_m])
     feed_const = jnp.concatenate([top, (kb_r @ e_l) * train.motor.torque])
     kbar = train.kbar
     _, _, _, g = train.matrices()
+    shaft_k = train.shaft_stiffness(grounded)
     return LinearForm(n=n, n_mesh=m_count, identity_q=False, q=v, a_r=v.T, t_rows=jnp.eye(n),
                       inertia=jnp.ones(n), b_motor=phi.T @ e_m, load=-(phi.T @ e_l) * train.motor.torque,
-                      shaft_k=jnp.zeros(0), shaft_c=jnp.zeros(0), mesh_c=train.beta * kbar,
+                      shaft_k=shaft_k, shaft_c=train.beta * shaft_k, mesh_c=train.beta * kbar,
                       half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
                       gyro=phi.T @ g @ phi, feed_force=feed_force, feed_torque=feed_torque,
                       feed_const=feed_const, modal_k=w2, modal_c=train.beta * w2,

@@ -27,7 +27,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..._errors import ParameterError, _traced, check_nonnegative
+from ..._errors import ParameterError, _traced, check_nonnegative, check_positive
 from ..leaves import _leaf
 from ..motor import Motor
 from ..rational import rational_gcd
@@ -57,6 +57,12 @@ class CoupledTrain(eqx.Module):
         motor: :class:`jaxgear.Motor` (mean torque N m; ripple at order ze).
         motor_body: the gear or disc the motor drives (static).
         load_body: the gear or disc that takes the balanced output torque (static).
+        driveline_stiffness: the general (3-DOF) model's load path (N m/rad), or None: a
+            torsional spring from the load body's rotation to the vehicle, which follows
+            its nominal motion (the paper's kt, docs/model.md 3), damped by ``beta`` times
+            it as the torsional model's shaft is. The drive-mode models leave it out (the
+            balanced torque on ``load_body`` stands for it, paper Eqs. 6-7); the transients
+            (:func:`jaxgear.run_transient`) need it.
         alpha: Rayleigh mass-proportional damping (1/s). beta: stiffness-proportional (s).
         name: a label (static).
         modal_cutoff_hz: the time integration keeps the elastic modes below this frequency
@@ -66,6 +72,8 @@ class CoupledTrain(eqx.Module):
             cutoff (its shafts' free rotations among them) and the modal coordinates of the
             time integration (the difference), counted when the train is built (static: a
             design change under ``jax.grad`` keeps the same numbers).
+        grounded_counts: (rigid, kept) of the general model, with the driveline spring in
+            place (None without one; static).
     """
 
     rotors: tuple
@@ -77,16 +85,18 @@ class CoupledTrain(eqx.Module):
     load_body: str | None = eqx.field(static=True)
     alpha: float = eqx.field(converter=_leaf)
     beta: float = eqx.field(converter=_leaf)
+    driveline_stiffness: float | None = eqx.field(converter=_leaf)
     name: str = eqx.field(static=True)
     modal_cutoff_hz: float = eqx.field(static=True)
     ratios: tuple = eqx.field(static=True)
     rigid_count: int = eqx.field(static=True)
     structure_count: int = eqx.field(static=True)
     modal_count: int = eqx.field(static=True)
+    grounded_counts: tuple | None = eqx.field(static=True)
 
     def __init__(self, rotors, bodies, bearings, meshes, motor, motor_body, load_body=None,
                  alpha=0.0, beta=0.0, name="coupled gear train", modal_cutoff_hz=DEFAULT_CUTOFF_HZ,
-                 counts=None):
+                 counts=None, driveline_stiffness=None):
         self.rotors = tuple(rotors)
         self.bodies = tuple(bodies)
         self.bearings = tuple(bearings)
@@ -96,14 +106,20 @@ class CoupledTrain(eqx.Module):
         self.load_body = load_body
         self.alpha = alpha
         self.beta = beta
+        self.driveline_stiffness = driveline_stiffness
         self.name = name
         self.modal_cutoff_hz = float(modal_cutoff_hz)
         _check_names(self)
         self.ratios = _speed_ratios(self)
         if not self.modal_cutoff_hz > 0:
             raise ParameterError(f"modal_cutoff_hz = {modal_cutoff_hz!r}: need a positive frequency (Hz)")
-        self.rigid_count, self.structure_count, self.modal_count = (_mode_counts(self) if counts is None
-                                                                    else counts)
+        if driveline_stiffness is not None:
+            check_positive("load.driveline_stiffness", driveline_stiffness, "N m/rad")
+            if load_body is None:
+                raise ParameterError("load.driveline_stiffness: the driveline needs a [load] body to act on")
+        counts = _mode_counts(self) if counts is None else tuple(counts)
+        self.rigid_count, self.structure_count, self.modal_count = counts[:3]
+        self.grounded_counts = (counts[3:] or None) if len(counts) > 3 else _grounded_counts(self, counts)
 
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
@@ -249,8 +265,15 @@ class CoupledTrain(eqx.Module):
         return rational_gcd(list(self.exact_mesh_orders) + [Fraction(ze).limit_denominator(1000)])
 
     def has_ground_shaft(self) -> bool:
-        """False: a coupled train's load is the balanced torque on its [load] body."""
-        return False
+        """True when the train has a driveline to the vehicle (:attr:`driveline_stiffness`),
+        the general model's load path."""
+        return self.driveline_stiffness is not None
+
+    @property
+    def load_shaft(self) -> str | None:
+        """``"driveline"``, the row of the driveline twist xi in the general model's
+        histories (as the torsional train's load shaft), or None without a driveline."""
+        return "driveline" if self.has_ground_shaft() else None
 
     def mean_mesh_forces(self, torque=None, grounded=None):
         """Static transverse mesh forces Fbar_j (N) at the mean motor torque."""
@@ -265,25 +288,35 @@ class CoupledTrain(eqx.Module):
 
     def coordinate_names(self, grounded: bool = False) -> tuple:
         """Names of the reported rows of the coupled form (:mod:`jaxgear.model.coupled.form`):
-        the meshes' deflections (m), then the bearings' forces in x, y, z (N)."""
-        return self.mesh_names + tuple(f"bearing.{b.name}.{d}" for b in self.bearings for d in ("x", "y", "z"))
+        the meshes' deflections (m), in the general model the driveline twist
+        ``"driveline"`` (rad), then the bearings' forces in x, y, z (N)."""
+        return (self.mesh_names + (("driveline",) if grounded else ())
+                + tuple(f"bearing.{b.name}.{d}" for b in self.bearings for d in ("x", "y", "z")))
 
-    def bearing_rows(self) -> slice:
+    def bearing_rows(self, grounded: bool = False) -> slice:
         """Where the bearing force rows sit among :meth:`coordinate_names`."""
-        start = len(self.meshes)
+        start = len(self.meshes) + (1 if grounded else 0)
         return slice(start, start + 3 * len(self.bearings))
 
     def shaft_stiffness(self, grounded: bool = False):
-        """No rows after the meshes act (the structure acts mode by mode:
-        :mod:`jaxgear.model.coupled.form`)."""
-        return jnp.zeros(0)
+        """The rows after the meshes that act: none in the drive-mode models (the structure
+        acts mode by mode: :mod:`jaxgear.model.coupled.form`), the driveline spring
+        (N m/rad) in the general model."""
+        if not grounded:
+            return jnp.zeros(0)
+        if self.driveline_stiffness is None:
+            raise ParameterError(f"{self.name}: the general model (3dof) needs a driveline to the vehicle;"
+                                 " give [load] a body and its driveline_stiffness (N m/rad), or use the drive-mode"
+                                 " model (nti, ntv)")
+        return jnp.reshape(jnp.asarray(self.driveline_stiffness, float), (1,))
 
     def shaft_damping(self, grounded: bool = False):
         return self.beta * self.shaft_stiffness(grounded)
 
-    def matrices(self):
+    def matrices(self, grounded: bool = False):
         """(M, K, C, G) of the linear model about the static equilibrium (module docstring);
-        G per rad/s of the motor shaft."""
+        G per rad/s of the motor shaft. ``grounded``: the general model's, with the
+        driveline spring :attr:`driveline_stiffness` on the load body (:meth:`driveline_row`)."""
         ms, ks, gs = self.shaft_matrices()
         mb, gb = self.body_matrices()
         kb, cb = self.bearing_matrices()
@@ -291,7 +324,20 @@ class CoupledTrain(eqx.Module):
         km = v.T @ (self.kbar[:, None] * v)
         m = ms + mb
         k = ks + kb + km
+        if grounded:
+            r = self.driveline_row()
+            k = k + self.shaft_stiffness(True)[0] * jnp.outer(r, r)
         return m, k, self.alpha * m + self.beta * k + cb, gs + gb
+
+    def driveline_row(self):
+        """The driveline twist xi (rad) as a row over the DOFs, shape (n_dof,): the load
+        body's rotation in its direction of motion (the vehicle end follows its nominal
+        motion, docs/model.md 2)."""
+        if self.load_body is None:
+            raise ParameterError(f"{self.name}: the driveline needs a [load] body")
+        lb = self.body(self.load_body)
+        sense = 1.0 if self.speed_ratio(lb.rotor) > 0 else -1.0
+        return jnp.zeros(self.n_dof).at[self.node_offset(lb.rotor, lb.node) + 5].set(sense)
 
     def modal_form(self, grounded: bool):
         """The :class:`jaxgear.model.linear_form.LinearForm` the integrator runs: modal
@@ -388,6 +434,27 @@ def _speed_ratios(t: CoupledTrain) -> tuple:
     return tuple((r.name, float(ratio[r.name])) for r in t.rotors)
 
 
+def _grounded_counts(t: CoupledTrain, counts):
+    """(rigid, kept) of the general model: the driveline holds the free rotation."""
+    if t.driveline_stiffness is None:
+        return None
+    if any(_traced(x) for x in jax.tree_util.tree_leaves((t.rotors, t.bodies, t.bearings, t.meshes,
+                                                           t.driveline_stiffness))):
+        return (0, 0)
+    m, k, _, _ = (np.asarray(a) for a in t.matrices(grounded=True))
+    rigid = int(np.sum(_frequencies(m, k) < 1.0))
+    return rigid, max(counts[1] - rigid, 1)
+
+
+def _frequencies(m, kk):
+    """Natural frequencies (Hz) of (M, K), by shift-invert about 1 Hz (numpy)."""
+    sigma = (2 * np.pi) ** 2
+    chol = np.linalg.cholesky(m)
+    x = np.linalg.solve(kk + sigma * m, chol)
+    mu = np.linalg.eigvalsh((chol.T @ x + (chol.T @ x).T) / 2)
+    return np.sqrt(np.clip(1.0 / mu - sigma, 0.0, None)) / (2 * np.pi)
+
+
 def _mode_counts(t: CoupledTrain):
     """(rigid, structure, kept): the rigid-body motions of the whole train (below 1 Hz),
     the structure's modes without the meshes below ``modal_cutoff_hz``, and their
@@ -398,16 +465,8 @@ def _mode_counts(t: CoupledTrain):
     m, k, _, _ = (np.asarray(a) for a in t.matrices())
     v = np.asarray(t.mesh_rows())
     ks = k - v.T @ (np.asarray(t.kbar)[:, None] * v)
-    sigma = (2 * np.pi) ** 2
-    chol = np.linalg.cholesky(m)
-
-    def freqs(kk):
-        x = np.linalg.solve(kk + sigma * m, chol)
-        mu = np.linalg.eigvalsh((chol.T @ x + (chol.T @ x).T) / 2)
-        return np.sqrt(np.clip(1.0 / mu - sigma, 0.0, None)) / (2 * np.pi)
-
-    rigid = int(np.sum(freqs(k) < 1.0))
-    structure = int(np.sum(freqs(ks) < t.modal_cutoff_hz))
+    rigid = int(np.sum(_frequencies(m, k) < 1.0))
+    structure = int(np.sum(_frequencies(m, ks) < t.modal_cutoff_hz))
     return rigid, structure, max(structure - rigid, 1)
 
 
@@ -418,4 +477,5 @@ def torsional_only(system, what: str):
     if isinstance(system, CoupledTrain):
         raise ParameterError(f"{what} does not run on a coupled train ({system.name}) yet: the coupled"
                              " model runs coupled_modes, coupled_campbell, coupled_static,"
-                             " coupled_linear_response and sweep_continuation (docs/coupled.md)")
+                             " coupled_linear_response, sweep_continuation, simulate, shooting,"
+                             " harmonic_balance and run_transient (docs/coupled.md)")
