@@ -70,7 +70,7 @@ def is_coupled(system) -> bool:
 
 
 #: The commands that run on a coupled train today (docs/coupled.md).
-COUPLED_COMMANDS = ("modes", "campbell", "config", "sweep", "simulate", "transient", "sensitivity")
+COUPLED_COMMANDS = ("modes", "campbell", "config", "sweep", "simulate", "transient", "orbits", "sensitivity")
 
 
 def _coupled_system(args, system, *, ripple=None, ze=None):

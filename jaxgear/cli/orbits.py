@@ -71,7 +71,9 @@ the same fields], "bifurcations": [{"type", "rpm", "rms_um", "branch"}], "notes"
 "timing_s": {"total", "compile"}}: "branch" is the first branch (from A), each in the order
 traced; "end" is "range" (it left the range) or "limit" (a bifurcation of type "limit" marks
 where); rms of every coordinate (mesh deflections um, shaft twists urad), numbers in SI
-except rpm and um. Continuing in another parameter, its name replaces the key "rpm" in the
+except rpm and um. A coupled train (--config with [[rotor]] tables, continued in rpm) adds
+per branch "bearing_force_rms_n": {BEARING: [[x per point], [y ...], [z ...]]} (N), as
+the sweep does. Continuing in another parameter, its name replaces the key "rpm" in the
 branches, "bifurcations" and "fold_gradient". A fold speed that no longer exists on the fold
 curve is null."""
 
@@ -281,6 +283,13 @@ def cmd_orbits(args) -> int:
 
     # -- the drivetrain and the names on it
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
+    if cli.is_coupled(system):
+        # a design parameter would move the modal basis, whose derivative is not built (docs/coupled.md)
+        for option, given in (("--continue-in", name != SPEED), ("--fold-gradient", gradient_names is not None),
+                              ("--fold-curve", fold_curve_spec is not None)):
+            if given:
+                raise ParameterError(f"{option} on a coupled train ({args.config}): the coupled model"
+                                     " continues its orbits in rpm only (docs/coupled.md, Status)")
     train = excitation_only(system, args.excitation)
     parameter = name
     if name != SPEED:

@@ -29,12 +29,31 @@ def _num(x):
 
 
 
+def _force_rows(names) -> list[int]:
+    """The rows of a coupled train's bearing forces (N), ``bearing.NAME.x`` ...: not in um."""
+    return [j for j, n in enumerate(names) if str(n).startswith("bearing.")]
+
+
+def _um_rows(rms, names):
+    """rms (points, rows) of the deflections and twists in um (urad), the bearing rows left out."""
+    drop = set(_force_rows(names))
+    keep = [j for j in range(np.shape(rms)[-1]) if j not in drop]
+    return np.asarray(rms)[..., keep] * 1e6
+
+
 def _branch_payload(branch, key, label) -> dict:
     mu = np.asarray(branch.multipliers)
-    return {"label": label, "end": branch.end, key: [float(v) for v in branch.values],
-            "rms_um": (np.asarray(branch.rms) * 1e6).tolist(),
-            "stable": [bool(s) for s in branch.stable],
-            "multipliers": np.stack([mu.real, mu.imag], axis=-1).tolist()}
+    names = list(branch.names)
+    d = {"label": label, "end": branch.end, key: [float(v) for v in branch.values],
+         "rms_um": _um_rows(branch.rms, names).tolist(),
+         "stable": [bool(s) for s in branch.stable],
+         "multipliers": np.stack([mu.real, mu.imag], axis=-1).tolist()}
+    rows = _force_rows(names)
+    if rows:                   # a coupled train: {bearing: [x, y, z] per point}, N (as the sweep's)
+        f = np.asarray(branch.rms)[:, rows].reshape(len(branch.values), -1, 3)
+        bearings = [names[j].split(".")[1] for j in rows[::3]]
+        d["bearing_force_rms_n"] = {b: f[:, i, :].T.tolist() for i, b in enumerate(bearings)}
+    return d
 
 
 def orbits_payload(response, key, gradients, curve, timing) -> dict:
@@ -42,7 +61,8 @@ def orbits_payload(response, key, gradients, curve, timing) -> dict:
     branches = [_branch_payload(br, key, lab) for br, lab in zip(response.branches, response.labels)]
     d = {"branch": branches[0], "branches": branches,
          "bifurcations": [{"type": b.kind, key: float(b.value), "branch": lab,
-                           "rms_um": (np.asarray(b.rms) * 1e6).tolist()} for lab, b in response.bifurcations()],
+                           "rms_um": _um_rows(b.rms, response.branches[0].names).tolist()}
+                          for lab, b in response.bifurcations()],
          "notes": list(response.notes)}
     if gradients is not None:
         d["fold_gradient"] = [{key: float(f.value), "gradient": {k: _num(v) for k, v in g.items()}}
@@ -120,14 +140,19 @@ def summary_lines(args, system, model, response, key, start, stop, gradients, cu
 
 def branch_columns(response, key, n_mesh) -> dict:
     """branch.csv: branch number (from 1, in the order traced), parameter value, rms of every
-    coordinate (um; shaft twists urad), stable, |mu|max."""
+    coordinate (um; shaft twists urad; a coupled train's bearing forces ``rms_F_NAME_x_n``,
+    N), stable, |mu|max."""
     branches = response.branches
     cols = {"branch": np.concatenate([np.full(len(br.values), k + 1) for k, br in enumerate(branches)]),
             key: np.concatenate([np.asarray(br.values, float) for br in branches])}
-    rms = np.concatenate([np.asarray(br.rms, float) for br in branches]) * 1e6
+    rms = np.concatenate([np.asarray(br.rms, float) for br in branches])
     names = list(branches[0].names) or [f"q{j + 1}" for j in range(rms.shape[1])]
+    forces = set(_force_rows(names))
     for j in range(rms.shape[1]):
-        cols[f"rms_{names[j]}_{'um' if j < n_mesh else 'urad'}"] = rms[:, j]
+        if j in forces:
+            cols[f"rms_F_{names[j].split('.', 1)[1].replace('.', '_')}_n"] = rms[:, j]
+        else:
+            cols[f"rms_{names[j]}_{'um' if j < n_mesh else 'urad'}"] = rms[:, j] * 1e6
     cols["stable"] = np.concatenate([np.asarray(br.stable, bool) for br in branches]).astype(int)
     cols["mu_max"] = np.concatenate([np.max(np.abs(np.asarray(br.multipliers)), axis=1) for br in branches])
     return cols
