@@ -62,8 +62,9 @@ def test_the_floquet_multipliers_are_the_modes_decay(orbit):
 
 def test_a_coupled_orbit_needs_its_lowest_speed(orbit):
     train, _, _ = orbit
-    with pytest.raises(jg.ParameterError, match="rpm_min"):
-        jg.shooting(train, jg.make_model("nti"))
+    for make in (jg.shooting, jg.harmonic_balance, jg.torus_balance):
+        with pytest.raises(jg.ParameterError, match="rpm_min"):
+            make(train, jg.make_model("nti"))
 
 
 def test_the_modal_gauge_is_the_same_compiled_or_not(orbit):
@@ -81,6 +82,55 @@ def test_the_modal_gauge_is_the_same_compiled_or_not(orbit):
         assert np.max(np.abs(a - b)) < 1e-6 * np.max(np.abs(a)), name
 
 
+@pytest.mark.parametrize("case", ["general model", "40 kHz cutoff"])
+def test_the_zero_frequency_cluster_has_a_fixed_gauge(case):
+    """The shafts' rotations against each other are one cluster at 0 Hz whose eigenvalues
+    are rounding (0 to 1e-6 rad^2/s^2): three modes in the general model (the driveline
+    holds the whole train's rotation, form.modal_basis), and at a 40 kHz cutoff two whose
+    rounding passed the pair test in one program and not in the other. The cluster is fixed
+    by reference vectors (form._zero_gauge): eager and compiled bases agree to rounding
+    (before: O(1) apart in both cases, which put a torus balance's eager start and its
+    compiled residual in different coordinates)."""
+    from jaxgear.model.coupled.form import modal_basis
+
+    from test_coupled_paper import _with_cutoff
+
+    train = jg.example_train("paper-on-bearings")
+    grounded = case == "general model"
+    if not grounded:
+        train = _with_cutoff(train, 40000.0)
+    zeros = train.free_count - (train.grounded_counts[0] if grounded else train.rigid_count)
+    assert zeros == (3 if grounded else 2)
+    _, eager = modal_basis(train, grounded=grounded)
+    _, compiled = eqx.filter_jit(lambda t: modal_basis(t, grounded=grounded))(train)
+    a, b = np.asarray(eager), np.asarray(compiled)
+    assert np.max(np.abs(a - b)) < 1e-6 * np.max(np.abs(a))
+
+
+def test_the_torus_balance_is_the_linear_response():
+    """torus_balance on a coupled train (paper-on-bearings, ripple 0.02 and the TE tables:
+    every mesh in contact, the motion linear), one base frequency per source, at 6000 rpm:
+    each mesh's rms and each bearing force's rms equal the frequency-domain linear response
+    (every structure DOF) within 2.5e-3 with the modes kept up to 40 kHz (measured 1.2e-3
+    and 1.2e-3; at the default 20 kHz the cutoff's error is 1.9 % and 2.0 %)."""
+    from jaxgear.analysis import hbm
+
+    from test_coupled_paper import _with_cutoff
+
+    train = _with_cutoff(jg.set_coupled(jg.example_train("paper-on-bearings"), "ripple", 0.02), 40000.0)
+    model = jg.make_model("nti", "exact")
+    pt = hbm.torus_balance(train, model, ripple_harmonics=1, order=0, oversample=4, rpm_min=RPM)
+    u, _ = hbm.solve_hbm(pt, RPM, pt.from_state(jg.static_equilibrium(model, train), RPM))
+    rms = np.asarray(pt.rms(u, RPM))
+    lin = jg.coupled_linear_response(train, np.array([RPM]))
+    n = len(train.meshes)
+    np.testing.assert_allclose(rms[:n], np.asarray(lin.mesh_rms())[0], rtol=2.5e-3)
+    ref = np.asarray(lin.bearing_force_rms())[0].reshape(-1)
+    big = ref > 0.05 * ref.max()
+    assert big.sum() >= 10
+    np.testing.assert_allclose(rms[n:][big], ref[big], rtol=2.5e-3)
+
+
 def test_harmonic_balance_gives_the_same_orbit(orbit):
     """The harmonic balance of the same train (one ripple harmonic: the motion is linear)
     against the shooting orbit, every reported row within 1e-3 (measured 1.1e-4: the two
@@ -93,3 +143,32 @@ def test_harmonic_balance_gives_the_same_orbit(orbit):
     big = ref > 0.05 * np.max(ref[len(train.meshes):])
     big[:len(train.meshes)] = True
     np.testing.assert_allclose(rms[big], ref[big], rtol=1e-3)
+
+
+def test_the_orbits_command_on_a_coupled_file(orbit, tmp_path, capsys):
+    """``jaxgear orbits --config paper-on-bearings.toml --excitation ripple``: the branch in rpm
+    with each bearing's force rms per point ({bearing: [x, y, z]}, N, as the sweep gives
+    it); its first point is the orbit above (1e-6; that one is the linear response's, the
+    test before); the mesh rms stays in um; a design parameter is refused by name."""
+    import json
+
+    from jaxgear.cli.app import main
+    from jaxgear.examples import example_toml
+
+    train, _, o = orbit
+    path = tmp_path / "pob.toml"
+    path.write_text(example_toml("paper-on-bearings"))
+    base = ["orbits", "--config", str(path), "--ripple", "0.3", "--excitation", "ripple"]
+    assert main(base + ["--rpm", "6000:6010", "--json", "--sweep-points", "0"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    b = d["branch"]
+    assert b["rpm"][0] == pytest.approx(RPM)
+    rms = np.asarray(o.rms)
+    n = len(train.meshes)
+    np.testing.assert_allclose(b["rms_um"][0], rms[:n] * 1e6, rtol=1e-6)
+    want = rms[n:].reshape(-1, 3)
+    for i, bearing in enumerate(tr.name for tr in train.bearings):
+        np.testing.assert_allclose(np.asarray(b["bearing_force_rms_n"][bearing])[:, 0], want[i], rtol=1e-6,
+                                   atol=1e-9 * want.max())
+    assert main(base + ["--rpm", "6000:6010", "--fold-gradient", "torque"]) != 0
+    assert "rpm only" in capsys.readouterr().err

@@ -157,7 +157,7 @@ def test_sweep_json_carries_the_bearing_forces_and_names_the_peaks(capsys):
 def _with_cutoff(train, hz):
     return jg.CoupledTrain(train.rotors, train.bodies, train.bearings, train.meshes, train.motor,
                            train.motor_body, train.load_body, train.alpha, train.beta, train.name,
-                           modal_cutoff_hz=hz)
+                           modal_cutoff_hz=hz, driveline_stiffness=train.driveline_stiffness)
 
 
 def test_the_nonlinear_sweep_of_the_stiff_train_is_the_torsional_one(paper):
@@ -257,7 +257,6 @@ def test_what_does_not_run_on_a_coupled_train_says_so():
     model = jg.make_model("nti")
     for call, what in ((lambda: jg.modes(t), "coupled_modes"),
                        (lambda: jg.run_transient(t, jg.make_model("3dof"), 5000.0, None, 0.01), "driveline_stiffness"),
-                       (lambda: jg.torus_balance(t, model), "torus_balance"),
                        (lambda: jg.linear_sweep(t, np.array([5000.0])), "coupled_linear_response"),
                        (lambda: jg.campbell(t, 1000.0, 2000.0), "coupled_campbell")):
         with pytest.raises(jg.ParameterError, match=what):

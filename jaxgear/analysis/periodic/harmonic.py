@@ -395,6 +395,24 @@ def reported_at(model, form, y, exc):
     return reported_rows(form, z, mesh_forces(model, form, y, exc).force, exc.torque)
 
 
+def step_speed(system, steps_per_cycle: int, parameter: str, rpm, rpm_min):
+    """The lowest speed (rev/min) a problem's RK4 steps are raised for (``rpm`` when the
+    parameter is not the speed and none is given), or None where nothing needs raising
+    (then one compiled program serves every speed)."""
+    if rpm_min is None and parameter != SPEED:
+        rpm_min = rpm
+    if rpm_min is None and isinstance(system, CoupledTrain):
+        raise ParameterError(f"{system.name}: a coupled train's stiffest kept mode sets the RK4 step of"
+                             " the marches; give rpm_min, the lowest speed the orbits will be solved at")
+    if rpm_min is None:
+        return None
+    rpm_min = check_value(SPEED, rpm_min)
+    if steps_per_revolution(system, int(steps_per_cycle), None, rpm_min) == \
+            steps_per_revolution(system, int(steps_per_cycle)):
+        return None
+    return rpm_min
+
+
 def _reference_frequency(model, system) -> float:
     """The highest natural frequency (rad/s) of the linearised train: the residual's scale."""
     train = as_train(system)
@@ -450,13 +468,7 @@ def harmonic_balance(system, model: GearTrainModel, *, parameter: str = SPEED, r
     if isinstance(steps_per_cycle, bool) or not isinstance(steps_per_cycle, (int, np.integer)) \
             or steps_per_cycle < 4:
         raise ParameterError(f"steps_per_cycle = {steps_per_cycle!r}: need an integer >= 4")
-    if rpm_min is None and parameter != SPEED:
-        rpm_min = rpm
-    if rpm_min is not None:
-        rpm_min = check_value(SPEED, rpm_min)
-        if steps_per_revolution(system, int(steps_per_cycle), None, rpm_min) == \
-                steps_per_revolution(system, int(steps_per_cycle)):
-            rpm_min = None                 # not raised: one compiled program whatever the speed
+    rpm_min = step_speed(system, steps_per_cycle, parameter, rpm, rpm_min)
     return HarmonicBalance(model=model, system=as_arrays(system), parameter=parameter, rpm=rpm,
                            revs=period_revolutions(system), ze0=float(as_train(system).motor.ze),
                            harmonics=harmonics, samples=int(samples),

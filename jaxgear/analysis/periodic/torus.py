@@ -16,12 +16,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ...model.coupled.train import torsional_only
 from ..._errors import ParameterError
 from ...model.equations import GearTrainModel, dynamics, excitation, prepare
+from ...model.linear_form import with_spin
 from ...model.graph import as_train
 from .harmonic import (DEFAULT_ORDER, DEFAULT_RIPPLE_HARMONICS, LENGTH_SCALE, HarmonicBalance,
-                       _reference_frequency, _silent, base_indices, default_samples,
+                       _reference_frequency, _silent, base_indices, default_samples, step_speed,
                        pack_coefficients, split_coefficients)
 from .problem import SPEED, AbstractPeriodicProblem, as_arrays, check_parameter, check_value, period_revolutions
 from .shooting import period_map
@@ -124,6 +124,7 @@ class TorusBalance(AbstractPeriodicProblem):
     grid: tuple = eqx.field(static=True)
     w_ref: float = eqx.field(static=True)
     steps_per_cycle: int = eqx.field(static=True, default=16)
+    rpm_min: float | None = eqx.field(static=True, default=None)
 
     @property
     def size(self) -> int:
@@ -142,7 +143,7 @@ class TorusBalance(AbstractPeriodicProblem):
         return HarmonicBalance(model=self.model, system=self.system, parameter=self.parameter,
                                rpm=self.rpm, revs=self.revs, ze0=self.ze0, harmonics=idx,
                                samples=default_samples(idx), w_ref=self.w_ref,
-                               steps_per_cycle=self.steps_per_cycle)
+                               steps_per_cycle=self.steps_per_cycle, rpm_min=self.rpm_min)
 
     def coefficients(self, u):
         """(a0 (n,), a (L, n), b (L, n)) in SI units from ``u``."""
@@ -209,6 +210,7 @@ class TorusBalance(AbstractPeriodicProblem):
     def residual(self, u, lam):
         system, w1, w, kw = self._freqs(lam)
         train, form = prepare(self.model, system)
+        form = with_spin(form, w1)               # a coupled train's gyroscopic term at this speed
         x, v, acc_x = self._grid(u, kw)
         exc = self._excitation_grid(train, w1, w)
         y = jnp.concatenate([x, v], axis=1)
@@ -246,7 +248,7 @@ class TorusBalance(AbstractPeriodicProblem):
 
     def step_rule(self) -> tuple[int, float | None]:
         """(steps per cycle, lowest speed or None) of its marching (see the interface)."""
-        return self.steps_per_cycle, None
+        return self.steps_per_cycle, self.rpm_min
 
     def one_period(self, y0, lam):
         """(None, the state one period after y0): as :meth:`HarmonicBalance.one_period`."""
@@ -291,7 +293,7 @@ class TorusBalance(AbstractPeriodicProblem):
 def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=None, lattice=None,
                   ripple_harmonics: int = DEFAULT_RIPPLE_HARMONICS, order: int = DEFAULT_ORDER,
                   grid=None, oversample: int = 8, steps_per_cycle: int = 16,
-                  skip_silent: bool = True) -> TorusBalance:
+                  skip_silent: bool = True, rpm_min: float | None = None) -> TorusBalance:
     """The torus balance of ``system`` (:class:`TorusBalance`).
 
     Args:
@@ -302,8 +304,11 @@ def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=
             The exact backlash is non-smooth: on an impacting orbit a grid of 4 max|k_i|
             aliases (Fig. 2 upper branch, lattice (2, 2): q1 rms 1.7% low on (8, 16, 16),
             0.1% on (32, 16, 16)), hence the default 8.
+        steps_per_cycle, rpm_min: the RK4 steps of the marches (:meth:`from_state`), raised
+            at ``rpm_min`` (rev/min) for stiff modes as :func:`jaxgear.harmonic_balance`'s;
+            a coupled train (:mod:`jaxgear.model.coupled`) needs it, since its kept modes
+            reach the 20 kHz cutoff.
     """
-    torsional_only(system, "torus_balance")
     check_parameter(system, parameter)
     system = as_train(system)              # converted once, here: the problem holds the train
     if parameter != SPEED:
@@ -328,7 +333,8 @@ def torus_balance(system, model: GearTrainModel, *, parameter: str = SPEED, rpm=
     return TorusBalance(model=model, system=as_arrays(system), parameter=parameter, rpm=rpm,
                         revs=period_revolutions(system), ze0=float(as_train(system).motor.ze),
                         lattice=lattice, grid=tuple(grid), w_ref=_reference_frequency(model, system),
-                        steps_per_cycle=int(steps_per_cycle))
+                        steps_per_cycle=int(steps_per_cycle),
+                        rpm_min=step_speed(system, steps_per_cycle, parameter, rpm, rpm_min))
 
 
 __all__ = ["source_orders", "combination_lattice", "check_lattice", "TorusBalance", "torus_balance"]

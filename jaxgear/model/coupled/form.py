@@ -93,7 +93,7 @@ def modal_basis(train, residual: bool = False, grounded: bool = False):
     else:
         basis = psi
     w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
-    phi = canonical_gauge(w2, basis @ y, m)
+    phi = canonical_gauge(w2, basis @ y, m, zeros=train.free_count - rigid_count)
     if residual:
         return jnp.clip(w2, 0.0, None), phi, res
     return jnp.clip(w2, 0.0, None), phi
@@ -104,8 +104,27 @@ def modal_basis(train, residual: bool = False, grounded: bool = False):
 REPEATED = 1e-7
 
 
-def canonical_gauge(w2, phi, m):
+def _zero_gauge(z, m):
+    """The zero-frequency modes ``z`` (n_dof, c; M-orthonormal) in a basis fixed by the train:
+    the shafts' rotations against each other (and any other free motion of the structure
+    that the whole train holds), a cluster whose eigenvalues are rounding (0 to 1e-6
+    rad^2/s^2), so that an eigensolver returns any rotation of it. The coefficients of c
+    fixed reference vectors ``M g_j`` on the cluster, ``C = z^T M G`` (c, c), are factored
+    ``C = Q R`` with R's diagonal positive; ``z Q`` does not depend on the rotation the
+    solver chose (``z Q0`` gives ``Q0^T C``, whose factor is ``Q0^T Q``)."""
+    c = z.shape[1]
+    k = jnp.arange(z.shape[0])
+    g = jnp.stack([jnp.cos(0.37 * (j + 1) * k + 0.1 * j) for j in range(c)], axis=1)
+    q, r = jnp.linalg.qr(z.T @ (m @ g))
+    return z @ (q * jnp.where(jnp.diag(r) < 0, -1.0, 1.0)[None, :])
+
+
+def canonical_gauge(w2, phi, m, zeros: int = 0):
     """``phi`` (n_dof, s; M-orthonormal, ascending ``w2``) in a gauge fixed by the train alone.
+
+    The first ``zeros`` columns, the zero-frequency cluster (the shafts' relative
+    rotations: static, counted when the train is built), are fixed by :func:`_zero_gauge`;
+    the rules below apply to the rest.
 
     An eigensolver returns each mode up to its sign, and a repeated frequency (the x and y
     whirl pair of an isotropic bearing, the free rotations at 0 Hz) up to a rotation within
@@ -120,6 +139,9 @@ def canonical_gauge(w2, phi, m):
     its first pair is rotated (not canonical; none arise from isotropic bearings). All
     pairs at once, vectorised: a loop over them made the compiled programs that build the
     form several times slower to compile."""
+    if zeros:
+        rest = canonical_gauge(w2[zeros:], phi[:, zeros:], m) if phi.shape[1] > zeros else phi[:, zeros:]
+        return jnp.concatenate([_zero_gauge(phi[:, :zeros], m), rest], axis=1)
     n_dof, s = phi.shape
     if s < 2:
         return phi * jnp.where(m @ jnp.linspace(1.0, 2.0, n_dof) @ phi < 0, -1.0, 1.0)[None, :]

@@ -74,6 +74,10 @@ class CoupledTrain(eqx.Module):
             design change under ``jax.grad`` keeps the same numbers).
         grounded_counts: (rigid, kept) of the general model, with the driveline spring in
             place (None without one; static).
+        free_count: the free motions of the structure without its meshes (below 1 Hz: each
+            shaft's rotation, an axial motion no bearing holds; static). Less the rigid
+            motions of the whole, they are the zero-frequency cluster of the modal
+            coordinates, whose gauge :func:`jaxgear.model.coupled.form.canonical_gauge` fixes.
     """
 
     rotors: tuple
@@ -93,6 +97,7 @@ class CoupledTrain(eqx.Module):
     structure_count: int = eqx.field(static=True)
     modal_count: int = eqx.field(static=True)
     grounded_counts: tuple | None = eqx.field(static=True)
+    free_count: int = eqx.field(static=True)
 
     def __init__(self, rotors, bodies, bearings, meshes, motor, motor_body, load_body=None,
                  alpha=0.0, beta=0.0, name="coupled gear train", modal_cutoff_hz=DEFAULT_CUTOFF_HZ,
@@ -118,8 +123,8 @@ class CoupledTrain(eqx.Module):
             if load_body is None:
                 raise ParameterError("load.driveline_stiffness: the driveline needs a [load] body to act on")
         counts = _mode_counts(self) if counts is None else tuple(counts)
-        self.rigid_count, self.structure_count, self.modal_count = counts[:3]
-        self.grounded_counts = (counts[3:] or None) if len(counts) > 3 else _grounded_counts(self, counts)
+        self.rigid_count, self.structure_count, self.modal_count, self.free_count = counts[:4]
+        self.grounded_counts = (counts[4:] or None) if len(counts) > 4 else _grounded_counts(self, counts)
 
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
@@ -456,18 +461,20 @@ def _frequencies(m, kk):
 
 
 def _mode_counts(t: CoupledTrain):
-    """(rigid, structure, kept): the rigid-body motions of the whole train (below 1 Hz),
-    the structure's modes without the meshes below ``modal_cutoff_hz``, and their
-    difference (at least one), when the train's numbers are concrete; zeros otherwise (a
-    train being traced keeps the counts it was built with, via ``counts``)."""
+    """(rigid, structure, kept, free): the rigid-body motions of the whole train (below 1 Hz),
+    the structure's modes without the meshes below ``modal_cutoff_hz``, their difference
+    (at least one), and the structure's free motions (below 1 Hz), when the train's numbers
+    are concrete; zeros otherwise (a train being traced keeps the counts it was built with,
+    via ``counts``)."""
     if any(_traced(x) for x in jax.tree_util.tree_leaves((t.rotors, t.bodies, t.bearings, t.meshes))):
-        return 0, 0, 0
+        return 0, 0, 0, 0
     m, k, _, _ = (np.asarray(a) for a in t.matrices())
     v = np.asarray(t.mesh_rows())
     ks = k - v.T @ (np.asarray(t.kbar)[:, None] * v)
     rigid = int(np.sum(_frequencies(m, k) < 1.0))
-    structure = int(np.sum(_frequencies(m, ks) < t.modal_cutoff_hz))
-    return rigid, structure, max(structure - rigid, 1)
+    fs = _frequencies(m, ks)
+    structure = int(np.sum(fs < t.modal_cutoff_hz))
+    return rigid, structure, max(structure - rigid, 1), int(np.sum(fs < 1.0))
 
 
 def torsional_only(system, what: str):
