@@ -278,3 +278,15 @@ def test_a_peak_is_named_by_the_crossing_behind_it():
     near = nearest_crossing(t, rpm)
     assert near["source"] == "ripple" and near["order"] == 12.0
     assert near["mode"] == k + 1 and near["mismatch"] < 1e-6
+
+
+def test_a_design_study_of_a_coupled_train_is_refused_by_name():
+    """Design studies do not run on the coupled model yet (docs/coupled.md, Status): the
+    spec is refused at its [base], naming the train, before any design is made."""
+    from jaxgear.study.spec import parse_spec
+
+    raw = {"base": {"example": "paper-on-bearings"},
+           "vary": {"ripple": {"dist": "uniform", "low": 0.2, "high": 0.3}},
+           "sampling": {"method": "lhs", "samples": 4}, "analysis": {"kind": "sweep", "rpm": "9000:10000:500"}}
+    with pytest.raises(jg.ParameterError, match=r"\[base\].*paper-on-bearings is a coupled train.*design studies"):
+        parse_spec(raw)

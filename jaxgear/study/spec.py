@@ -63,6 +63,7 @@ from .. import config as cfg
 from .._errors import ParameterError
 from ..analysis.sensitivity import OBJECTIVES
 from ..examples import example_toml
+from ..model.coupled.train import CoupledTrain
 from ..model.equations import make_model
 from ..model.graph import as_train
 from ..model.paths import resolve_name
@@ -291,6 +292,9 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
 
     # base
     system, title, sets = _base(raw.get("base", {}), f"{where} [base]", root)
+    if isinstance(system, CoupledTrain):
+        fail(f"{where} [base]", f"{title} is a coupled train (shafts on bearings): design studies do not run"
+                                " on the coupled model yet (docs/coupled.md, Status)")
     extra = []
     if "ze" in an:
         extra.append(f"ze={table_number(an, 'ze', w, positive=True)}")
