@@ -254,7 +254,6 @@ def test_what_does_not_run_on_a_coupled_train_says_so():
     instead of returning a wrong answer; the torsional modes point to coupled_modes; a
     transient on a train without a driveline names the key to give."""
     t = jg.example_train("two-shaft-rotor")
-    model = jg.make_model("nti")
     for call, what in ((lambda: jg.modes(t), "coupled_modes"),
                        (lambda: jg.run_transient(t, jg.make_model("3dof"), 5000.0, None, 0.01), "driveline_stiffness"),
                        (lambda: jg.linear_sweep(t, np.array([5000.0])), "coupled_linear_response"),

@@ -46,7 +46,7 @@ from __future__ import annotations
 import jax.numpy as jnp
 import numpy as np
 
-from ..._errors import ParameterError, _traced
+from ..._errors import _traced
 from ..linear_form import LinearForm
 
 
