@@ -149,7 +149,8 @@ def test_the_orbits_command_on_a_coupled_file(orbit, tmp_path, capsys):
     """``jaxgear orbits --config paper-on-bearings.toml --excitation ripple``: the branch in rpm
     with each bearing's force rms per point ({bearing: [x, y, z]}, N, as the sweep gives
     it); its first point is the orbit above (1e-6; that one is the linear response's, the
-    test before); the mesh rms stays in um; a design parameter is refused by name."""
+    test before); the mesh rms stays in um; --out adds bearing_forces.png and the bearing
+    columns of branch.csv in N; a design parameter is refused by name."""
     import json
 
     from jaxgear.cli.app import main
@@ -159,8 +160,11 @@ def test_the_orbits_command_on_a_coupled_file(orbit, tmp_path, capsys):
     path = tmp_path / "pob.toml"
     path.write_text(example_toml("paper-on-bearings"))
     base = ["orbits", "--config", str(path), "--ripple", "0.3", "--excitation", "ripple"]
-    assert main(base + ["--rpm", "6000:6010", "--json", "--sweep-points", "0"]) == 0
+    out = tmp_path / "out"
+    assert main(base + ["--rpm", "6000:6010", "--json", "--sweep-points", "0", "--out", str(out)]) == 0
     d = json.loads(capsys.readouterr().out)
+    assert (out / "bearing_forces.png").stat().st_size > 0
+    assert "rms_F_output_a_y_n" in (out / "branch.csv").read_text().splitlines()[0].split(",")
     b = d["branch"]
     assert b["rpm"][0] == pytest.approx(RPM)
     rms = np.asarray(o.rms)

@@ -123,7 +123,7 @@ def add_orbits_command(subparsers, common) -> argparse.ArgumentParser:
                         " 31; 0: no sweep)")
     c.add_argument("--out", metavar="DIR",
                    help="write orbits.json, branch.csv, branch.png, multipliers.png (and"
-                        " fold_curve.png with --fold-curve) here")
+                        " fold_curve.png with --fold-curve; bearing_forces.png for a coupled train) here")
     c.set_defaults(func=cmd_orbits)
     return c
 

@@ -176,5 +176,21 @@ def output_files(args, system, model, response, key, curve, payload, sweep) -> d
                                                                 "Floquet multipliers\n" + title))}
     if curve is not None:
         files["fold_curve.png"] = figure_bytes(fold_curve_figure(curve, "fold curve\n" + title))
+    if _force_rows(response.branches[0].names) and key == "rpm":
+        files["bearing_forces.png"] = figure_bytes(_bearing_branch_figure(response, system, title))
     return files
+
+
+def _bearing_branch_figure(response, system, title):
+    """A coupled train's bearing forces along the branches (rms, radial and axial, N):
+    the sweep's bearing figure (:func:`jaxgear.plotting.bearing_sweep_figure`) with one
+    curve per branch of orbits."""
+    from types import SimpleNamespace
+
+    from ..plotting import bearing_sweep_figure  # lazy: matplotlib
+
+    branches = {lab: SimpleNamespace(rpm=np.asarray(br.values, float), rms=np.asarray(br.rms, float))
+                for br, lab in zip(response.branches, response.labels)}
+    return bearing_sweep_figure(SimpleNamespace(branches=branches), as_train(system),
+                                "bearing forces of the periodic orbits\n" + title)
 

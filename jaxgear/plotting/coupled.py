@@ -168,7 +168,7 @@ def bearing_sweep_figure(result, train, title: str = ""):
     fig, axes = _bearing_panels(n, 3.0)
     for lab, br in result.branches.items():
         f = np.asarray(br.rms)[:, rows].reshape(br.rpm.size, -1, 3)
-        style = "-" if lab == "up" else "--"
+        style = "--" if lab == "down" else "-"
         for i, ax in enumerate(axes.flat[:n]):
             ax.plot(br.rpm, np.hypot(f[:, i, 0], f[:, i, 1]), style, color="k", lw=1.4, label=f"radial, {lab}")
             if np.any(f[:, i, 2] > 0):
