@@ -119,7 +119,6 @@ class CoupledTrain(eqx.Module):
         if not self.modal_cutoff_hz > 0:
             raise ParameterError(f"modal_cutoff_hz = {modal_cutoff_hz!r}: need a positive frequency (Hz)")
         if driveline_stiffness is not None:
-            check_positive("load.driveline_stiffness", driveline_stiffness, "N m/rad")
             if load_body is None:
                 raise ParameterError("load.driveline_stiffness: the driveline needs a [load] body to act on")
         counts = _mode_counts(self) if counts is None else tuple(counts)
@@ -129,6 +128,8 @@ class CoupledTrain(eqx.Module):
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
         check_nonnegative("damping.beta", self.beta, "s")
+        if self.driveline_stiffness is not None:        # here, so that validate() checks edits too
+            check_positive("load.driveline_stiffness", self.driveline_stiffness, "N m/rad")
 
     # ---- lookups ------------------------------------------------------------------
     @property
