@@ -389,8 +389,8 @@ def dynamics(model: GearTrainModel, form, y, exc: Excitation, side=None):
         lam = ms.force
     acc = form.b_motor * exc.torque - form.load - jnp.sum(form.a_r * lam[None, :], axis=1) \
         - form.alpha * v
-    if form.modal_k is not None:               # a coupled train's structure, mode by mode
-        acc = acc - form.modal_k * x - form.modal_c * v
+    if form.modal_k is not None:               # a coupled train's structure on its modes
+        acc = acc - form.modal_k @ x - form.modal_c @ v
     if form.gyro is not None:                  # a coupled train's spinning shafts
         acc = acc - form.spin * (form.gyro @ v)
     if form.damping is not None:               # a coupled train's bearing dampers

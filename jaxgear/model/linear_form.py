@@ -60,9 +60,10 @@ class LinearForm(eqx.Module):
             ``z = Q x + feed_force F + feed_torque Te + feed_const`` with the mesh forces F
             (N) and the motor torque Te (N m) (:func:`reported_rows`;
             :mod:`jaxgear.model.coupled.form`).
-        modal_k, modal_c: None for a torsional train; for a coupled one the springs
-            (1/s^2) and dampers (1/s) acting on each modal coordinate itself
-            (``- modal_k x - modal_c x'``), where rows would cost a dense product.
+        modal_k, modal_c: None for a torsional train; for a coupled one the structure's
+            springs (1/s^2) and dampers (1/s) on the modal coordinates, (n, n), applied
+            as ``- modal_k x - modal_c x'``: ``Phi^T K_s Phi``, diagonal at the train itself
+            and dense in its derivative (:func:`jaxgear.model.coupled.form.modal_stiffness`).
         out_rows: None, or rows reported after ``Q x`` that carry no force (a coupled
             train's bearing forces, N per unit x), shape (r, n).
         damping: None, or a dense damping matrix on the coordinates (1/s), applied as
@@ -191,7 +192,7 @@ def mass_matrices(train, grounded: bool, form: LinearForm | None = None):
     k = stiffness_diagonal(train, grounded)
     kx = form.q.T @ (k[:, None] * form.q)
     if form.modal_k is not None:                    # a coupled train's modal springs
-        kx = kx + jnp.diag(form.modal_k)
+        kx = kx + form.modal_k
     return form, a, kx
 
 

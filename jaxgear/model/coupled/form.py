@@ -16,8 +16,10 @@ re-diagonalised (Rayleigh-Ritz) into ``Phi``: ``u = Phi x``, ``Phi^T M Phi = I``
     x'' = b_m Te(t) - b_l T_load - A_R lambda - alpha x',
 
 then holds with the mesh rows ``Q = V Phi`` and their forces (Eq. 4: nonlinear,
-backlash), ``A_R = Q^T`` (unit modal masses), and the structure mode by mode,
-``- w_s^2 x - beta w_s^2 x'`` (:attr:`LinearForm.modal_k`, ``modal_c``). The reported rows
+backlash), ``A_R = Q^T`` (unit modal masses), and the structure on its modes,
+``- K_r x - beta K_r x'`` with ``K_r = Phi^T K_s Phi`` (:attr:`LinearForm.modal_k`,
+``modal_c``): ``diag(w_s^2)`` at the train itself, written dense so that its derivative
+in a design parameter is whole (:func:`modal_stiffness`). The reported rows
 after the meshes are
 
     3 B rows          each bearing's (x, y, z) spring force (K_b Phi)_d (N)
@@ -43,6 +45,9 @@ speed of a sweep.
 
 from __future__ import annotations
 
+from functools import partial
+
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -59,6 +64,77 @@ def _shift_inverted(m, k, sigma):
     return 1.0 / mu - sigma, jnp.linalg.solve(chol.T, y)
 
 
+def _group_tangent(w2, phi, k, dk, dm, split):
+    """The tangent (dw2, dphi) of the M-normalised modes ``phi`` (w2 ascending) of
+    ``K phi = w^2 M phi`` for (dK, dM), with the modes in two groups, the kept ``[:split]``
+    and the rest ``[split:]``, of which only each group's *subspace* is a smooth function
+    of (K, M): ``dphi = phi C``.
+
+    - A kept mode i moves out of its group by Nelson's formula, ``C_Di = (w2_i I -
+      D^T K D)^-1 D^T r_i`` with ``r_i = (dK - w2_i dM) phi_i`` over the left-out modes D,
+      written with ``D^T K D`` rather than their own frequencies (shift-inverted, the
+      highest are rounding, and their vectors mixtures of one another; only their span
+      is accurate). The gap is that of the split and never vanishes there.
+    - A left-out mode moves into the kept group by M-orthogonality: ``C_KD = -C_DK^T -
+      H_KD`` (``H = phi^T dM phi``).
+    - Within a group, ``C = -H / 2``: its basis moves with the metric and is not rotated
+      (a gauge, to which every user of the modes here is invariant, or which
+      :func:`canonical_gauge` fixes again). The eigenvectors themselves have no derivative
+      where a frequency is repeated (the x and y pairs of isotropic bearings, the shafts'
+      free rotations at 0 Hz), which is why ``jnp.linalg.eigh``'s rule (``1 / (w2_i -
+      w2_j)`` for every pair) gives NaN here.
+
+    ``C + C^T = -H``: M-orthonormality holds to first order. ``dw2_i = phi_i^T r_i`` holds
+    for a simple kept mode; the left-out modes' dw2 is not formed (zero)."""
+    h = phi.T @ dm @ phi
+    h = (h + h.T) / 2
+    pk, pd = phi[:, :split], phi[:, split:]
+    wk = w2[:split]
+    r = dk @ pk - (dm @ pk) * wk[None, :]                  # (n, K)
+    dw2 = jnp.concatenate([jnp.sum(pk * r, axis=0), jnp.zeros(w2.shape[0] - split)])
+    ckk = -0.5 * h[:split, :split]
+    if pd.shape[1] == 0:
+        return dw2, pk @ ckk
+    kd = pd.T @ k @ pd
+    kd = (kd + kd.T) / 2
+    eye = jnp.eye(kd.shape[0])
+    cdk = jax.vmap(lambda w, b: jnp.linalg.solve(w * eye - kd, b), in_axes=(0, 1), out_axes=1)(wk, pd.T @ r)
+    ckd = -cdk.T - h[:split, split:]
+    cdd = -0.5 * h[split:, split:]
+    return dw2, jnp.concatenate([pk @ ckk + pd @ cdk, pk @ ckd + pd @ cdd], axis=1)
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(2, 3))
+def structure_modes(m, k, sigma, split):
+    """(w^2 (n,), phi (n, n)): every mode of ``K phi = w^2 M phi`` (M-normalised,
+    ascending; shift-inverted about ``sigma`` rad^2/s^2, so that the low modes are
+    accurate), differentiable as two groups of modes, ``[:split]`` and ``[split:]``
+    (:func:`_group_tangent`): the kept modes and those left out."""
+    return _shift_inverted(m, k, sigma)
+
+
+@structure_modes.defjvp
+def _structure_modes_jvp(sigma, split, primals, tangents):
+    m, k = primals
+    dm, dk = tangents
+    w2, phi = structure_modes(m, k, sigma, split)
+    return (w2, phi), _group_tangent(w2, phi, k, dk, dm, split)
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(1,))
+def ritz_modes(a, split):
+    """(w^2, y): ``jnp.linalg.eigh`` of the symmetric ``a`` (ascending), differentiable as
+    two groups, ``[:split]`` and ``[split:]`` (:func:`_group_tangent` with M = I)."""
+    return jnp.linalg.eigh(a)
+
+
+@ritz_modes.defjvp
+def _ritz_modes_jvp(split, primals, tangents):
+    (a,), (da,) = primals, tangents
+    w2, y = ritz_modes(a, split)
+    return (w2, y), _group_tangent(w2, y, a, da, jnp.zeros_like(da), split)
+
+
 def structure_stiffness(train, grounded: bool = False):
     """(M, K_s, K): mass, the structure's stiffness without the meshes (and without the
     driveline), and the whole stiffness with them (the driveline in the general model)."""
@@ -71,32 +147,62 @@ def structure_stiffness(train, grounded: bool = False):
     return m, ks, k
 
 
+def _sym(a):
+    return (a + a.T) / 2
+
+
 def modal_basis(train, residual: bool = False, grounded: bool = False):
     """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring,
-    ascending. JAX throughout. With ``residual``, also the residual flexibility of the
-    structure modes left out, ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof).
-    ``grounded``: the general model's coordinates, where the driveline holds the free
-    rotation, so that it is kept (the structure's modes are the same)."""
+    ascending. JAX throughout, and differentiable in the train (the kept subspace's
+    derivative: :func:`structure_modes`; repeated frequencies have none of their own).
+    With ``residual``, also the residual flexibility of the structure modes left out,
+    ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof), formed as
+    ``D (D^T K_s D)^-1 D^T`` over the left-out modes D (the same at the primal, and
+    independent of the basis D is given in). ``grounded``: the general model's
+    coordinates, where the driveline holds the free rotation, so that it is kept (the
+    structure's modes are the same)."""
     m, ks, k = structure_stiffness(train, grounded)
     rigid_count = train.grounded_counts[0] if grounded else train.rigid_count
+    s = train.structure_count
     sigma = (2 * jnp.pi * 1.0) ** 2
-    ws2, psi_all = _shift_inverted(m, ks, sigma)
-    psi = psi_all[:, :train.structure_count]
-    drop = psi_all[:, train.structure_count:]
-    res = (drop / jnp.clip(ws2[train.structure_count:], 1e-300, None)[None, :]) @ drop.T
-    _, rig = _shift_inverted(m, k, sigma)
-    rig = rig[:, :rigid_count]
+    _, psi_all = structure_modes(m, ks, sigma, s)
+    psi = psi_all[:, :s]
+    drop = psi_all[:, s:]
+    res = drop @ jnp.linalg.solve(_sym(drop.T @ ks @ drop), drop.T)
+    dk = _sym(psi.T @ ks @ psi)                            # diag(w_s^2) at the primal
     if rigid_count:
-        c = psi.T @ (m @ rig)                              # (s, g)
-        u, _, _ = jnp.linalg.svd(c, full_matrices=True)
-        basis = psi @ u[:, rigid_count:]
+        _, rig = structure_modes(m, k, sigma, rigid_count)
+        c = psi.T @ (m @ rig[:, :rigid_count])             # (s, g)
+        # the complement of the rigid motions within the kept modes: their projector P,
+        # and a penalty above every kept frequency on what P removes, so that eigh
+        # returns the complement first (an SVD's full complement has no derivative)
+        p = jnp.eye(s) - c @ jnp.linalg.solve(c.T @ c, c.T)
+        big = jax.lax.stop_gradient(2.0 * jnp.max(jnp.abs(jnp.diag(dk))) + 1.0)
+        w2, y = ritz_modes(_sym(p @ dk @ p) + big * (jnp.eye(s) - p), s - rigid_count)
+        w2, y = w2[:s - rigid_count], y[:, :s - rigid_count]
     else:
-        basis = psi
-    w2, y = jnp.linalg.eigh((basis.T @ ks @ basis + (basis.T @ ks @ basis).T) / 2)
-    phi = canonical_gauge(w2, basis @ y, m, zeros=train.free_count - rigid_count)
+        w2, y = ritz_modes(dk, s)
+    phi = canonical_gauge(w2, psi @ y, m, zeros=train.free_count - rigid_count)
     if residual:
         return jnp.clip(w2, 0.0, None), phi, res
     return jnp.clip(w2, 0.0, None), phi
+
+
+def modal_stiffness(train, phi, grounded: bool = False):
+    """``Phi^T K_s Phi`` (n, n; 1/s^2): the structure's stiffness on the modal coordinates,
+    dense. At the train itself it is ``diag(w_s^2)`` to rounding, and the rounding of the
+    zero-frequency cluster (its first ``free_count - rigid`` rows and columns, 0 to 1e-6
+    rad^2/s^2) is taken out of the value but not of the derivative. The derivative in a
+    design parameter is dense, and it must be: the basis of the kept modes moves as a
+    whole (:func:`structure_modes`), so a parameter that splits a repeated pair (an
+    anisotropic bearing) or moves the metric (a shaft's diameter) couples coordinates
+    that were uncoupled."""
+    _, ks, _ = structure_stiffness(train, grounded)
+    kr = _sym(phi.T @ ks @ phi)
+    rigid_count = train.grounded_counts[0] if grounded else train.rigid_count
+    zeros = train.free_count - rigid_count
+    keep = jnp.arange(kr.shape[0]) >= zeros
+    return kr - jax.lax.stop_gradient(jnp.where(keep[:, None] & keep[None, :], 0.0, kr))
 
 
 #: Relative gap under which two neighbouring modes count as one repeated frequency
@@ -171,7 +277,8 @@ def coupled_form(train, grounded: bool) -> LinearForm:
     if grounded and train.driveline_stiffness is None:
         train.shaft_stiffness(True)                        # raises, naming what to give
     damped = any(_traced(b.damping) or np.any(np.asarray(b.damping) != 0) for b in train.bearings)
-    w2, phi, res = modal_basis(train, residual=True, grounded=grounded)
+    _, phi, res = modal_basis(train, residual=True, grounded=grounded)
+    kr = modal_stiffness(train, phi, grounded)             # dense, for its derivative
     vfull = train.mesh_rows()
     rows = jnp.concatenate([vfull, train.driveline_row()[None, :]]) if grounded else vfull
     v = rows @ phi                                         # (rows, n)
@@ -202,7 +309,7 @@ def coupled_form(train, grounded: bool) -> LinearForm:
                       shaft_k=shaft_k, shaft_c=train.beta * shaft_k, mesh_c=train.beta * kbar,
                       half_backlash=train.half_backlash, alpha=jnp.asarray(train.alpha, float),
                       gyro=phi.T @ g @ phi, feed_force=feed_force, feed_torque=feed_torque,
-                      feed_const=feed_const, modal_k=w2, modal_c=train.beta * w2,
+                      feed_const=feed_const, modal_k=kr, modal_c=train.beta * kr,
                       out_rows=jnp.concatenate(out, axis=0),
                       damping=phi.T @ train.bearing_matrices()[1] @ phi if damped else None,
                       out_rate_rows=jnp.concatenate(out_rate, axis=0) if damped else None)
