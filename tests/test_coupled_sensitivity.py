@@ -45,7 +45,8 @@ def test_the_gradient_matches_central_differences(capsys):
 @pytest.mark.parametrize("extra, message", [
     (["--bearing", "output_c", "--wrt", WRT], "output_c"),
     (["--wrt", "bearing.output_a.kradiall"], "kradiall"),
-    (["--objective", "band-rms", "--wrt", WRT], "bearing-force"),
+    (["--objective", "band-rms", "--coordinate", "21", "--wrt", WRT], "20 bearing.output_b.z"),
+    (["--objective", "band-rms", "--model", "3dof", "--wrt", WRT], "--model"),
     (["--at", "9000", "--wrt", WRT], "--at"),
 ])
 def test_bad_coupled_options_are_named(capsys, extra, message):
@@ -65,3 +66,37 @@ def test_units_of_the_coupled_names():
     assert [coupled_unit(n) for n in ("bearing.a.ktilt", "bearing.a.cxx", "rotor.r.length.0", "material.s.density",
                                       "gear.g.polar", "mesh.m1.kbar", "torque", "ripple")] == \
         ["N m/rad", "N s/m", "m", "kg/m^3", "kg m^2", "N/m", "N m", "-"]
+
+
+def test_a_nonlinear_objective_s_gradient_matches_central_differences():
+    """The time-domain objectives (smoothed backlash, RK4 through the modal form) on a
+    coupled train: the band rms of output_a's x force (N) and of mesh m1's deflection (m)
+    over two speeds, differentiated through the modal basis (the kept subspace's
+    derivative; a repeated x/y pair is split by kxx alone) against central differences.
+    The steps are 3e-4 relative: the forward's own rounding (the shift-inverted basis,
+    about 4e-10 of J) reaches 1e-5 of the gradient at 1e-4."""
+    train = jg.set_coupled(jg.example_train("paper-on-bearings"), "ripple", 0.3)
+    rows = train.coordinate_names()
+    rpm = np.array([9500.0, 9750.0])
+    names = ["bearing.output_a.kradial", "rotor.output.outer_diameter", "bearing.output_a.kxx"]
+    for row, unit in (("bearing.output_a.x", "N"), ("m1", "m")):
+        objective = jg.make_objective("band-rms", train, rpm=rpm, coordinate=rows.index(row), branch="equilibrium")
+        assert objective.unit == unit
+        value, grad = jg.value_and_gradient(objective, train, names[:2] if unit == "N" else names[1:])
+        fd = jg.finite_differences(objective, train, list(grad), rel_step=3e-4)
+        for n in grad:
+            assert abs(grad[n] - fd[n]) < 1e-5 * abs(fd[n]), (row, n, grad[n], fd[n])
+        assert value > 0
+
+
+def test_the_nonlinear_command_names_its_row(capsys):
+    """`jaxgear sensitivity --config FILE --objective force-peak` on a coupled train: the
+    JSON names the mesh, in the torsional command's form (the gradient itself is checked
+    against central differences above)."""
+    code = main(["sensitivity", "--config", str(EXAMPLE), "--ripple", "0.3", "--rpm", "9500", "--branch",
+                 "equilibrium", "--objective", "force-peak", "--coordinate", "2", "--wrt", "gear.g4.mass",
+                 "--json"])
+    assert code == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["coordinate_name"] == "m2" and d["unit"] == "-" and d["parameter_units"] == {"gear.g4.mass": "kg"}
+    assert d["objective"] > 1.0 and np.isfinite(d["gradient"]["gear.g4.mass"])

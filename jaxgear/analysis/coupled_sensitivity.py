@@ -16,8 +16,13 @@ central differences to check it (measured on paper-on-bearings, output_a over 85
 rpm: 7e-8 to 1.5e-6 relative for a bearing stiffness, a shaft diameter, an element length
 and a gear mass; ``tests/test_coupled_sensitivity.py`` holds them to 1e-5).
 
-The nonlinear objectives of :mod:`jaxgear.analysis.sensitivity` do not run on a coupled
-train yet (docs/coupled.md, Status). Numerics only; SI units.
+The nonlinear objectives of :mod:`jaxgear.analysis.sensitivity` (the steady response in
+time, with backlash: rms, band-rms, band-peak, force-peak of any reported row, a mesh's
+deflection in m or a bearing's force in N) run on a coupled train through
+:class:`CoupledDesign`, which :func:`jaxgear.value_and_gradient` and
+:func:`jaxgear.finite_differences` take for a coupled train by themselves; their
+derivative goes through the modal basis (:func:`jaxgear.model.coupled.form.structure_modes`:
+the kept subspace's derivative). Numerics only; SI units.
 """
 
 from __future__ import annotations
@@ -51,6 +56,37 @@ def coupled_unit(name: str) -> str:
     if table in ("gear", "disc"):
         return "kg" if field == "mass" else "kg m^2"
     return {"torque": "N m", "motor.torque": "N m", "damping.alpha": "1/s", "damping.beta": "s"}.get(name, "-")
+
+
+class CoupledDesign:
+    """How named values become a coupled train: the ``design`` of
+    :func:`jaxgear.value_and_gradient`, :func:`jaxgear.finite_differences` and
+    :func:`jaxgear.elasticities` for a coupled train (the names of
+    :func:`jaxgear.model.coupled.paths.coupled_names`, SI units). Those functions use it
+    by themselves when given a coupled train and no design. ``batched = False``: the
+    central differences run one design after another (a vmap over designs, each building
+    its modal basis, hung inside the compiled program on this machine: docs/coupled.md)."""
+
+    batched = False
+
+    def check(self, names) -> list[str]:
+        """The names as a list (a comma string or a list); each is checked against the train
+        when its value is read (:meth:`get`: unknown names are refused there, with a
+        did-you-mean)."""
+        out = [n.strip() for n in (names.split(",") if isinstance(names, str) else names)]
+        if not out or not all(out):
+            raise ParameterError(f"names = {names!r}: name at least one parameter (jaxgear config --names)")
+        return out
+
+    def get(self, train, name):
+        """The value of ``name`` on ``train`` (a JAX scalar, SI)."""
+        return get_coupled(train, name)
+
+    def apply(self, train, values: dict):
+        """``train`` with the named values set (traced values allowed)."""
+        for n, v in values.items():
+            train = set_coupled(train, n, v)
+        return train
 
 
 def bearing_force_objective(train: CoupledTrain, rpm, bearing: str | None = None):

@@ -10,7 +10,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model.coupled.train import torsional_only
+from ..model.coupled.train import CoupledTrain
 from .._errors import ParameterError, SolverError
 from ..model.forcelaw import ExactBacklash
 from ..model.graph import GearTrain, as_train
@@ -21,6 +21,16 @@ from .parameters import check_names, get_param, set_params
 
 
 # ---- named values -> a system --------------------------------------------------------
+def _design(design, system):
+    """``design``, or for a coupled train given none its names
+    (:class:`jaxgear.analysis.coupled_sensitivity.CoupledDesign`)."""
+    if design is None and isinstance(system, CoupledTrain):
+        from .coupled_sensitivity import CoupledDesign  # the coupled analyses load with a coupled train
+
+        return CoupledDesign()
+    return design
+
+
 def _apply(design, system, values):
     """``system`` with the named ``values``: :func:`set_params`, or ``design.apply``
     (e.g. :class:`jaxgear.analysis.design.ContactDesign`)."""
@@ -40,9 +50,8 @@ def _entrance(design, system):
     once, here, at the entrance (its parameter names, ``I1``, ``ripple``, ``crown``, ...,
     resolve on the graph, :mod:`jaxgear.model.paths`), so the compiled program does not
     convert it again per run; a design (:class:`jaxgear.analysis.design.ContactDesign`)
-    maps its values onto the system as given. A coupled train is refused here (its
-    nonlinear sensitivities are not built yet: docs/coupled.md)."""
-    torsional_only(system, "the sensitivities (make_objective, value_and_gradient, ...)")
+    maps its values onto the system as given (a coupled train: its
+    :class:`jaxgear.analysis.coupled_sensitivity.CoupledDesign`, from :func:`_design`)."""
     return as_train(system) if design is None else system
 
 
@@ -126,6 +135,7 @@ def value_and_gradient(objective: Objective, system: Drivetrain | GearTrain, nam
         ParameterError: unknown names or modes; the exact law across a separation.
         SolverError: the value or a derivative is not finite.
     """
+    design = _design(design, system)
     names = _names(design, names)
     if mode not in ("reverse", "forward"):
         raise ParameterError(f"mode = {mode!r}: choose reverse or forward")
@@ -180,14 +190,15 @@ def finite_difference_steps(system: Drivetrain | GearTrain, names, rel_step: flo
     modifications (:class:`jaxgear.analysis.design.ContactDesign`) an absolute
     :data:`FD_MODIFICATION_M` (they may be 0).
     """
+    design = _design(design, system)
     out = {}
     for n in _names(design, names):
-        if n in FD_ABSOLUTE:
+        if n in FD_ABSOLUTE and design is None:
             out[n] = FD_ABSOLUTE[n] * rel_step / 1e-4
         elif is_modification(n):
             out[n] = FD_MODIFICATION_M * rel_step / 1e-4
         else:
-            v = abs(float(np.asarray(get_param(system, n))))
+            v = abs(float(np.asarray(_get(design, system, n))))
             out[n] = rel_step * (max(v, 0.01) if n == "ripple" else v)
             if out[n] == 0.0:
                 raise ParameterError(f"{n} = 0: give an absolute finite-difference step")
@@ -203,6 +214,7 @@ def check_finite_difference_steps(system: Drivetrain | GearTrain, names, steps: 
     Raises:
         ParameterError: naming the modification, its value and its step (m).
     """
+    design = _design(design, system)
     names = _names(design, names)
     steps = steps or finite_difference_steps(system, names, rel_step, design=design)
     p0 = {n: float(np.asarray(_get(design, system, n))) for n in names}
@@ -223,7 +235,11 @@ def _central_differences(batched, objective, system, names, steps, rel_step, des
     rows = [{m: p0[m] + (sgn * steps[n] if m == n else 0.0) for m in names}
             for n in names for sgn in (1.0, -1.0)]
     batch = {m: jnp.asarray([r[m] for r in rows]) for m in names}
-    vals = np.asarray(batched(objective, _entrance(design, system), batch, design))
+    if not getattr(design, "batched", True):            # one design after another
+        train = _entrance(design, system)
+        vals = np.asarray([float(_value(objective, _apply(design, train, r))) for r in rows])
+    else:
+        vals = np.asarray(batched(objective, _entrance(design, system), batch, design))
     return {n: (vals[2 * i] - vals[2 * i + 1]) / (2 * steps[n]) for i, n in enumerate(names)}
 
 
@@ -234,12 +250,14 @@ def finite_differences(objective: Objective, system: Drivetrain | GearTrain, nam
     All 2 n perturbed systems run in one vmapped call. ``design`` as in
     :func:`value_and_gradient`. Returns {name: dJ/dp}.
     """
+    design = _design(design, system)
     fd = _central_differences(_values_batch, objective, system, names, steps, rel_step, design)
     return {n: float(v) for n, v in fd.items()}
 
 
 def elasticities(value: float, gradient: dict, system: Drivetrain | GearTrain, *, design=None) -> dict:
     """``d ln J / d ln p = (p / J) dJ/dp`` per parameter (0 where p = 0)."""
+    design = _design(design, system)
     return {n: float(np.asarray(_get(design, system, n))) * g / value for n, g in gradient.items()}
 
 

@@ -78,6 +78,7 @@ import numpy as np
 from .._errors import ParameterError, check_positive
 from ..model.equations import GearTrainModel, Prepared, make_model, prepare, static_coordinates_of, static_equilibrium
 from ..model.excitation import rpm_to_rad_s
+from ..model.coupled.train import CoupledTrain
 from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .integrator import _blocks
@@ -255,6 +256,9 @@ class Objective(eqx.Module):
         exponent: p of the smooth peak over speeds.
         temperature: of the smooth max over time (force-peak).
         checkpoint: rematerialise blocks in reverse mode.
+        row_unit: the unit of the rms kinds' row where it is not a torsional coordinate's
+            (a coupled train: "m" for a mesh's deflection, "rad" for the driveline, "N" for
+            a bearing's force); None for a torsional train.
     """
 
     kind: str = eqx.field(static=True)
@@ -265,10 +269,15 @@ class Objective(eqx.Module):
     exponent: float = eqx.field(static=True, default=PEAK_EXPONENT)
     temperature: float = eqx.field(static=True, default=FORCE_TEMPERATURE)
     checkpoint: bool = eqx.field(static=True, default=False)
+    row_unit: str | None = eqx.field(static=True, default=None)
 
     @property
     def unit(self) -> str:
-        return "-" if self.kind == "force-peak" else ("rad" if self.index == 2 else "m")
+        if self.kind == "force-peak":
+            return "-"
+        if self.row_unit is not None:
+            return self.row_unit
+        return "rad" if self.index == 2 else "m"
 
     def response(self, system: Drivetrain | GearTrain) -> Response:
         return steady_response(system, self.model, self.starts, self.windows,
@@ -302,7 +311,10 @@ def make_objective(kind: str, system: Drivetrain | GearTrain, model: GearTrainMo
         system: the nominal drivetrain: it sets the windows and the start states.
         model: default :func:`gradient_model` ("nti", smooth backlash, 1 um).
         rpm: speed or speed grid (rev/min); "rms" needs exactly one speed.
-        coordinate: q_j index (0, 1; 2 for xi in 3-DOF) or mesh index for force-peak.
+        coordinate: q_j index (0, 1; 2 for xi in 3-DOF) or mesh index for force-peak; for
+            a coupled train, the index of a reported row
+            (:meth:`jaxgear.CoupledTrain.coordinate_names`: the meshes' deflections, then
+            each bearing's force in x, y, z) or of a mesh for force-peak.
         branch: "up", "down", "both" (continuation sweeps of the nominal system over
             ``rpm``) or "equilibrium" (every speed from the static equilibrium).
         at: evaluate only at these speeds of the sweep grid ``rpm`` (e.g. "rms" at one
@@ -348,5 +360,10 @@ def make_objective(kind: str, system: Drivetrain | GearTrain, model: GearTrainMo
     if kind == "rms" and starts.size != 1:
         raise ParameterError(f"objective = 'rms' is at one speed and branch; got {starts.size} runs"
                              " (use band-rms for a band)")
+    row_unit = None
+    if isinstance(system, CoupledTrain):           # meshes (m), the driveline (rad), bearings (N)
+        name = system.coordinate_names(model.grounded)[int(coordinate)]
+        row_unit = "N" if name.startswith("bearing.") else ("rad" if name == "driveline" else "m")
     return Objective(kind=kind, model=model, starts=starts, windows=windows, index=int(coordinate),
-                     exponent=float(exponent), temperature=float(temperature), checkpoint=checkpoint)
+                     exponent=float(exponent), temperature=float(temperature), checkpoint=checkpoint,
+                     row_unit=row_unit)

@@ -40,8 +40,9 @@ FD_NEGLIGIBLE = 1e-6
 
 OBJECTIVE_HELP = ("rms (one speed: --at, or a single --rpm), band-rms (mean over the speeds),"
                   " band-peak (smooth max over the speeds), force-peak (smooth peak of |F_j|/Fbar_j);"
-                  " a coupled train (--config with [[rotor]]): bearing-force (the linear response's"
-                  " band-mean radial mean-square force at --bearing, N^2)")
+                  " a coupled train (--config with [[rotor]]): these of any reported row (--coordinate:"
+                  " a mesh's deflection in m or a bearing's force in x, y, z in N), or bearing-force"
+                  " (the linear response's band-mean radial mean-square force at --bearing, N^2)")
 
 
 def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
@@ -69,7 +70,10 @@ def add_sensitivity_command(subparsers, common) -> argparse.ArgumentParser:
                    help="coupled trains, --objective bearing-force: the bearing whose band-mean radial"
                         " mean-square force (N^2) is J (default: every bearing's, summed)")
     c.add_argument("--coordinate", type=int, default=1,
-                   help="q_j of the rms objectives, or mesh j of force-peak (1 or 2; 3 = xi in 3dof)")
+                   help="q_j of the rms objectives, or mesh j of force-peak (1 or 2; 3 = xi in 3dof);"
+                        " a coupled train: the row of the rms objectives (1..meshes: their deflections,"
+                        " then each bearing's force in x, y, z, in the order of the file; a bad one"
+                        " lists them) or mesh j of force-peak")
     c.add_argument("--branch", choices=["up", "down", "both", "equilibrium"], default="up",
                    help="start states: continuation sweep up (lower branch), down (upper), both,"
                         " or every speed from the static equilibrium (default up)")
@@ -102,11 +106,24 @@ def _build(args, system):
         GRADIENT_STEPS_PER_CYCLE, GRADIENT_WIDTH, gradient_windows, make_objective)
 
     rpm = cli.parse_rpm(args.rpm)
+    coupled = cli.is_coupled(system)
     if args.bearing is not None:
-        raise ParameterError(f"--bearing {args.bearing}: names a bearing of a coupled train (a --config"
-                             " file with [[rotor]] and [[bearing]] tables); this train is torsional")
+        raise ParameterError(f"--bearing {args.bearing}: names a bearing of a coupled train for --objective"
+                             " bearing-force" + ("; the nonlinear objectives take a bearing's row by"
+                                                 " --coordinate" if coupled else
+                                                 " (a --config file with [[rotor]] and [[bearing]]"
+                                                 " tables); this train is torsional"))
     design = None
-    if getattr(args, "excitation", "tables") != "tables":
+    if coupled:
+        from ..analysis.coupled_sensitivity import CoupledDesign  # lazy: a fast jaxgear --help
+
+        if getattr(args, "excitation", "tables") != "tables":
+            raise ParameterError(f"--excitation {args.excitation}: a coupled train runs its meshes' tables")
+        design = CoupledDesign()
+        names = design.check(args.wrt)
+        for n in names:
+            design.get(system, n)      # unknown names refused, with a did-you-mean, before any run
+    elif getattr(args, "excitation", "tables") != "tables":
         from ..analysis.design import ContactDesign, GraphContactDesign  # lazy: a fast jaxgear --help
 
         solver = solver_from_args(args)
@@ -128,10 +145,17 @@ def _build(args, system):
                                  " contact model: add --excitation ltca")
         names = check_names(args.wrt)
         get_params(system, names)      # refuses e.g. crown off the family before any run
-    n_coord = 2 if args.objective == "force-peak" else (3 if args.model == "3dof" else 2)
-    if not 1 <= args.coordinate <= n_coord:
-        what = "mesh" if args.objective == "force-peak" else "coordinate (q1, q2[, xi])"
-        raise ParameterError(f"--coordinate {args.coordinate}: choose a {what} 1..{n_coord}")
+    if coupled:
+        rows = system.mesh_names if args.objective == "force-peak" else system.coordinate_names()
+        if not 1 <= args.coordinate <= len(rows):
+            listed = ", ".join(f"{i + 1} {r}" for i, r in enumerate(rows))
+            raise ParameterError(f"--coordinate {args.coordinate}: choose a row of {system.name} 1..{len(rows)}"
+                                 f" ({listed})")
+    else:
+        n_coord = 2 if args.objective == "force-peak" else (3 if args.model == "3dof" else 2)
+        if not 1 <= args.coordinate <= n_coord:
+            what = "mesh" if args.objective == "force-peak" else "coordinate (q1, q2[, xi])"
+            raise ParameterError(f"--coordinate {args.coordinate}: choose a {what} 1..{n_coord}")
     if args.backlash == "smooth":
         model = make_model(args.model, "smooth", width=GRADIENT_WIDTH if args.width is None else args.width)
     else:
@@ -174,8 +198,11 @@ def run_sensitivity(args) -> dict:
 
     cli.parse_rpm(args.rpm)                # a bad --rpm is refused before any work
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
-    if cli.is_coupled(system):
+    if cli.is_coupled(system) and args.objective == "bearing-force":
         return _coupled_sensitivity(args, system)
+    if args.objective == "bearing-force":
+        raise ParameterError("--objective bearing-force: the linear response's bearing force is an"
+                             " objective of a coupled train (a --config file with [[rotor]] tables)")
     system, model, objective, names, rpm, design = _build(args, system)
     mode = args.mode or ("forward" if args.backlash == "exact" else "reverse")
     _status(f"differentiating ({mode} mode, {objective.starts.size} runs, {len(names)} parameters) ...")
@@ -192,6 +219,9 @@ def run_sensitivity(args) -> dict:
                    for n in names},
         "rpm": {"min": float(rpm.min()), "max": float(rpm.max()), "count": int(rpm.size),
                 **({"at": float(objective.starts.rpm[0])} if args.objective == "rms" else {})},
+        **({"coordinate_name": (system.mesh_names if args.objective == "force-peak"
+                                else system.coordinate_names())[args.coordinate - 1]}
+           if cli.is_coupled(system) else {}),
         "branch": args.branch,
         "model": f"{args.model}/{args.backlash}" + (f" (width {model.backlash.width:g} m)"
                                                     if args.backlash == "smooth" else ""),
@@ -215,10 +245,6 @@ def _coupled_sensitivity(args, system) -> dict:
         bearing_force_objective, coupled_finite_differences, coupled_unit, coupled_value_and_gradient,
         coupled_values)
 
-    if args.objective != "bearing-force":
-        raise ParameterError(f"--objective {args.objective}: a coupled train's objective is bearing-force"
-                             " (the linear response's band-mean radial mean-square force at --bearing);"
-                             " the nonlinear objectives do not run on the coupled model yet (docs/coupled.md)")
     for flag, given in (("--at", args.at is not None), ("--backlash exact", args.backlash == "exact"),
                         ("--mode forward", args.mode == "forward"), ("--width", args.width is not None),
                         ("--steps-per-cycle", args.steps_per_cycle is not None)):
@@ -252,6 +278,10 @@ def parameter_unit(name: str, system=None) -> str:
     """SI unit of a ``--wrt`` parameter ("-" if none): the design table's, the
     modifications' (m), or a dotted graph name's on ``system`` (the unit
     ``jaxgear config --names`` lists, :func:`jaxgear.model.paths.parameter_names`)."""
+    if cli.is_coupled(system):
+        from ..analysis.coupled_sensitivity import coupled_unit  # lazy: a fast jaxgear --help
+
+        return coupled_unit(name)
     from ..analysis.design import PARAMETERS, is_modification  # lazy: a fast jaxgear --help
 
     if name in PARAMETERS:
