@@ -45,6 +45,7 @@ import numpy as np
 from .._errors import ParameterError, _concrete
 from ..model.graph import GearTrain
 from ..model.params import Drivetrain, validate
+from ..model.coupled.train import CoupledTrain
 from ..model.paths import get_value, set_value
 from ..model.presets import INERTIAS
 from .crown import crown_of, with_crown
@@ -113,8 +114,10 @@ def _is_path(name) -> bool:
 
 
 def _graph(system) -> bool:
-    """Whether ``system`` is a graph train (its parameters go by their graph names)."""
-    return isinstance(system, GearTrain)
+    """Whether ``system`` is a graph train (its parameters go by their graph names) or a
+    coupled one (:mod:`jaxgear.model.coupled.paths` names, which :mod:`jaxgear.model.paths`
+    hands over to)."""
+    return isinstance(system, (GearTrain, CoupledTrain))
 
 
 def _check_flat_name(name: str) -> None:

@@ -205,8 +205,25 @@ def _paths(train: GearTrain) -> dict:
 
 
 def parameter_names(train) -> dict:
-    """Every dotted name of ``train`` -> ``(unit, meaning)``, in a stable order."""
+    """Every dotted name of ``train`` -> ``(unit, meaning)``, in a stable order (a coupled
+    train's: :func:`jaxgear.model.coupled.paths.coupled_names`, meaning "")."""
+    if _coupled(train):
+        from .coupled.paths import coupled_names, coupled_unit
+
+        return {n: (coupled_unit(n), "") for n in coupled_names(train)}
     return {n: (p.unit, p.meaning) for n, p in _paths(as_train(train)).items()}
+
+
+def parameter_range(train, name: str) -> tuple[str, str]:
+    """(unit, range) of parameter ``name`` on ``train``: the range its values must lie in,
+    ``"positive"``, ``"nonnegative"`` or ``"finite"`` (what building the train checks)."""
+    if _coupled(train):
+        from .coupled.paths import coupled_check, coupled_unit
+
+        resolve_name(train, name)
+        return coupled_unit(name), coupled_check(name)
+    _, p = _lookup(_paths(as_train(train)), name)
+    return p.unit, p.check
 
 
 def short_names(train) -> dict:
@@ -215,8 +232,21 @@ def short_names(train) -> dict:
     return {s: d for s, d in SHORT_NAMES.items() if d in names}
 
 
+def _coupled(train) -> bool:
+    """Whether ``train`` is a coupled train, whose names are
+    :mod:`jaxgear.model.coupled.paths`' (these functions hand it over)."""
+    from .coupled.train import CoupledTrain  # the coupled model loads with a coupled train
+
+    return isinstance(train, CoupledTrain)
+
+
 def resolve_name(train, name: str) -> str:
     """The dotted name that ``name`` (dotted or short) stands for on ``train``."""
+    if _coupled(train):
+        from .coupled.paths import get_coupled
+
+        get_coupled(train, name)                   # an unknown name is refused, with a did-you-mean
+        return name
     return _lookup(_paths(as_train(train)), name)[0]
 
 
@@ -244,8 +274,13 @@ def get_value(train, name: str):
     """The value of parameter ``name`` (dotted or short) of ``train``, in SI units.
 
     Unset optional leaves read as what the model uses: ``shaft.X.damping`` as
-    ``beta * stiffness``, ``mesh.X.load`` as the static mesh force.
+    ``beta * stiffness``, ``mesh.X.load`` as the static mesh force. A coupled train's
+    names are :mod:`jaxgear.model.coupled.paths`'.
     """
+    if _coupled(train):
+        from .coupled.paths import get_coupled
+
+        return get_coupled(train, name)
     train = as_train(train)
     _, p = _lookup(_paths(train), name)
     if p.read is not None:
@@ -261,8 +296,13 @@ def set_value(train, name: str, value) -> GearTrain:
     in building under ``jit``/``grad``). A concrete value must be a number and passes
     the same checks as building the train (:func:`jaxgear.model.validation.validate` of
     the whole result, physical ranges included); a :class:`ParameterError` names the
-    parameter and the value. A Drivetrain is converted to its graph first.
+    parameter and the value. A Drivetrain is converted to its graph first; a coupled
+    train takes :func:`jaxgear.model.coupled.paths.set_coupled`.
     """
+    if _coupled(train):
+        from .coupled.paths import set_coupled
+
+        return validate(set_coupled(train, name, value))
     train = as_train(train)
     dotted, p = _lookup(_paths(train), name)
     arr = _concrete(value)
@@ -320,5 +360,5 @@ def describe_names(train) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["parameter_names", "short_names", "resolve_name", "get_value", "set_value", "set_values",
+__all__ = ["parameter_names", "parameter_range", "short_names", "resolve_name", "get_value", "set_value", "set_values",
            "describe_names", "names_field", "SHORT_NAMES", "PAPER_SHORT_NAMES", "GENERAL_SHORT_NAMES"]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import ParameterError
-from ..model.paths import _lookup, _paths, get_value, parameter_names, resolve_name
+from ..model.paths import get_value, parameter_names, parameter_range, resolve_name
 from .spec_checks import check_keys, fail, table_number
 
 DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "lognormal", "levels")
@@ -82,7 +82,7 @@ def _targets(train, patterns, where):
 
 
 def _check_of(train, dotted):
-    return _lookup(_paths(train), dotted)[1].check
+    return parameter_range(train, dotted)[1]
 
 
 def parse_variable(name, tbl, train, where) -> Variable:
@@ -104,11 +104,11 @@ def parse_variable(name, tbl, train, where) -> Variable:
         base, unit, label = 1.0, "-", f"factor {name} (on {', '.join(targets[:3])}{', ...' if len(targets) > 3 else ''})"
     else:
         try:
-            dotted, path = _lookup(_paths(train), name)
+            dotted = resolve_name(train, name)
+            unit, check = parameter_range(train, dotted)
         except ParameterError as err:
             fail(where, str(err))
         targets, target_base = (), ()
-        check, unit = path.check, path.unit
         base = float(np.asarray(get_value(train, dotted)))
         label = name
     args = {}

@@ -38,6 +38,7 @@ import numpy as np
 from ..._errors import ParameterError, check_speed
 from ...model.equations import GearTrainModel, TimeVaryingStiffness, coordinate_count
 from ...model.excitation import rpm_to_rad_s
+from ...model.coupled.train import CoupledTrain
 from ...model.graph import GearTrain, as_train, rational_gcd
 from ...model.paths import resolve_name
 from ..design import check_names as design_check_names
@@ -131,7 +132,7 @@ def check_names(system, names) -> list:
     the names of :func:`jaxgear.analysis.design.check_names`. ParameterError naming the
     first unknown one otherwise."""
     names = [names] if isinstance(names, str) else list(names)
-    if isinstance(system, GearTrain):
+    if isinstance(system, (GearTrain, CoupledTrain)):
         dotted = [n if n == "crown" else resolve_name(system, n) for n in names]
         if len(set(dotted)) != len(dotted):
             raise ParameterError(f"parameters {names}: two names stand for the same parameter")

@@ -194,3 +194,41 @@ def get_coupled(train, name: str):
         v = getattr(train.motor, _MOTOR[short])
         return v[0] if short == "ripple" else v
     raise _unknown(train, name)
+
+
+def coupled_unit(name: str) -> str:
+    """The SI unit of a coupled parameter name (:mod:`jaxgear.model.coupled.paths`; "-" for
+    the ripple ratio, the ripple order and a stiffness harmonic's ratio)."""
+    parts = name.split(".")
+    table, field = parts[0], (parts[2] if len(parts) > 2 else "")
+    if table == "bearing":
+        rot = field[1:] in ("tilt", "torsion")
+        return {"k": "N m/rad" if rot else "N/m", "c": "N m s/rad" if rot else "N s/m"}.get(field[:1], "N/m")
+    if table == "rotor":
+        return "m"
+    if table == "material":
+        return "kg/m^3" if field == "density" else "Pa"
+    if table == "mesh":
+        return {"kbar": "N/m", "load": "N", "kappa": "-", "phi": "rad", "psi": "rad", "theta": "rad"}.get(field, "m")
+    if table in ("gear", "disc"):
+        return "kg" if field == "mass" else "kg m^2"
+    return {"torque": "N m", "motor.torque": "N m", "damping.alpha": "1/s", "damping.beta": "s"}.get(name, "-")
+
+
+def coupled_check(name: str) -> str:
+    """The range a value of ``name`` must lie in, as the torsional names' (``"positive"``,
+    ``"nonnegative"`` or ``"finite"``): what building the train checks, for the checks of a
+    design study's bounds (:mod:`jaxgear.study.variables`)."""
+    parts = name.split(".")
+    table, field = parts[0], (parts[2] if len(parts) > 2 else "")
+    if table == "bearing":
+        return "nonnegative" if field[1:] in ("xx", "yy", "zz", "tilt", "torsion", "radial") else "finite"
+    if table == "rotor":
+        return "nonnegative" if field == "inner_diameter" else "positive"
+    if table in ("material", "gear", "disc"):
+        return "positive"
+    if table == "mesh":
+        return {"kbar": "positive", "half_backlash": "nonnegative"}.get(field, "finite")
+    short = name[len("motor."):] if name.startswith("motor.") else name
+    return {"ripple": "nonnegative", "ze": "positive", "damping.alpha": "nonnegative",
+            "damping.beta": "nonnegative"}.get(short, "finite")
