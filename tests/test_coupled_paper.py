@@ -279,13 +279,33 @@ def test_a_peak_is_named_by_the_crossing_behind_it():
     assert near["mode"] == k + 1 and near["mismatch"] < 1e-6
 
 
-def test_a_design_study_of_a_coupled_train_is_refused_by_name():
-    """Design studies do not run on the coupled model yet (docs/coupled.md, Status): the
-    spec is refused at its [base], naming the train, before any design is made."""
+def test_a_design_study_batch_of_a_coupled_train_equals_its_single_sweeps():
+    """A design study of a coupled train (`jaxgear study`, [base] paper-on-bearings): a batch
+    of 8 designs in a bearing stiffness and a shaft diameter, each design's modal form built
+    on its own and the sweeps vmapped (a vmap over the building deadlocked XLA's CPU pool at
+    8 designs and more: jaxgear.study.batch._coupled_batch). Every row of a design, mesh
+    deflections and bearing forces, up and down, equals that design's own
+    sweep_continuation to 1e-10 of the row's largest value."""
+    from jaxgear.study.batch import sweep_batch
     from jaxgear.study.spec import parse_spec
 
     raw = {"base": {"example": "paper-on-bearings"},
-           "vary": {"ripple": {"dist": "uniform", "low": 0.2, "high": 0.3}},
-           "sampling": {"method": "lhs", "samples": 4}, "analysis": {"kind": "sweep", "rpm": "9000:10000:500"}}
-    with pytest.raises(jg.ParameterError, match=r"\[base\].*paper-on-bearings is a coupled train.*design studies"):
-        parse_spec(raw)
+           "vary": {"bearing.output_a.kradial": {"dist": "uniform", "low": 1.0e9, "high": 2.0e9},
+                    "rotor.output.outer_diameter": {"dist": "uniform", "low": 0.05, "high": 0.06}},
+           "sampling": {"method": "lhs", "samples": 8},
+           "analysis": {"kind": "sweep", "rpm": "9500:10000:500", "ripple": 0.3}}
+    spec = parse_spec(raw)
+    assert spec.base.name == "paper-on-bearings"
+    values = np.column_stack([np.linspace(1.0e9, 2.0e9, 8), np.linspace(0.05, 0.06, 8)])
+    model = jg.make_model("nti", "exact")
+    windows = jg.choose_windows(spec.base, spec.rpm)
+    out = sweep_batch(spec.base, model, spec.names, values, spec.rpm, windows)
+    assert out["rms"].shape == (8, 2, 2, len(spec.base.coordinate_names()))
+    for i in (2, 7):
+        design = jg.set_coupled(jg.set_coupled(spec.base, spec.names[0], values[i, 0]), spec.names[1], values[i, 1])
+        res = jg.sweep_continuation(design, model, spec.rpm, windows=windows)
+        for j, d in enumerate(("up", "down")):
+            ref = np.asarray(res[d].rms)
+            scale = np.maximum(np.abs(ref).max(axis=0), 1e-300)
+            assert np.max(np.abs(out["rms"][i, j] - ref) / scale) < 1e-10, (i, d)
+    assert not np.allclose(out["rms"][0], out["rms"][7])          # the designs differ

@@ -20,7 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import _concrete
-from ..model.equations import (coordinates, dynamics, excitation_steps, excitation_table, mesh_forces,
+from ..model.equations import (Prepared, coordinates, dynamics, excitation_steps, excitation_table, mesh_forces,
                                prepare, start_trig, static_coordinates_of, step_rotations)
 from ..model.graph import as_train
 from ..model.linear_form import apply_q, reported_rows, with_spin
@@ -184,7 +184,7 @@ def sweep_table(model, system, steps_per_rev: int):
     under ``jit``/``grad``); Ze is not a fraction of denominator at most 1000; the period is
     not a whole number of half steps; or the table would exceed :data:`MAX_TABLE_ENTRIES`.
     """
-    train = as_train(system)
+    train = system.train if isinstance(system, Prepared) else as_train(system)
     ze, t_star = _concrete(train.motor.ze), _concrete(train.motor.t_star)
     if ze is None or t_star is None or ze.ndim or t_star.ndim or np.isfinite(t_star):
         return None
@@ -217,15 +217,24 @@ def _advance(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
     return theta, y
 
 
-def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None):
-    """Integrate while accumulating the steady-state metrics of the window."""
+def measure_constants(model, system):
+    """(ref, fbar): the static rows that :func:`_measure` measures about and the mean mesh
+    forces (N), constants of a train. A caller that measures one train at many speeds
+    and lanes may build them once and pass them on (a coupled train's are linear solves:
+    :func:`jaxgear.study.batch.sweep_batch`)."""
+    train, form = prepare(model, system)
+    return static_coordinates_of(model, train, form), train.mean_mesh_forces()
+
+
+def _measure(model, system, w1, theta, y, n_blocks, steps_per_rev, table=None, constants=None):
+    """Integrate while accumulating the steady-state metrics of the window;
+    ``constants``: :func:`measure_constants`, if the caller has them."""
     prepared = prepare(model, system)
     train, form = prepared
-    ref = static_coordinates_of(model, train, form)
+    ref, fbar = measure_constants(model, prepared) if constants is None else constants
     n, m = ref.shape[0], form.n_mesh
     b = train.half_backlash
 
-    fbar = train.mean_mesh_forces()
     tref = form.shaft_k * ref[m:m + form.shaft_k.shape[0]]
 
     n_t = tref.shape[0]

@@ -26,9 +26,11 @@ from ..analysis.continuation import continue_orbits, periodic_orbit
 from ..analysis.metrics import GRAZING_DEPTH
 from ..analysis.periodic import excitation_only
 from ..analysis.shooting import shooting
+from ..analysis.integrator import measure_constants
 from ..analysis.sweep import Windows, _advance, _measure, sweep_table
+from ..model.coupled.train import CoupledTrain
 from ..model.excitation import rpm_to_rad_s
-from ..model.equations import GearTrainModel, static_equilibrium
+from ..model.equations import GearTrainModel, prepare, static_equilibrium
 from ..model.paths import set_value
 
 #: Directions of a study's sweeps, in the order of the ``branch`` dimension.
@@ -53,13 +55,17 @@ def design_train(base, names, values, factors=None):
     return train
 
 
-def _one_design(model, base, names, factors, values, w1, directions, windows):
-    train = design_train(base, names, values, factors)
-    y0 = static_equilibrium(model, train)
-    # the excitation over one fundamental period, once per design (per batch when no varied
-    # parameter enters it); None when Ze or the motor's schedule is varied
-    table = sweep_table(model, train, windows.steps_per_rev)
+def _design(model, base, names, factors, values, steps_per_rev):
+    """(prepared, y0, table, constants) of one design: its train and linear form (built once:
+    a coupled train's modal basis is an eigensolve), its static equilibrium, its excitation
+    table and what its measurements are taken about (:func:`measure_constants`)."""
+    train = prepare(model, design_train(base, names, values, factors))
+    return (train, static_equilibrium(model, train), sweep_table(model, train, steps_per_rev),
+            measure_constants(model, train))
 
+
+def _lanes(model, train, y0, table, constants, w1, directions, windows):
+    """The design's sweeps, one lane per direction (vmapped), its rows ascending."""
     def lane(grid):
         theta, y = _advance(model, train, grid[0], jnp.zeros(()), y0, windows.start_blocks,
                             windows.steps_per_rev, table)
@@ -68,11 +74,11 @@ def _one_design(model, base, names, factors, values, w1, directions, windows):
             theta, y = carry
             theta, y = _advance(model, train, w, theta, y, windows.settle_blocks, windows.steps_per_rev, table)
             theta, y, stats = _measure(model, train, w, theta, y, windows.measure_blocks,
-                                       windows.steps_per_rev, table)
+                                       windows.steps_per_rev, table, constants)
             return (theta, y), (stats, jnp.all(jnp.isfinite(y)))
 
         _, (stats, finite) = jax.lax.scan(step, (theta, y), grid)
-        b = train.half_backlash
+        b = train.train.half_backlash
         rmin = stats.pop("min_relative")
         stats["motion"] = jnp.where(rmin < -b - GRAZING_DEPTH, 2, jnp.where(rmin < b - GRAZING_DEPTH, 1, 0))
         return stats, finite
@@ -88,9 +94,37 @@ def _one_design(model, base, names, factors, values, w1, directions, windows):
     return jax.tree_util.tree_map(ascending, stats), ascending(finite)
 
 
+def _one_design(model, base, names, factors, values, w1, directions, windows):
+    return _lanes(model, *_design(model, base, names, factors, values, windows.steps_per_rev), w1,
+                  directions, windows)
+
+
 @eqx.filter_jit
 def _batch(model, base, names, factors, values, w1, directions, windows):
     return jax.vmap(lambda v: _one_design(model, base, names, factors, v, w1, directions, windows))(values)
+
+
+_design_jit = eqx.filter_jit(_design)
+
+
+@eqx.filter_jit
+def _batch_built(model, built, w1, directions, windows):
+    return jax.vmap(lambda b: _lanes(model, *b, w1, directions, windows))(built)
+
+
+def _coupled_batch(model, base, names, factors, values, w1, directions, windows):
+    """A coupled train's batch: each design's form built on its own (one compiled program,
+    called per design), the forms stacked, and only the sweeps vmapped. A vmap over the
+    building itself deadlocked XLA's CPU thread pool: the batched triangular solves of the
+    eigensolve (LAPACK trsm, split over the pool by ``ParallelBatchMap``) ran on the pool's
+    workers and waited for sub-tasks no free worker could take (seen with gdb at 16 designs
+    on this 2-core machine: both workers in ``lapack_dtrsm_ffi``); the static solves of the
+    measurements are built with the form for the same reason (Cholesky and LU, seen the
+    same way in the vmapped sweeps)."""
+    built = [_design_jit(model, base, names, factors, values[i], windows.steps_per_rev)
+             for i in range(values.shape[0])]
+    return _batch_built(model, jax.tree_util.tree_map(lambda *a: jnp.stack(a), *built), w1, directions,
+                        windows)
 
 
 def sweep_batch(base, model: GearTrainModel, names, values, rpm, windows: Windows, *,
@@ -119,7 +153,8 @@ def sweep_batch(base, model: GearTrainModel, names, values, rpm, windows: Window
     # the windows are static: drop their note (text only), so that studies whose windows
     # count the same steps share one compiled program
     windows = dataclasses.replace(windows, note="")
-    stats, finite = _batch(model, base, tuple(names), factors, values, w1, tuple(directions), windows)
+    run = _coupled_batch if isinstance(base, CoupledTrain) else _batch
+    stats, finite = run(model, base, tuple(names), factors, values, w1, tuple(directions), windows)
     out = {k: np.asarray(v) for k, v in stats.items()}
     ok = np.asarray(finite) & np.all(np.isfinite(out["rms"]), axis=-1)
     if not np.all(ok):
@@ -137,6 +172,11 @@ def _objective_batch(objective, base, names, factors, values):
     return jax.vmap(one)(values)
 
 
+@eqx.filter_jit
+def _objective_one(objective, base, names, factors, v):
+    return jax.value_and_grad(lambda p: objective(design_train(base, names, p, factors)))(v)
+
+
 def objective_batch(objective, base, names, values, *, factors=None):
     """Value and gradient of ``objective`` (:func:`jaxgear.analysis.sensitivity.make_objective`)
     at every design of a batch: one vmapped reverse-mode pass.
@@ -147,8 +187,13 @@ def objective_batch(objective, base, names, values, *, factors=None):
     Raises:
         SolverError: a non-finite value or gradient (naming the design rows).
     """
-    value, grad = _objective_batch(objective, base, tuple(names), factors, jnp.asarray(values, float))
-    value, grad = np.asarray(value), np.asarray(grad)
+    values = jnp.asarray(values, float)
+    if isinstance(base, CoupledTrain):         # one design after another (_coupled_batch says why)
+        out = [_objective_one(objective, base, tuple(names), factors, v) for v in values]
+        value, grad = np.asarray([o[0] for o in out]), np.asarray([o[1] for o in out])
+    else:
+        value, grad = _objective_batch(objective, base, tuple(names), factors, values)
+        value, grad = np.asarray(value), np.asarray(grad)
     bad = ~np.isfinite(value) | ~np.all(np.isfinite(grad), axis=1)
     if np.any(bad):
         raise SolverError(f"objective batch: non-finite value or gradient for design rows"

@@ -292,9 +292,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
 
     # base
     system, title, sets = _base(raw.get("base", {}), f"{where} [base]", root)
-    if isinstance(system, CoupledTrain):
-        fail(f"{where} [base]", f"{title} is a coupled train (shafts on bearings): design studies do not run"
-                                " on the coupled model yet (docs/coupled.md, Status)")
     extra = []
     if "ze" in an:
         extra.append(f"ze={table_number(an, 'ze', w, positive=True)}")
@@ -351,5 +348,10 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         n = len(train.coordinate_names(model == "3dof")) if objective["kind"] != "force-peak" else len(train.meshes)
         if not 0 <= objective["coordinate"] < n:
             fail(f"{where} [analysis.objective]", f"coordinate = {objective['coordinate']}: choose 0..{n - 1}")
-    spec.base_text = cfg.graph_to_toml(train)
+    if isinstance(train, CoupledTrain):
+        from ..io.rotor_writer import rotor_to_toml  # the coupled writer loads with a coupled train
+
+        spec.base_text = rotor_to_toml(train)
+    else:
+        spec.base_text = cfg.graph_to_toml(train)
     return spec

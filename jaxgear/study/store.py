@@ -52,6 +52,14 @@ def _xr():
     return xr
 
 
+def _row_unit(name: str, mesh_names) -> str:
+    """The unit of a coordinate row: a mesh's deflection m, a bearing's force (a coupled
+    train's ``bearing.B.x``) N, a shaft's twist rad."""
+    if name in mesh_names:
+        return "m"
+    return "N" if name.startswith("bearing.") else "rad"
+
+
 def template(spec, values, coordinate_names, mesh_names, attrs: dict):
     """The whole store as an xarray Dataset, every metric at its fill value."""
     xr = _xr()
@@ -60,6 +68,8 @@ def template(spec, values, coordinate_names, mesh_names, attrs: dict):
     dims = {"coordinate": len(coordinate_names), "mesh": len(mesh_names)}
     data = {}
     for name, (last, unit, meaning, fill, dtype) in METRICS.items():
+        if last == "coordinate" and any(c.startswith("bearing.") for c in coordinate_names):
+            unit = "m or N (coordinate_unit)"             # a coupled train: bearing force rows
         data[name] = (("design", "branch", "rpm", last), np.full((n, nb, s, dims[last]), fill, dtype),
                       {"units": unit, "long_name": meaning})
     data["values"] = (("design", "param"), np.asarray(values, float),
@@ -78,6 +88,7 @@ def template(spec, values, coordinate_names, mesh_names, attrs: dict):
     coords = {"design": np.arange(n), "branch": list(spec.directions),
               "rpm": ("rpm", np.asarray(spec.rpm, float), {"units": "rev/min"}),
               "coordinate": list(coordinate_names), "mesh": list(mesh_names),
+              "coordinate_unit": ("coordinate", [_row_unit(c, mesh_names) for c in coordinate_names]),
               "param": list(spec.names),
               "unit": ("param", [v.unit for v in spec.variables])}
     for i, v in enumerate(spec.variables):
