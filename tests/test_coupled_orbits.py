@@ -175,4 +175,6 @@ def test_the_orbits_command_on_a_coupled_file(orbit, tmp_path, capsys):
         np.testing.assert_allclose(np.asarray(b["bearing_force_rms_n"][bearing])[:, 0], want[i], rtol=1e-6,
                                    atol=1e-9 * want.max())
     assert main(base + ["--rpm", "6000:6010", "--fold-gradient", "torque"]) != 0
+    assert "--fold-gradient on a coupled train" in capsys.readouterr().err
+    assert main(base + ["--rpm", "6000", "--continue-in", "torque", "--range", "100:200"]) != 0
     assert "rpm only" in capsys.readouterr().err

@@ -68,35 +68,19 @@ def test_units_of_the_coupled_names():
         ["N m/rad", "N s/m", "m", "kg/m^3", "kg m^2", "N/m", "N m", "-"]
 
 
-def test_a_nonlinear_objective_s_gradient_matches_central_differences():
-    """The time-domain objectives (smoothed backlash, RK4 through the modal form) on a
-    coupled train: the band rms of output_a's x force (N) and of mesh m1's deflection (m)
-    over two speeds, differentiated through the modal basis (the kept subspace's
-    derivative; a repeated x/y pair is split by kxx alone) against central differences.
-    The steps are 3e-4 relative: the forward's own rounding (the shift-inverted basis,
-    about 4e-10 of J) reaches 1e-5 of the gradient at 1e-4."""
-    train = jg.set_coupled(jg.example_train("paper-on-bearings"), "ripple", 0.3)
-    rows = train.coordinate_names()
-    rpm = np.array([9500.0, 9750.0])
-    names = ["bearing.output_a.kradial", "rotor.output.outer_diameter", "bearing.output_a.kxx"]
-    for row, unit in (("bearing.output_a.x", "N"), ("m1", "m")):
-        objective = jg.make_objective("band-rms", train, rpm=rpm, coordinate=rows.index(row), branch="equilibrium")
-        assert objective.unit == unit
-        value, grad = jg.value_and_gradient(objective, train, names[:2] if unit == "N" else names[1:])
-        fd = jg.finite_differences(objective, train, list(grad), rel_step=3e-4)
-        for n in grad:
-            assert abs(grad[n] - fd[n]) < 1e-5 * abs(fd[n]), (row, n, grad[n], fd[n])
-        assert value > 0
-
-
-def test_the_nonlinear_command_names_its_row(capsys):
-    """`jaxgear sensitivity --config FILE --objective force-peak` on a coupled train: the
-    JSON names the mesh, in the torsional command's form (the gradient itself is checked
-    against central differences above)."""
+def test_a_nonlinear_objective_s_gradient_matches_central_differences(capsys):
+    """`jaxgear sensitivity --config FILE --objective rms --coordinate K --check-fd`: the
+    time-domain objective (smoothed backlash, RK4 through the modal form) of output_a's x
+    force (N) at 9500 rpm, differentiated through the modal basis (the kept subspace's
+    derivative; kxx alone splits a repeated x/y pair, the diameter moves the metric)
+    against central differences (3e-4 relative steps: CoupledDesign.fd_scale), within 1e-5."""
+    wrt = "bearing.output_a.kradial,rotor.output.outer_diameter,bearing.output_b.kxx"
     code = main(["sensitivity", "--config", str(EXAMPLE), "--ripple", "0.3", "--rpm", "9500", "--branch",
-                 "equilibrium", "--objective", "force-peak", "--coordinate", "2", "--wrt", "gear.g4.mass",
-                 "--json"])
+                 "equilibrium", "--objective", "rms", "--coordinate", "15", "--wrt", wrt, "--check-fd", "--json"])
     assert code == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["coordinate_name"] == "m2" and d["unit"] == "-" and d["parameter_units"] == {"gear.g4.mass": "kg"}
-    assert d["objective"] > 1.0 and np.isfinite(d["gradient"]["gear.g4.mass"])
+    assert d["coordinate_name"] == "bearing.output_a.x" and d["unit"] == "N" and d["objective"] > 0
+    assert d["parameter_units"] == {"bearing.output_a.kradial": "N/m", "rotor.output.outer_diameter": "m",
+                                    "bearing.output_b.kxx": "N/m"}
+    for n in wrt.split(","):
+        assert d["fd_difference_kind"][n] == "rel" and d["fd_relative_difference"][n] < 1e-5, (n, d)

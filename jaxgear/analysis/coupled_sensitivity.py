@@ -32,31 +32,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError, check_speed
-from ..model.coupled.paths import coupled_names, get_coupled, set_coupled
+from ..model.coupled.paths import coupled_names, coupled_unit, get_coupled, set_coupled  # noqa: F401 (coupled_unit: this module's since it was built)
 from ..model.coupled.train import CoupledTrain
 from .coupled_response import coupled_linear_response
 
 #: Relative step of the central differences (h = REL_STEP |p|).
 REL_STEP = 1e-4
-
-def coupled_unit(name: str) -> str:
-    """The SI unit of a coupled parameter name (:mod:`jaxgear.model.coupled.paths`; "-" for
-    the ripple ratio, the ripple order and a stiffness harmonic's ratio)."""
-    parts = name.split(".")
-    table, field = parts[0], (parts[2] if len(parts) > 2 else "")
-    if table == "bearing":
-        rot = field[1:] in ("tilt", "torsion")
-        return {"k": "N m/rad" if rot else "N/m", "c": "N m s/rad" if rot else "N s/m"}.get(field[:1], "N/m")
-    if table == "rotor":
-        return "m"
-    if table == "material":
-        return "kg/m^3" if field == "density" else "Pa"
-    if table == "mesh":
-        return {"kbar": "N/m", "load": "N", "kappa": "-", "phi": "rad", "psi": "rad", "theta": "rad"}.get(field, "m")
-    if table in ("gear", "disc"):
-        return "kg" if field == "mass" else "kg m^2"
-    return {"torque": "N m", "motor.torque": "N m", "damping.alpha": "1/s", "damping.beta": "s"}.get(name, "-")
-
 
 class CoupledDesign:
     """How named values become a coupled train: the ``design`` of
@@ -65,9 +46,14 @@ class CoupledDesign:
     :func:`jaxgear.model.coupled.paths.coupled_names`, SI units). Those functions use it
     by themselves when given a coupled train and no design. ``batched = False``: the
     central differences run one design after another (a vmap over designs, each building
-    its modal basis, hung inside the compiled program on this machine: docs/coupled.md)."""
+    its modal basis, deadlocked XLA's CPU thread pool: :func:`jaxgear.study.batch.sweep_batch`).
+    ``fd_scale = 3``: the central differences step 3 times the torsional relative step
+    (3e-4 at the default): the forward's own rounding (the shift-inverted modal basis,
+    about 4e-10 of J, measured on paper-on-bearings) is 1e-5 of the difference at 1e-4 and
+    1e-6 at 3e-4, where the truncation error is still below it."""
 
     batched = False
+    fd_scale = 3.0
 
     def check(self, names) -> list[str]:
         """The names as a list (a comma string or a list); each is checked against the train

@@ -191,6 +191,7 @@ def finite_difference_steps(system: Drivetrain | GearTrain, names, rel_step: flo
     :data:`FD_MODIFICATION_M` (they may be 0).
     """
     design = _design(design, system)
+    rel_step = getattr(design, "fd_scale", 1.0) * rel_step
     out = {}
     for n in _names(design, names):
         if n in FD_ABSOLUTE and design is None:

@@ -284,12 +284,17 @@ def cmd_orbits(args) -> int:
     # -- the drivetrain and the names on it
     system = cli.build_system(args, ripple=args.ripple, ze=args.ze)
     if cli.is_coupled(system):
-        # a design parameter would move the modal basis, whose derivative is not built (docs/coupled.md)
-        for option, given in (("--continue-in", name != SPEED), ("--fold-gradient", gradient_names is not None),
-                              ("--fold-curve", fold_curve_spec is not None)):
+        # the modal coordinates are ordered by frequency: where a design parameter moves two
+        # modes past each other the state's coordinates swap, and the continuation stalls
+        for option, given in (("--continue-in", name != SPEED), ("--fold-curve", fold_curve_spec is not None)):
             if given:
                 raise ParameterError(f"{option} on a coupled train ({args.config}): the coupled model"
-                                     " continues its orbits in rpm only (docs/coupled.md, Status)")
+                                     " continues its orbits in rpm only: its modal coordinates are"
+                                     " ordered by frequency, and where a design parameter moves two"
+                                     " modes past each other they swap (docs/coupled.md, Status)")
+        if gradient_names is not None:
+            raise ParameterError(f"--fold-gradient on a coupled train ({args.config}): not checked on the"
+                                 " coupled model yet (docs/coupled.md, Status)")
     train = excitation_only(system, args.excitation)
     parameter = name
     if name != SPEED:
