@@ -16,6 +16,7 @@ from ..model.forcelaw import ExactBacklash
 from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .contact_design import is_modification
+from .coupled_sensitivity import CoupledDesign
 from .objectives import Objective, Response
 from .parameters import check_names, get_param, set_params
 
@@ -25,8 +26,6 @@ def _design(design, system):
     """``design``, or for a coupled train given none its names
     (:class:`jaxgear.analysis.coupled_sensitivity.CoupledDesign`)."""
     if design is None and isinstance(system, CoupledTrain):
-        from .coupled_sensitivity import CoupledDesign  # the coupled analyses load with a coupled train
-
         return CoupledDesign()
     return design
 

@@ -67,6 +67,8 @@ import numpy as np
 
 from .._errors import ParameterError, _concrete, check_finite, check_nonnegative, check_positive
 from .._text import did_you_mean
+from .coupled.paths import coupled_check, coupled_names, coupled_unit, get_coupled, set_coupled
+from .coupled.train import CoupledTrain
 from .graph import GearTrain, as_train
 from .validation import validate
 
@@ -208,8 +210,6 @@ def parameter_names(train) -> dict:
     """Every dotted name of ``train`` -> ``(unit, meaning)``, in a stable order (a coupled
     train's: :func:`jaxgear.model.coupled.paths.coupled_names`, meaning "")."""
     if _coupled(train):
-        from .coupled.paths import coupled_names, coupled_unit
-
         return {n: (coupled_unit(n), "") for n in coupled_names(train)}
     return {n: (p.unit, p.meaning) for n, p in _paths(as_train(train)).items()}
 
@@ -218,8 +218,6 @@ def parameter_range(train, name: str) -> tuple[str, str]:
     """(unit, range) of parameter ``name`` on ``train``: the range its values must lie in,
     ``"positive"``, ``"nonnegative"`` or ``"finite"`` (what building the train checks)."""
     if _coupled(train):
-        from .coupled.paths import coupled_check, coupled_unit
-
         resolve_name(train, name)
         return coupled_unit(name), coupled_check(name)
     _, p = _lookup(_paths(as_train(train)), name)
@@ -235,16 +233,12 @@ def short_names(train) -> dict:
 def _coupled(train) -> bool:
     """Whether ``train`` is a coupled train, whose names are
     :mod:`jaxgear.model.coupled.paths`' (these functions hand it over)."""
-    from .coupled.train import CoupledTrain  # the coupled model loads with a coupled train
-
     return isinstance(train, CoupledTrain)
 
 
 def resolve_name(train, name: str) -> str:
     """The dotted name that ``name`` (dotted or short) stands for on ``train``."""
     if _coupled(train):
-        from .coupled.paths import get_coupled
-
         get_coupled(train, name)                   # an unknown name is refused, with a did-you-mean
         return name
     return _lookup(_paths(as_train(train)), name)[0]
@@ -278,8 +272,6 @@ def get_value(train, name: str):
     names are :mod:`jaxgear.model.coupled.paths`'.
     """
     if _coupled(train):
-        from .coupled.paths import get_coupled
-
         return get_coupled(train, name)
     train = as_train(train)
     _, p = _lookup(_paths(train), name)
@@ -300,8 +292,6 @@ def set_value(train, name: str, value) -> GearTrain:
     train takes :func:`jaxgear.model.coupled.paths.set_coupled`.
     """
     if _coupled(train):
-        from .coupled.paths import set_coupled
-
         return validate(set_coupled(train, name, value))
     train = as_train(train)
     dotted, p = _lookup(_paths(train), name)

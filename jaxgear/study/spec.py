@@ -63,6 +63,7 @@ from .. import config as cfg
 from .._errors import ParameterError
 from ..analysis.sensitivity import OBJECTIVES
 from ..examples import example_toml
+from ..io.rotor_writer import rotor_to_toml
 from ..model.coupled.train import CoupledTrain
 from ..model.equations import make_model
 from ..model.graph import as_train
@@ -349,8 +350,6 @@ def parse_spec(raw: dict, where: str = "study spec", root=".") -> StudySpec:
         if not 0 <= objective["coordinate"] < n:
             fail(f"{where} [analysis.objective]", f"coordinate = {objective['coordinate']}: choose 0..{n - 1}")
     if isinstance(train, CoupledTrain):
-        from ..io.rotor_writer import rotor_to_toml  # the coupled writer loads with a coupled train
-
         spec.base_text = rotor_to_toml(train)
     else:
         spec.base_text = cfg.graph_to_toml(train)
