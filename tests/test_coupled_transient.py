@@ -61,7 +61,8 @@ def test_the_stiff_trains_reversal_is_the_torsional_general_models():
     coordinates (the shafts' rotations) and its reversal is the torsional 3-DOF model's
     (paper Sec. 4, Fig. 13 conditions): over the 20 ms after t*, through the separation and
     the impacts on both flanks, q1, q2 and xi agree within 5e-4 of their peaks (measured
-    1.1e-4; 7e-4 at 1e4, the compliance in series with the meshes going as 1/s), and the
+    6.8e-6, and 1.7e-5 with the kept modes in a rotated basis: through the impacts the figure
+    moves with rounding; 7e-4 at 1e4, the compliance in series with the meshes going as 1/s), and the
     impact counts, double-sided cycles and arrival times are the same."""
     ref = run_transient(jg.paper_train("A", 200.0, damping="transient"), MODEL, RPM,
                         reversal(200.0, -200.0, 0.01), 0.03, settle=0.01)
