@@ -176,5 +176,5 @@ def test_the_orbits_command_on_a_coupled_file(orbit, tmp_path, capsys):
                                    atol=1e-9 * want.max())
     assert main(base + ["--rpm", "6000:6010", "--fold-gradient", "torque"]) != 0
     assert "--fold-gradient on a coupled train" in capsys.readouterr().err
-    assert main(base + ["--rpm", "6000", "--continue-in", "torque", "--range", "100:200"]) != 0
-    assert "rpm only" in capsys.readouterr().err
+    assert main(base + ["--rpm", "6000:6010", "--fold-curve", "torque:100:200"]) != 0
+    assert "--fold-curve on a coupled train" in capsys.readouterr().err

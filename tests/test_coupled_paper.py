@@ -309,3 +309,25 @@ def test_a_design_study_batch_of_a_coupled_train_equals_its_single_sweeps():
             scale = np.maximum(np.abs(ref).max(axis=0), 1e-300)
             assert np.max(np.abs(out["rms"][i, j] - ref) / scale) < 1e-10, (i, d)
     assert not np.allclose(out["rms"][0], out["rms"][7])          # the designs differ
+
+
+def test_the_modal_basis_follows_its_modes_through_a_crossing():
+    """Output_a's radial stiffness from 1.48e9 to 1.45e9 N/m moves an x/y pair of the output
+    shaft past one of another shaft (about 1695 Hz): ordered by frequency alone, the two
+    pairs swapped places there and a continuation in the stiffness stalled. Ordered by
+    block (shaft and plane), then frequency, every coordinate of one step keeps its mode
+    at the next: Phi(p)^T M Phi(p + dp) stays the identity to 1e-3 through the crossing."""
+    from jaxgear.model.coupled.form import modal_basis, structure_stiffness
+
+    base = jg.example_train("paper-on-bearings")
+    values = np.linspace(1.48e9, 1.45e9, 7)
+    bases = []
+    for v in values:
+        t = jg.set_coupled(base, "bearing.output_a.kradial", v)
+        w2, phi = modal_basis(t)
+        bases.append((np.asarray(w2), np.asarray(phi), np.asarray(structure_stiffness(t)[0])))
+    order = [np.argsort(w2, kind="stable") for w2, _, _ in bases]
+    assert any(not np.array_equal(order[0], o) for o in order[1:])     # the frequencies do cross
+    for (_, a, m), (_, b, _) in zip(bases[:-1], bases[1:]):
+        overlap = a.T @ m @ b
+        assert np.max(np.abs(overlap - np.eye(overlap.shape[0]))) < 1e-3

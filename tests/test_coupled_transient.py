@@ -61,14 +61,17 @@ def test_the_stiff_trains_reversal_is_the_torsional_general_models():
     coordinates (the shafts' rotations) and its reversal is the torsional 3-DOF model's
     (paper Sec. 4, Fig. 13 conditions): over the 20 ms after t*, through the separation and
     the impacts on both flanks, q1, q2 and xi agree within 5e-4 of their peaks (measured
-    6.8e-6, and 1.7e-5 with the kept modes in a rotated basis: through the impacts the figure
-    moves with rounding; 7e-4 at 1e4, the compliance in series with the meshes going as 1/s), and the
+    2.9e-7 at the tolerances 1e-10 used here; at the default 1e-8 the figure is the
+    integrator's, amplified through the impacts, and moves with rounding: 6.8e-6 to 1.0e-3
+    with the same modes in other bases; 7e-4 at 1e4, the compliance in series with the meshes
+    going as 1/s), and the
     impact counts, double-sided cycles and arrival times are the same."""
+    tol = dict(rtol=1e-10, atol=1e-10)
     ref = run_transient(jg.paper_train("A", 200.0, damping="transient"), MODEL, RPM,
-                        reversal(200.0, -200.0, 0.01), 0.03, settle=0.01)
+                        reversal(200.0, -200.0, 0.01), 0.03, settle=0.01, **tol)
     stiff = transient_damping(stiffer(1e5))
     assert stiff.grounded_counts == (0, 3)
-    got = run_transient(stiff, MODEL, RPM, reversal(200.0, -200.0, 0.01), 0.03, settle=0.01)
+    got = run_transient(stiff, MODEL, RPM, reversal(200.0, -200.0, 0.01), 0.03, settle=0.01, **tol)
     a, b = got.history, ref.history
     np.testing.assert_allclose(a.t, b.t, rtol=0, atol=1e-12)
     for j in range(3):

@@ -286,7 +286,7 @@ def cmd_orbits(args) -> int:
     if cli.is_coupled(system):
         # the modal coordinates are ordered by frequency: where a design parameter moves two
         # modes past each other the state's coordinates swap, and the continuation stalls
-        for option, given in (("--continue-in", name != SPEED), ("--fold-curve", fold_curve_spec is not None)):
+        for option, given in (("--fold-curve", fold_curve_spec is not None),):
             if given:
                 raise ParameterError(f"{option} on a coupled train ({args.config}): the coupled model"
                                      " continues its orbits in rpm only: its modal coordinates are"

@@ -64,7 +64,7 @@ def _shift_inverted(m, k, sigma):
     return 1.0 / mu - sigma, jnp.linalg.solve(chol.T, y)
 
 
-def _group_tangent(w2, phi, k, dk, dm, split):
+def _group_tangent(w2, phi, k, dk, dm, split, inner=0):
     """The tangent (dw2, dphi) of the M-normalised modes ``phi`` (w2 ascending) of
     ``K phi = w^2 M phi`` for (dK, dM), with the modes in two groups, the kept ``[:split]``
     and the rest ``[split:]``, of which only each group's *subspace* is a smooth function
@@ -84,6 +84,11 @@ def _group_tangent(w2, phi, k, dk, dm, split):
       free rotations at 0 Hz), which is why ``jnp.linalg.eigh``'s rule (``1 / (w2_i -
       w2_j)`` for every pair) gives NaN here.
 
+    ``inner`` splits the kept group in two, ``[:inner]`` and ``[inner:split]`` (a block's
+    free motions at 0 Hz and its elastic modes), moved into each other by the formula of
+    two simple modes, ``C_ji = (G_ji - w2_i H_ji) / (w2_i - w2_j)`` (their gap is the
+    lowest elastic frequency).
+
     ``C + C^T = -H``: M-orthonormality holds to first order. ``dw2_i = phi_i^T r_i`` holds
     for a simple kept mode; the left-out modes' dw2 is not formed (zero)."""
     h = phi.T @ dm @ phi
@@ -93,6 +98,13 @@ def _group_tangent(w2, phi, k, dk, dm, split):
     r = dk @ pk - (dm @ pk) * wk[None, :]                  # (n, K)
     dw2 = jnp.concatenate([jnp.sum(pk * r, axis=0), jnp.zeros(w2.shape[0] - split)])
     ckk = -0.5 * h[:split, :split]
+    if inner:
+        sub = jnp.arange(split) >= inner
+        cross = sub[:, None] != sub[None, :]
+        g = pk.T @ dk @ pk
+        g = (g + g.T) / 2
+        gap = wk[None, :] - wk[:, None]                   # [j, i] = w2_i - w2_j
+        ckk = jnp.where(cross, (g - wk[None, :] * h[:split, :split]) / jnp.where(cross, gap, 1.0), ckk)
     if pd.shape[1] == 0:
         return dw2, pk @ ckk
     kd = pd.T @ k @ pd
@@ -104,21 +116,22 @@ def _group_tangent(w2, phi, k, dk, dm, split):
     return dw2, jnp.concatenate([pk @ ckk + pd @ cdk, pk @ ckd + pd @ cdd], axis=1)
 
 
-@partial(jax.custom_jvp, nondiff_argnums=(2, 3))
-def structure_modes(m, k, sigma, split):
+@partial(jax.custom_jvp, nondiff_argnums=(2, 3, 4))
+def structure_modes(m, k, sigma, split, inner=0):
     """(w^2 (n,), phi (n, n)): every mode of ``K phi = w^2 M phi`` (M-normalised,
     ascending; shift-inverted about ``sigma`` rad^2/s^2, so that the low modes are
     accurate), differentiable as two groups of modes, ``[:split]`` and ``[split:]``
-    (:func:`_group_tangent`): the kept modes and those left out."""
+    (:func:`_group_tangent`): the kept modes and those left out; ``inner`` splits the kept
+    ones into the free motions and the elastic modes."""
     return _shift_inverted(m, k, sigma)
 
 
 @structure_modes.defjvp
-def _structure_modes_jvp(sigma, split, primals, tangents):
+def _structure_modes_jvp(sigma, split, inner, primals, tangents):
     m, k = primals
     dm, dk = tangents
-    w2, phi = structure_modes(m, k, sigma, split)
-    return (w2, phi), _group_tangent(w2, phi, k, dk, dm, split)
+    w2, phi = structure_modes(m, k, sigma, split, inner)
+    return (w2, phi), _group_tangent(w2, phi, k, dk, dm, split, inner)
 
 
 @partial(jax.custom_jvp, nondiff_argnums=(1,))
@@ -152,16 +165,61 @@ def _sym(a):
 
 
 def modal_basis(train, residual: bool = False, grounded: bool = False):
-    """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring,
-    ascending. JAX throughout, and differentiable in the train (the kept subspace's
-    derivative: :func:`structure_modes`; repeated frequencies have none of their own).
-    With ``residual``, also the residual flexibility of the structure modes left out,
-    ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof), formed as
-    ``D (D^T K_s D)^-1 D^T`` over the left-out modes D (the same at the primal, and
-    independent of the basis D is given in). ``grounded``: the general model's
-    coordinates, where the driveline holds the free rotation, so that it is kept (the
-    structure's modes are the same)."""
+    """(w_s^2 (n,), Phi (n_dof, n)): the modal coordinates of the module docstring, the
+    zero-frequency cluster first. JAX throughout, and differentiable in the train (the kept
+    subspace's derivative: :func:`structure_modes`; repeated frequencies have none of their
+    own). With ``residual``, also the residual flexibility of the structure modes left out,
+    ``R = sum_dropped phi phi^T / w^2`` (n_dof, n_dof), formed as ``D (D^T K_s D)^-1 D^T``
+    over the left-out modes D (the same at the primal, and independent of the basis D is
+    given in). ``grounded``: the general model's coordinates, where the driveline holds the
+    free rotation, so that it is kept (the structure's modes are the same).
+
+    Where the train knows the blocks its structure falls apart into
+    (:attr:`CoupledTrain.blocks`: each shaft's planes, its axial motion, its torsion), each
+    block's modes are taken on their own and the elastic ones ordered by block, then by
+    frequency: a design parameter that moves two blocks' modes past each other leaves the
+    coordinates in their places (ordered by frequency alone, they swapped, and a
+    continuation in that parameter stalled there). Their signs are fixed by a reference
+    vector (:func:`canonical_gauge`); within a block no frequency repeats."""
     m, ks, k = structure_stiffness(train, grounded)
+    if not train.blocks:
+        return _whole_basis(train, residual, grounded, m, ks, k)
+    rigid_count = train.grounded_counts[0] if grounded else train.rigid_count
+    n = m.shape[0]
+    sigma = (2 * jnp.pi * 1.0) ** 2
+    zero, elastic, w2e = [], [], []
+    res = jnp.zeros((n, n))
+    for dofs, kept, free in train.blocks:
+        idx = np.asarray(dofs)
+        kb = ks[np.ix_(idx, idx)]
+        _, psi = structure_modes(m[np.ix_(idx, idx)], kb, sigma, kept, free)
+        zero.append(jnp.zeros((n, free)).at[idx].set(psi[:, :free]))
+        elastic.append(jnp.zeros((n, kept - free)).at[idx].set(psi[:, free:kept]))
+        w2e.append(jnp.diag(_sym(psi[:, free:kept].T @ kb @ psi[:, free:kept])))
+        drop = psi[:, kept:]
+        if residual and drop.shape[1]:
+            res = res.at[np.ix_(idx, idx)].set(drop @ jnp.linalg.solve(_sym(drop.T @ kb @ drop), drop.T))
+    z = jnp.concatenate(zero, axis=1)                     # the structure's free motions (free_count)
+    if rigid_count:
+        # the whole train's rigid motions (with its meshes) lie among them: the complement,
+        # by a projector and a penalty on what it removes (an SVD's complement has no JVP)
+        _, rig = structure_modes(m, k, sigma, rigid_count)
+        c = z.T @ (m @ rig[:, :rigid_count])
+        p = jnp.eye(z.shape[1]) - c @ jnp.linalg.solve(c.T @ c, c.T)
+        _, y = ritz_modes(jnp.eye(z.shape[1]) - p, z.shape[1] - rigid_count)
+        z = z @ y[:, :z.shape[1] - rigid_count]
+    e = jnp.concatenate(elastic, axis=1)
+    phi = canonical_gauge(jnp.concatenate([jnp.zeros(z.shape[1]), *w2e]), jnp.concatenate([z, e], axis=1), m,
+                          zeros=z.shape[1], pairs=False)
+    w2 = jnp.concatenate([jnp.zeros(z.shape[1]), *w2e])
+    if residual:
+        return jnp.clip(w2, 0.0, None), phi, res
+    return jnp.clip(w2, 0.0, None), phi
+
+
+def _whole_basis(train, residual, grounded, m, ks, k):
+    """:func:`modal_basis` of the whole structure at once, its modes ordered by frequency (a
+    train whose blocks are not known: its numbers were traced when it was built)."""
     rigid_count = train.grounded_counts[0] if grounded else train.rigid_count
     s = train.structure_count
     sigma = (2 * jnp.pi * 1.0) ** 2
@@ -225,7 +283,7 @@ def _zero_gauge(z, m):
     return z @ (q * jnp.where(jnp.diag(r) < 0, -1.0, 1.0)[None, :])
 
 
-def canonical_gauge(w2, phi, m, zeros: int = 0):
+def canonical_gauge(w2, phi, m, zeros: int = 0, pairs: bool = True):
     """``phi`` (n_dof, s; M-orthonormal, ascending ``w2``) in a gauge fixed by the train alone.
 
     The first ``zeros`` columns, the zero-frequency cluster (the shafts' relative
@@ -246,10 +304,10 @@ def canonical_gauge(w2, phi, m, zeros: int = 0):
     pairs at once, vectorised: a loop over them made the compiled programs that build the
     form several times slower to compile."""
     if zeros:
-        rest = canonical_gauge(w2[zeros:], phi[:, zeros:], m) if phi.shape[1] > zeros else phi[:, zeros:]
+        rest = canonical_gauge(w2[zeros:], phi[:, zeros:], m, pairs=pairs) if phi.shape[1] > zeros else phi[:, zeros:]
         return jnp.concatenate([_zero_gauge(phi[:, :zeros], m), rest], axis=1)
     n_dof, s = phi.shape
-    if s < 2:
+    if s < 2 or not pairs:
         return phi * jnp.where(m @ jnp.linspace(1.0, 2.0, n_dof) @ phi < 0, -1.0, 1.0)[None, :]
     r1 = m @ jnp.linspace(1.0, 2.0, n_dof)
     r2 = m @ jnp.cos(0.7 * jnp.arange(n_dof))

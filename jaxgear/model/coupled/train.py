@@ -32,6 +32,8 @@ from ..leaves import _leaf
 from ..motor import Motor
 from ..rational import rational_gcd
 from .beam import NODE_DOFS, element_matrices
+from .blocks import frequencies as _frequencies
+from .blocks import structure_blocks
 from .form import coupled_form
 from .mesh_geometry import line_of_action, mesh_row
 from .parts import Disc, Gear, ShaftLine
@@ -98,6 +100,7 @@ class CoupledTrain(eqx.Module):
     modal_count: int = eqx.field(static=True)
     grounded_counts: tuple | None = eqx.field(static=True)
     free_count: int = eqx.field(static=True)
+    blocks: tuple = eqx.field(static=True)
 
     def __init__(self, rotors, bodies, bearings, meshes, motor, motor_body, load_body=None,
                  alpha=0.0, beta=0.0, name="coupled gear train", modal_cutoff_hz=DEFAULT_CUTOFF_HZ,
@@ -124,6 +127,7 @@ class CoupledTrain(eqx.Module):
         counts = _mode_counts(self) if counts is None else tuple(counts)
         self.rigid_count, self.structure_count, self.modal_count, self.free_count = counts[:4]
         self.grounded_counts = (counts[4:] or None) if len(counts) > 4 else _grounded_counts(self, counts)
+        self.blocks = structure_blocks(self)
 
     def __check_init__(self):
         check_nonnegative("damping.alpha", self.alpha, "1/s")
@@ -450,15 +454,6 @@ def _grounded_counts(t: CoupledTrain, counts):
     m, k, _, _ = (np.asarray(a) for a in t.matrices(grounded=True))
     rigid = int(np.sum(_frequencies(m, k) < 1.0))
     return rigid, max(counts[1] - rigid, 1)
-
-
-def _frequencies(m, kk):
-    """Natural frequencies (Hz) of (M, K), by shift-invert about 1 Hz (numpy)."""
-    sigma = (2 * np.pi) ** 2
-    chol = np.linalg.cholesky(m)
-    x = np.linalg.solve(kk + sigma * m, chol)
-    mu = np.linalg.eigvalsh((chol.T @ x + (chol.T @ x).T) / 2)
-    return np.sqrt(np.clip(1.0 / mu - sigma, 0.0, None)) / (2 * np.pi)
 
 
 def _mode_counts(t: CoupledTrain):
