@@ -193,7 +193,7 @@ def finite_difference_steps(system: Drivetrain | GearTrain, names, rel_step: flo
     rel_step = getattr(design, "fd_scale", 1.0) * rel_step
     out = {}
     for n in _names(design, names):
-        if n in FD_ABSOLUTE and design is None:
+        if n in FD_ABSOLUTE:
             out[n] = FD_ABSOLUTE[n] * rel_step / 1e-4
         elif is_modification(n):
             out[n] = FD_MODIFICATION_M * rel_step / 1e-4

@@ -164,17 +164,17 @@ def sweep_batch(base, model: GearTrainModel, names, values, rpm, windows: Window
     return out
 
 
+def _value_and_gradient(objective, base, names, factors, v):
+    """The objective and its gradient at one design's values ``v``."""
+    return jax.value_and_grad(lambda p: objective(design_train(base, names, p, factors)))(v)
+
+
 @eqx.filter_jit
 def _objective_batch(objective, base, names, factors, values):
-    def one(v):
-        return jax.value_and_grad(lambda p: objective(design_train(base, names, p, factors)))(v)
-
-    return jax.vmap(one)(values)
+    return jax.vmap(lambda v: _value_and_gradient(objective, base, names, factors, v))(values)
 
 
-@eqx.filter_jit
-def _objective_one(objective, base, names, factors, v):
-    return jax.value_and_grad(lambda p: objective(design_train(base, names, p, factors)))(v)
+_objective_one = eqx.filter_jit(_value_and_gradient)
 
 
 def objective_batch(objective, base, names, values, *, factors=None):
