@@ -128,6 +128,12 @@ def choose_windows(system: Drivetrain | GearTrain, rpm, *, steps_per_cycle: int 
                   f" {MAX_STEP_ANGLE:g} rad per step at {float(np.min(rpm)):g} rpm)")
         steps_per_rev = BLOCKS_PER_REV * int(math.ceil(need / BLOCKS_PER_REV))
     sigma = np.asarray(m.damping_ratios) * 2 * np.pi * np.asarray(m.frequencies_hz)
+    if not float(np.min(sigma)) > 0:
+        j = int(np.argmin(sigma))
+        raise ParameterError(f"{getattr(system, 'name', 'the train')}: the mode at"
+                             f" {float(np.asarray(m.frequencies_hz)[j]):.6g} Hz has no damping (damping ratio"
+                             f" {float(np.asarray(m.damping_ratios)[j]):.3g}), so a sweep's transients never"
+                             " decay: give [damping] alpha (1/s) or beta (s), or bearing dampers")
     tau = 1.0 / float(np.min(sigma))                      # slowest decay time (s)
     rev_time = 60.0 / float(np.max(rpm))                  # shortest revolution (s)
     settle = max(1, int(math.ceil(settle_time_constants * tau / rev_time)))

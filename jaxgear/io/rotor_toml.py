@@ -45,7 +45,8 @@ ROTOR_SCHEMA = {
     "gear": {**_BODY, "teeth": ("int", "", "number of teeth"),
              "base_radius_m": ("num", "m", "base radius r_b (or give module_m and pressure_angle_rad)"),
              "module_m": ("num", "m", "transverse module: r_b = m Z cos(alpha_t) / 2"),
-             "pressure_angle_rad": ("num", "rad", "transverse pressure angle for r_b from module_m")},
+             "pressure_angle_rad": ("num", "rad", "transverse pressure angle for r_b from module_m"),
+             "internal": ("bool", "", "true for a ring (internal teeth; default false)")},
     "bearing": {"name": ("str", "", "unique name"), "rotor": ("str", "", "the shaft it holds"),
                 "node": ("int", "", "node index on that shaft"),
                 **{f"k{t}": ("num", u, f"stiffness {t}") for t, (_, u) in BEARING_TERMS.items()},
@@ -58,6 +59,7 @@ ROTOR_SCHEMA = {
              "pressure_angle_rad": ("num", "rad", "transverse operating pressure angle"),
              "helix_angle_rad": ("num", "rad", "base helix angle (0: spur)"),
              "hand": ("str", "", "hand of the driver's helix: right or left"),
+             "phase": ("num", "", "mesh phase in mesh periods (planet meshes; default 0)"),
              **EXCITATION_KEYS},
     "motor": {"body": ("str", "", "gear or disc the motor drives"), "torque": ("num", "N m", "mean torque"),
               "ripple": ("arr", "", "ripple ratios per harmonic"), "ripple_phase": ("arr", "rad", "ripple phases"),
@@ -185,7 +187,8 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
             raise ParameterError(f"{p}: give base_radius_m or module_m, not both")
         bodies.append(Gear(tbl["name"], _value(tbl, "rotor", "str", p), _value(tbl, "node", "int", p),
                            _value(tbl, "mass", "num", p), _value(tbl, "polar", "num", p),
-                           _value(tbl, "diametral", "num", p), teeth, rb))
+                           _value(tbl, "diametral", "num", p), teeth, rb,
+                           _value(tbl, "internal", "bool", p, False)))
     bearings = []
     for tbl, p in _entries(d, "bearing"):
         terms = {t: _value(tbl, f"k{t}", "num", p) for t in BEARING_TERMS if f"k{t}" in tbl}
@@ -209,7 +212,8 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
                                _value(tbl, "half_backlash", "num", p, 0.0),
                                _value(tbl, "pressure_angle_rad", "num", p),
                                _value(tbl, "helix_angle_rad", "num", p, 0.0),
-                               _value(tbl, "hand", "str", p, "right")))
+                               _value(tbl, "hand", "str", p, "right"),
+                               _value(tbl, "phase", "num", p, 0.0)))
     mt = d["motor"]
     motor = Motor(torque=_value(mt, "torque", "num", "motor"),
                   ripple=_value(mt, "ripple", "arr", "motor", np.zeros(1)),
@@ -230,14 +234,22 @@ def rotor_from_dict(d: dict) -> CoupledTrain:
 
 def _check_centres(train: CoupledTrain):
     """Each mesh's centre distance (the shafts' positions) against its gears:
-    ``(r_b1 + r_b2) / cos(alpha_t)`` within 0.1 %."""
+    ``(r_b1 + r_b2) / cos(alpha_t)`` within 0.1 %, ``|r_b1 - r_b2| / cos(alpha_t)`` for an
+    internal mesh (a ring, which must be the larger)."""
     for m in train.meshes:
         g1, g2 = (train.body(n) for n in m.gears)
         c = float(np.linalg.norm(np.asarray(train.rotor(g2.rotor).position) - np.asarray(train.rotor(g1.rotor).position)))
-        want = (float(g1.base_radius) + float(g2.base_radius)) / np.cos(float(m.pressure_angle))
+        internal = g1.internal or g2.internal
+        rb1, rb2 = float(g1.base_radius), float(g2.base_radius)
+        want = (abs(rb1 - rb2) if internal else rb1 + rb2) / np.cos(float(m.pressure_angle))
+        if internal and (rb1 > rb2) != g1.internal:
+            ring, pinion = (g1, g2) if g1.internal else (g2, g1)
+            raise ParameterError(f"mesh.{m.name}: the ring {ring.name!r} has base radius {float(ring.base_radius):.6g} m,"
+                                 f" below that of the gear inside it {pinion.name!r} ({float(pinion.base_radius):.6g} m)")
         if abs(c - want) > 1e-3 * want:
+            form = "|r_b1 - r_b2| / cos(alpha_t) (internal)" if internal else "(r_b1 + r_b2) / cos(alpha_t)"
             raise ParameterError(f"mesh.{m.name}: the shafts {g1.rotor!r} and {g2.rotor!r} are {c:.6g} m apart,"
-                                 f" but the gears need (r_b1 + r_b2) / cos(alpha_t) = {want:.6g} m"
+                                 f" but the gears need {form} = {want:.6g} m"
                                  " (check rotor.position_m, the base radii and pressure_angle_rad)")
 
 

@@ -77,6 +77,8 @@ def rotor_to_toml(train) -> str:
                   f"mass = {_num(b.mass)}", f"polar = {_num(b.polar)}", f"diametral = {_num(b.diametral)}"]
         if kind == "gear":
             lines += [f"teeth = {int(b.teeth)}", f"base_radius_m = {_num(b.base_radius)}"]
+            if b.internal:
+                lines.append("internal = true")
         lines.append("")
     for b in train.bearings:
         lines += ["[[bearing]]", f"name = {_str(b.name)}", f"rotor = {_str(b.rotor)}", f"node = {int(b.node)}"]
@@ -85,7 +87,8 @@ def rotor_to_toml(train) -> str:
         ex = mesh.excitation
         lines += ["[[mesh]]", f"name = {_str(mesh.name)}", f"gears = [{_str(mesh.gears[0])}, {_str(mesh.gears[1])}]",
                   f"pressure_angle_rad = {_num(mesh.pressure_angle)}", f"helix_angle_rad = {_num(mesh.helix_angle)}",
-                  f"hand = {_str(mesh.hand)}", f"half_backlash = {_num(mesh.half_backlash)}",
+                  f"hand = {_str(mesh.hand)}", f"phase = {_num(mesh.phase)}",
+                  f"half_backlash = {_num(mesh.half_backlash)}",
                   f"kbar = {_num(ex.kbar)}", f"kappa = {_arr(ex.kappa)}", f"phi = {_arr(ex.phi)}",
                   f"dbar = {_num(ex.dbar)}", f"delta = {_arr(ex.delta)}", f"psi = {_arr(ex.psi)}",
                   f"upsilon = {_arr(ex.upsilon)}", f"theta = {_arr(ex.theta)}"]

@@ -27,7 +27,21 @@ The force on the driven gear is ``F a`` at ``O2 + d_2``, on the driver ``-F a`` 
 ``O1 + d_1``: transverse ``F``, axial ``F tan(beta_b)`` and the tilting moment of the axial
 part about each gear's centre, ``F tan(beta_b) r_b``.
 
-Internal meshes (a ring) are not yet built on the coupled model.
+**Internal meshes.** When one of the two is a ring (internal teeth, the pinion inside it,
+both turning in the same sense), the pitch point lies outside the segment ``O1 O2`` and
+the line of action touches both base circles on the same side. With ``P`` the pitch point
+seen from the driver's centre along ``eps e_c`` (``eps = -1`` when the driven gear is the
+ring, ``+1`` otherwise), ``u_r = eps e_c`` the driver's outward radius there and
+``u_t = s eps e_p`` its direction of motion,
+
+    n = cos(alpha_t) u_t + sigma sin(alpha_t) u_r,     sigma = -1 for a ring driver, else +1,
+
+(the radial part points into an external gear and out of a ring: the separating force),
+``t = s (n_y, -n_x)`` as before, and the driven gear's contact offset ``d_2 = s_2 / s t``
+(``-t`` external, ``+t`` internal, s_2 its sense). The helix term is unchanged: an internal
+pair has one hand, and each external gear's thrust in its own frame does not depend on
+what it meshes with. The rotation part of ``q`` is then ``s (r_b1 phi_1 - r_b2 phi_2)``,
+again the torsional ``r_b1 theta_1 - r_b2 theta_2`` in each gear's direction of motion.
 """
 
 from __future__ import annotations
@@ -35,24 +49,29 @@ from __future__ import annotations
 import jax.numpy as jnp
 
 
-def line_of_action(position_1, position_2, pressure_angle, helix_angle, hand: str, sense):
+def line_of_action(position_1, position_2, pressure_angle, helix_angle, hand: str, sense, ring: int = 0):
     """(a, d_1, d_2): the mesh direction ``a`` (3,), and the contact offsets from each
-    gear's centre without their base radii (``t`` and ``-t``, (3,)), see the module docstring.
+    gear's centre without their base radii (``t`` and ``-t`` for an external mesh, ``t``
+    and ``t`` for an internal one, (3,)), see the module docstring.
 
     Args:
         position_1, position_2: (x, y) of the driver's and the driven gear's axes (m).
         pressure_angle: alpha_t (rad). helix_angle: beta_b (rad). hand: "right"/"left".
         sense: s, +1 or -1 (static), the driver's sense of rotation about +z.
+        ring: 0 for an external mesh, 1 when the driver is a ring, 2 when the driven gear
+            is (static).
     """
     c = jnp.asarray(position_2) - jnp.asarray(position_1)
     e_c = c / jnp.linalg.norm(c)
     e_p = jnp.stack([-e_c[1], e_c[0]])
-    n = sense * jnp.cos(pressure_angle) * e_p + jnp.sin(pressure_angle) * e_c
+    eps = -1.0 if ring == 2 else 1.0
+    sigma = -1.0 if ring == 1 else 1.0
+    n = sense * eps * jnp.cos(pressure_angle) * e_p + sigma * eps * jnp.sin(pressure_angle) * e_c
     t = sense * jnp.stack([n[1], -n[0]])
     h = -sense if hand == "right" else sense
     a = jnp.concatenate([n, jnp.atleast_1d(h * jnp.tan(helix_angle))])
     t3 = jnp.concatenate([t, jnp.zeros(1)])
-    return a, t3, -t3
+    return a, t3, (t3 if ring else -t3)
 
 
 def mesh_row(a, d_1, d_2, r_1, r_2):

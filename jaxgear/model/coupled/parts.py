@@ -148,6 +148,8 @@ class Gear(eqx.Module):
         name, rotor, node, mass, polar, diametral: as :class:`Disc`.
         teeth: number of teeth Z (static).
         base_radius: r_b (m).
+        internal: True for a ring (internal teeth: the gear it meshes with turns inside it,
+            in the same sense; :mod:`jaxgear.model.coupled.mesh_geometry`) (static).
     """
 
     name: str = eqx.field(static=True)
@@ -158,12 +160,15 @@ class Gear(eqx.Module):
     diametral: float = eqx.field(converter=_leaf)
     teeth: int = eqx.field(static=True)
     base_radius: float = eqx.field(converter=_leaf)
+    internal: bool = eqx.field(default=False, static=True)
 
     def __check_init__(self):
         _check_body(self, "gear")
         if not isinstance(self.teeth, (int, np.integer)) or isinstance(self.teeth, bool) or self.teeth < 1:
             raise ParameterError(f"gear.{self.name}.teeth = {self.teeth!r}: need a whole number of teeth >= 1")
         check_positive(f"gear.{self.name}.base_radius", self.base_radius, "m")
+        if not isinstance(self.internal, (bool, np.bool_)):
+            raise ParameterError(f"gear.{self.name}.internal = {self.internal!r}: need true (a ring) or false")
 
 
 def _check_body(b, kind):

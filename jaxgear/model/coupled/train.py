@@ -224,8 +224,9 @@ class CoupledTrain(eqx.Module):
             g1, g2 = (self.body(n) for n in mesh.gears)
             r1, r2 = self.rotor(g1.rotor), self.rotor(g2.rotor)
             sense = 1.0 if self.speed_ratio(g1.rotor) > 0 else -1.0
+            ring = 1 if g1.internal else 2 if g2.internal else 0
             a, d1, d2 = line_of_action(r1.position, r2.position, mesh.pressure_angle, mesh.helix_angle,
-                                       mesh.hand, sense)
+                                       mesh.hand, sense, ring)
             v1, v2 = mesh_row(a, d1, d2, g1.base_radius, g2.base_radius)
             row = jnp.zeros(self.n_dof)
             o1, o2 = self.node_offset(g1.rotor, g1.node), self.node_offset(g2.rotor, g2.node)
@@ -400,6 +401,13 @@ def _check_names(t: CoupledTrain):
         g1, g2 = (bodies[g] for g in m.gears)
         if g1.rotor == g2.rotor:
             raise ParameterError(f"mesh.{m.name}: both gears sit on shaft {g1.rotor!r}")
+        if g1.internal and g2.internal:
+            raise ParameterError(f"mesh.{m.name}: both gears ({g1.name!r}, {g2.name!r}) are rings"
+                                 " (internal = true); a ring meshes with an external gear inside it")
+        ring, pinion = (g1, g2) if g1.internal else (g2, g1)
+        if ring.internal and ring.teeth <= pinion.teeth:
+            raise ParameterError(f"mesh.{m.name}: the ring {ring.name!r} has {ring.teeth} teeth, the gear"
+                                 f" inside it {pinion.name!r} {pinion.teeth}; a ring needs more teeth than its pinion")
     for role, name in (("motor.body", t.motor_body), ("load.body", t.load_body)):
         if name is not None and name not in bodies:
             raise ParameterError(f"{role} = {name!r}: no such gear or disc (bodies: {', '.join(bodies)})")
@@ -421,7 +429,7 @@ def _speed_ratios(t: CoupledTrain) -> tuple:
                 for a, b in ((g1, g2), (g2, g1)):
                     if a.rotor != r:
                         continue
-                    value = -ratio[r] * Fraction(a.teeth, b.teeth)
+                    value = (1 if a.internal or b.internal else -1) * ratio[r] * Fraction(a.teeth, b.teeth)
                     if b.rotor in ratio:
                         if ratio[b.rotor] != value:
                             raise ParameterError(f"mesh.{m.name}: shaft {b.rotor!r} would turn at"
