@@ -73,9 +73,9 @@ def test_stiff_shafts_and_bearings_give_the_rotational_planetary_modes():
     """With shafts and bearings s times stiffer the star stage's four elastic modes (one
     rotational, a planet pair of multiplicity N - 1 and one more) tend to the purely
     rotational model's as 1/s (measured: 1.4e-3 at s = 1e3, 1.4e-4 at 1e4; at 1e5 the
-    eigensolver's rounding, 1e-6 in the planet pair's split, takes over); the internal
-    mesh's line of action enters through the ring and the planets' translations, which
-    a wrong side of the base circle would couple in at any stiffness."""
+    eigensolver's rounding, 1e-6 in the planet pair's split, takes over). This checks the
+    rotations: the speeds, the base radii and the inertias; in this limit the translations
+    drop out, so the line of action's direction is the next test's."""
     ref = np.asarray(jg.modes(torsional_star()).frequencies_hz)
     assert ref.size == 4
     err = {}
