@@ -6,10 +6,12 @@ package fails the tests. Nothing is written back.
 """
 
 import ast
+import os
 import re
 from pathlib import Path
 
 import ipykernel  # noqa: F401  (the test extras: a missing one is an error, not a skip)
+import jupyter_client
 import nbclient
 import nbformat
 import pytest
@@ -53,15 +55,28 @@ def test_notebook_uses_the_public_api_only(path):
     assert not (used - set(jg.__all__)), f"{path.name} uses non-public {sorted(used - set(jg.__all__))}"
 
 
+@pytest.fixture(scope="module")
+def kernel():
+    """One kernel for every notebook of the module, started with the reduced sizes
+    (JAXGEAR_NB_FAST=1): each notebook runs after ``%reset -f`` (its own imports bring back
+    what it uses), and the programs one compiled serve the next, as they would for a user
+    running them one after the other. Starting a kernel and importing JAX and jaxgear in it
+    took about 7 s per notebook."""
+    km = jupyter_client.KernelManager(kernel_name="python3")
+    km.start_kernel(env={**os.environ, "JAXGEAR_NB_FAST": "1"}, cwd=str(NOTEBOOKS[0].parent))
+    yield km
+    km.shutdown_kernel(now=True)
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_runs(path, monkeypatch):
+def test_notebook_runs(path, kernel):
     """Every cell runs without an error, on the reduced sizes (the kernel says it ran with
-    FAST set), and the committed notebook is left as it was."""
-    monkeypatch.setenv("JAXGEAR_NB_FAST", "1")
+    FAST set), from an empty namespace, and the committed notebook is left as it was."""
     before = path.read_bytes()
     nb = nbformat.read(path, as_version=4)
+    nb.cells.insert(0, nbformat.v4.new_code_cell('%reset -f\nimport matplotlib.pyplot\nmatplotlib.pyplot.close("all")'))
     nb.cells.append(nbformat.v4.new_code_cell('print("reduced sizes:", FAST)'))
-    client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+    client = nbclient.NotebookClient(nb, km=kernel, timeout=600, kernel_name="python3",
                                      resources={"metadata": {"path": str(path.parent)}})
     client.execute()
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
