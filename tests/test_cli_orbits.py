@@ -125,9 +125,12 @@ def test_json_structure(base):
     assert set(base["timing_s"]) == {"total", "compile"}
     assert base["timing_s"]["total"] >= base["timing_s"]["compile"] >= 0
     for b in base["bifurcations"]:
-        assert set(b) == {"type", "rpm", "rms_um", "branch"}
-        assert b["type"] in ("fold", "period-doubling", "neimark-sacker", "limit")
+        graze = {"mesh", "flank", "extreme"} if b["type"] == "grazing" else set()
+        assert set(b) == {"type", "rpm", "rms_um", "branch"} | graze
+        assert b["type"] in ("fold", "period-doubling", "neimark-sacker", "limit", "grazing")
         assert len(b["rms_um"]) == 2
+        if graze:
+            assert b["mesh"] in ("m1", "m2") and b["flank"] in ("drive", "back") and b["extreme"] in ("min", "max")
     # rms in um: the lower branch at 6900 rpm is a few um (sweep: 5.03 um)
     assert 3.0 < br["rms_um"][0][0] < 8.0
 

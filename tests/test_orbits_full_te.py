@@ -159,7 +159,7 @@ def test_full_te_branches_end_at_limits_that_bracket_the_sweep_jumps(fig2_full, 
     for branch in (up, down):
         assert branch.end == "limit" and branch.bifurcations[-1].kind == "limit"
         assert np.all(branch.stable)                       # stable to the end: no fold, no doubling
-        assert not [b for b in branch.bifurcations if b.kind != "limit"]
+        assert not [b for b in branch.bifurcations if b.kind not in ("limit", "grazing")]
         # vertical: over the last STALL_POINTS points the speed moves < 0.1 rpm while the orbit
         # moves more than 100 times faster per rpm than over the first 10 points
         v, u, n = branch.values, branch.u, STALL_POINTS
@@ -177,6 +177,34 @@ def test_full_te_branches_end_at_limits_that_bracket_the_sweep_jumps(fig2_full, 
     assert jump_down <= limit_down <= jump_down + 2 * grid, (limit_down, jump_down)
     # the limits are not the ripple-only folds (7114 and 5966 rpm): the TE tables move them
     assert 7040 < limit_up < 7080 and 5980 < limit_down < 6010
+
+
+def test_the_lower_branch_grazes_and_its_limit_gathers_grazings(fig2_full, fig2_full_ends):
+    """The lower branch grazes mesh 1's drive flank (its lowest q1 - e1 reaches b1) once, at
+    7014.7 rpm (measured), where the up sweep (plain RK4 on a 20 rpm grid, an independent
+    integration) starts to separate: nothing at 7000 rpm, some at 7020. From there each
+    mesh-1 cycle that separates grazes on its own: the orbit's separation episodes go from 0
+    to more than 100 by the limit (measured 14 at 7025 rpm, 58 at 7053, 126 at 7062.64), an
+    accumulation of grazings in a few rpm that looks vertical. The upper branch separates
+    once per ripple cycle all along (246 episodes over the 20.5 rev) and grazes nothing: its
+    limit is not made by grazing (docs/model.md 10)."""
+    _, _, problem, sweep = fig2_full
+    up, down, _ = fig2_full_ends
+    graze = [b for b in up.bifurcations if b.kind == "grazing"]
+    assert [(b.mesh, b.flank, b.extreme) for b in graze] == [("m1", "drive", "min")]
+    assert 7000.0 < graze[0].value < 7020.0
+    assert not [b for b in down.bifurcations if b.kind == "grazing"]
+    s_up = sweep["up"]
+    assert s_up.separated_fraction[s_up.at(7000.0), 0] == 0 and s_up.separated_fraction[s_up.at(7020.0), 0] > 0
+    b1 = float(jg.as_train(fig2_full[0]).half_backlash[0])
+
+    def episodes(branch, i):
+        d = np.asarray(problem.relative_deflections(branch.u[i], branch.values[i]))[:, 0]
+        sep = d < b1
+        return int(np.sum(sep & ~np.roll(sep, 1)))
+
+    assert episodes(up, 0) == 0 and episodes(up, -1) > 100
+    assert episodes(down, 0) == episodes(down, -1) == 246
 
 
 def test_full_te_middle_branch_is_unstable_between_the_limits(fig2_full, fig2_full_ends):

@@ -65,7 +65,9 @@ minutes: each point is a 20.5-revolution orbit.
 
 --json prints {"branch": {"label", "end", "rpm": [...], "rms_um": [[...] per point],
 "stable": [...], "multipliers": [[[re, im], ...] per point]}, "branches": [every branch,
-the same fields], "bifurcations": [{"type", "rpm", "rms_um", "branch"}], "notes": [...],
+the same fields], "bifurcations": [{"type", "rpm", "rms_um", "branch"}; a "grazing" (shooting:
+the orbit's lowest or highest q - e touches a backlash boundary) adds "mesh", "flank" (drive
+or back) and "extreme" (min or max)], "notes": [...],
 "fold_gradient": [{"rpm", "gradient": {NAME: d rpm / d NAME}}] (with --fold-gradient),
 "fold_curve": {"parameter", "values", "folds_rpm", "cusp"} (with --fold-curve),
 "timing_s": {"total", "compile"}}: "branch" is the first branch (from A), each in the order

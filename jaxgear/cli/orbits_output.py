@@ -61,7 +61,8 @@ def orbits_payload(response, key, gradients, curve, timing) -> dict:
     branches = [_branch_payload(br, key, lab) for br, lab in zip(response.branches, response.labels)]
     d = {"branch": branches[0], "branches": branches,
          "bifurcations": [{"type": b.kind, key: float(b.value), "branch": lab,
-                           "rms_um": _um_rows(b.rms, response.branches[0].names).tolist()}
+                           "rms_um": _um_rows(b.rms, response.branches[0].names).tolist(),
+                           **({"mesh": b.mesh, "flank": b.flank, "extreme": b.extreme} if b.kind == "grazing" else {})}
                           for lab, b in response.bifurcations()],
          "notes": list(response.notes)}
     if gradients is not None:
@@ -111,6 +112,9 @@ def summary_lines(args, system, model, response, key, start, stop, gradients, cu
                 count += 1
                 lines.append(f"    fold {count} at {b.value:.6g}{unit} ({first_name} rms"
                              f" {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")
+            elif b.kind == "grazing":
+                lines.append(f"    grazing of {b.mesh}'s {b.flank} flank ({'lowest' if b.extreme == 'min' else 'highest'}"
+                             f" q - e on the boundary) at {b.value:.6g}{unit}")
             elif b.kind != "limit":
                 lines.append(f"    {b.kind} at {b.value:.6g}{unit} ({first_name} rms"
                              f" {float(np.asarray(b.rms)[0]) * 1e6:.4g} um)")

@@ -15,11 +15,12 @@ from .labels import mesh_text, panel_letter
 from .layout import clear_label, legend_outside
 
 #: Short labels and marker styles of the bifurcation kinds.
-KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "limit": "L"}
+KIND_LABELS = {"fold": "F", "period-doubling": "PD", "neimark-sacker": "NS", "limit": "L", "grazing": "G"}
 KIND_MARKERS = {"fold": ("o", "k"), "period-doubling": ("s", "C3"), "neimark-sacker": ("D", "C2"),
-                "limit": ("X", "C1")}
+                "limit": ("X", "C1"), "grazing": ("^", "C4")}
 #: Legend text of the bifurcation kinds.
-KIND_LEGEND = {"limit": "branch end at a limit (canard-like family)"}
+KIND_LEGEND = {"limit": "branch end at a limit (canard-like family)",
+               "grazing": "grazing (a contact begins or ends)"}
 
 
 def parameter_axis(parameter: str):

@@ -35,6 +35,11 @@ def _rms(problem, u, lam):
 
 
 @eqx.filter_jit
+def _margins(problem, u, lam):
+    return problem.boundary_margins(u, lam)
+
+
+@eqx.filter_jit
 def _state(problem, u, lam):
     return problem.state(u, lam)
 

@@ -41,9 +41,10 @@ import numpy as np
 
 from ..._errors import ParameterError, SolverError
 from ..._runtime import compile_seconds
-from .compiled import _from_state, _linearise, _rms, _state
+from .compiled import _from_state, _linearise, _margins, _rms, _state
 from .newton import newton
 from .orbit import Orbit, _names, _sorted_multipliers, periodic_orbit
+from ...model.graph import as_train
 from .problem import SPEED, AbstractPeriodicProblem, check_value
 
 BIFURCATION_KINDS = ("fold", "period-doubling", "neimark-sacker")
@@ -55,6 +56,11 @@ BIFURCATION_KINDS = ("fold", "period-doubling", "neimark-sacker")
 MU_RESOLVED = 1e12
 #: The kind of the :class:`Bifurcation` that marks a branch's end at a limit (``on_stall="end"``).
 LIMIT = "limit"
+#: The kind of the :class:`Bifurcation` where an orbit touches a backlash boundary.
+GRAZING = "grazing"
+#: The boundary each of a mesh's four margins (:meth:`Shooting.boundary_margins`) watches:
+#: (flank, extreme of q - e that touches it).
+GRAZING_SIDES = (("drive", "min"), ("drive", "max"), ("back", "min"), ("back", "max"))
 
 
 # ---- results ---------------------------------------------------------------------------
@@ -63,7 +69,9 @@ class Bifurcation:
     """A bifurcation refined on a branch (NumPy, SI).
 
     Attributes:
-        kind: "fold", "period-doubling", "neimark-sacker", or "limit" (the branch's end
+        kind: "fold", "period-doubling", "neimark-sacker", "grazing" (the orbit's lowest or
+            highest relative deflection q - e touches a backlash boundary +-b: a contact
+            begins or ends somewhere on the orbit), or "limit" (the branch's end
             at a limit of the parameter, ``on_stall="end"``; ``test`` is then the spread of
             the parameter over the stalled points).
         value: parameter value at the crossing (rpm: rev/min).
@@ -71,7 +79,11 @@ class Bifurcation:
         multipliers: Floquet multipliers there (one is +1, -1, or a pair on |mu| = 1).
         u, tangent: unknowns and unit tangent (u part, lam part scaled) of the branch there.
         index: the crossing lies between branch points ``index`` and ``index + 1``.
-        test: the test function's value at the refined point (near zero).
+        test: the test function's value at the refined point (near zero; for a grazing the
+            margin in m).
+        mesh, flank, extreme: for a grazing, the mesh's name, the boundary ("drive": q - e
+            = b, "back": q - e = -b) and which extreme of q - e touches it ("min", "max");
+            empty otherwise.
     """
 
     kind: str
@@ -82,6 +94,9 @@ class Bifurcation:
     tangent: np.ndarray
     index: int
     test: float
+    mesh: str = ""
+    flank: str = ""
+    extreme: str = ""
 
 
 @dataclass
@@ -358,22 +373,38 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
 
 def _point(curve, z, t, mono, it, res):
     mu = _sorted_multipliers(mono)
-    return {"z": z, "t": t, "mu": mu, "it": it, "res": res, "lam": z[-1] * curve.s, "test": _tests(t, mu)}
+    lam = z[-1] * curve.s
+    test = _tests(t, mu)
+    if hasattr(curve.p, "boundary_margins"):            # shooting: the grazing margins too
+        test = np.concatenate([test, np.asarray(_margins(curve.p, jnp.asarray(z[:-1]), jnp.asarray(lam)))])
+    return {"z": z, "t": t, "mu": mu, "it": it, "res": res, "lam": lam, "test": test}
+
+
+def _kind(curve, k):
+    """(kind, mesh, flank, extreme) of test function k of :func:`_point`."""
+    if k < len(BIFURCATION_KINDS):
+        return BIFURCATION_KINDS[k], "", "", ""
+    j, side = divmod(k - len(BIFURCATION_KINDS), len(GRAZING_SIDES))
+    return (GRAZING, as_train(curve.p.system).mesh_names[j]) + GRAZING_SIDES[side]
 
 
 def _detect(curve, pa, pb, index, step):
     found = []
-    for k, kind in enumerate(BIFURCATION_KINDS):
+    for k in range(len(pa["test"])):
         ta, tb = pa["test"][k], pb["test"][k]
         if not (np.isfinite(ta) and np.isfinite(tb)) or np.sign(ta) * np.sign(tb) > 0:
             continue
+        kind, mesh, flank, extreme = _kind(curve, k)
+        if kind == GRAZING and (ta == 0 or tb == 0):
+            continue            # on the boundary at a point: the sign change is the next step's
         bf = _refine(curve, pa, step, k, ta, tb)
         if bf is None:
             continue
         if kind == "neimark-sacker" and not _is_ns(bf["mu"]):
             continue
         found.append(Bifurcation(kind=kind, value=float(bf["lam"]), rms=None, multipliers=bf["mu"],
-                                 u=bf["z"][:-1], tangent=bf["t"], index=index, test=float(bf["test"][k])))
+                                 u=bf["z"][:-1], tangent=bf["t"], index=index, test=float(bf["test"][k]),
+                                 mesh=mesh, flank=flank, extreme=extreme))
     return found
 
 

@@ -203,6 +203,33 @@ class Shooting(AbstractPeriodicProblem):
         z = jax.vmap(one)(idx, ys)
         return z.reshape(-1, z.shape[-1])
 
+    def relative_deflections(self, u, lam):
+        """Each mesh's relative deflection ``q - e`` (m) at the step ends over one period,
+        shape (steps, meshes): what the backlash law acts on (docs/model.md 4)."""
+        system, w1, period = self.at(lam)
+        _, form = prepare(self.model, system)
+        ys = self._states(u)
+        idx = jnp.arange(self.segments, dtype=float)
+
+        def one(i, y):
+            ys_i, ends = self._segment(system, w1, period, i, y)
+            return jax.vmap(lambda yy, e: mesh_forces(self.model, form, yy, e).relative)(ys_i, ends)
+
+        return jax.vmap(one)(idx, ys).reshape(self.steps, -1)
+
+    def boundary_margins(self, u, lam):
+        """How far the orbit's extremes of ``q_j - e_j`` stand from the backlash boundaries
+        ``+-b_j`` (m), shape (4 meshes,): per mesh ``(min - b, max - b, min + b, max + b)``.
+        A margin through zero is a **grazing** (the orbit touches a boundary: the drive flank
+        for the first two, the back flank for the last two). Each extreme is the vertex of
+        the parabola through the extreme sample and its two neighbours, so it moves smoothly
+        with the orbit (error of order h^3 of the sampled curve's)."""
+        d = self.relative_deflections(u, lam)
+        _, form = prepare(self.model, self.at(lam)[0])
+        b = jnp.asarray(form.half_backlash, float)
+        lo, hi = -_peak(-d), _peak(d)
+        return jnp.stack([lo - b, hi - b, lo + b, hi + b], axis=1).ravel()
+
     def samples(self, u, lam):
         """(t (steps,), y (steps, 2 n)): the orbit's states at the step times t = 0, h, ..., tau - h (SI)."""
         system, w1, period = self.at(lam)
@@ -215,6 +242,18 @@ class Shooting(AbstractPeriodicProblem):
     def rms(self, u, lam):
         z = self.trajectory(u, lam)
         return jnp.sqrt(jnp.mean((z - z.mean(0)) ** 2, axis=0))
+
+
+def _peak(x):
+    """Largest value of each column of the periodic samples x (N, m): the vertex of the
+    parabola through the largest sample and its neighbours."""
+    n = x.shape[0]
+    k = jnp.argmax(x, axis=0)
+    cols = jnp.arange(x.shape[1])
+    a, c, e = x[(k - 1) % n, cols], x[k, cols], x[(k + 1) % n, cols]
+    curv = a - 2 * c + e
+    safe = jnp.where(curv < 0, curv, -1.0)
+    return c - jnp.where(curv < 0, (e - a) ** 2 / (8 * safe), 0.0)
 
 
 def rk4_located_steps(model, form, ex_at, y, t0, h, n):
