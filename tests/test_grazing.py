@@ -83,3 +83,23 @@ def test_the_grazing_is_located_at_the_closed_forms_speed(branch):
     k = folds[0].index
     assert np.all(br.stable[:k + 1]) and not np.any(br.stable[k + 1:])
     assert br.values[-1] < br.values[0] and br.end == "range"           # back down, unstable
+
+
+def test_multipliers_come_from_the_factors_past_the_products_resolution():
+    """A product of 41 factors J_i = S_(i+1) D_i S_i^-1 (random well-conditioned S, diagonal
+    D) has the multipliers prod_i D_i exactly: 1e30, -1, 0.5 and 1e-20. From the product the
+    eigenvalues carry errors of 1e-16 |mu|max = 1e14 and lose all but the largest; from the
+    factors (the block-cyclic lift) each is found to 1e-12."""
+    from jaxgear.analysis.periodic.orbit import _sorted_multipliers, monodromy_matrix
+
+    rng = np.random.default_rng(7)
+    m, want = 41, np.array([1e30, -1.0, 0.5, 1e-20])
+    s = [np.eye(4) + 0.3 * rng.standard_normal((4, 4)) for _ in range(m)]
+    root = np.abs(want) ** (1.0 / m)
+    blocks = np.array([s[(i + 1) % m] @ np.diag(root * np.where((want < 0) & (i == 0), -1.0, 1.0))
+                       @ np.linalg.inv(s[i]) for i in range(m)])
+    naive = np.sort(np.abs(np.linalg.eigvals(monodromy_matrix(blocks))))
+    assert naive[0] > 1e6                           # the product's eigenvalues: rounding only
+    mu = _sorted_multipliers(blocks)
+    np.testing.assert_allclose(mu.real, want, rtol=1e-12)
+    assert np.all(np.abs(mu.imag) < 1e-12 * np.abs(want))

@@ -111,7 +111,14 @@ def test_full_te_orbits_at_6500_rpm_equal_the_sweep_branches(fig2_full, fig2_ful
     lower, middle, upper = fig2_full_6500
     i = sweep["up"].at(6500.0)
     assert lower.stable and upper.stable and not middle.stable
-    assert np.max(np.abs(middle.multipliers)) > 1.0
+    assert np.max(np.abs(middle.multipliers)) > 1e12
+    # every multiplier resolved, however unstable the orbit: their product is det M, the
+    # product of the segments' determinants (Liouville), which the product matrix's own
+    # eigenvalues miss by many orders once |mu|max passes 1e12
+    from jaxgear.analysis.periodic.compiled import _linearise
+    blocks = np.asarray(_linearise(problem, jnp.asarray(middle.u), jnp.asarray(6500.0))[3])
+    logdet = float(np.sum(np.linalg.slogdet(blocks)[1]))
+    assert float(np.sum(np.log(np.abs(middle.multipliers)))) == pytest.approx(logdet, rel=1e-8, abs=1e-6)
     assert lower.rms[0] == pytest.approx(sweep["up"].rms[i, 0], rel=0.01)
     assert upper.rms[0] == pytest.approx(sweep["down"].rms[i, 0], rel=0.01)
     assert lower.rms[0] < middle.rms[0] < upper.rms[0]
@@ -215,7 +222,9 @@ def test_full_te_middle_branch_is_unstable_between_the_limits(fig2_full, fig2_fu
     assert mid.end == "range" and mid.values[-1] > up.bifurcations[-1].value
     assert not np.any(mid.stable) and np.all(np.abs(mid.multipliers).max(1) > 1e3)
     assert not mid.folds()
-    # PD and NS tests are skipped at |mu| > 1e12: nothing is claimed on this branch
+    # its multipliers (|mu| up to 1e38) come from the segment factors, so the period-doubling
+    # and Neimark-Sacker tests run along it: no multiplier crosses -1 or the unit circle, and
+    # no grazing either
     assert all(b.kind == "limit" for b in mid.bifurcations)
     for rpm in (6800.0, 7000.0):
         i = mid.at(rpm)[0]

@@ -20,9 +20,12 @@ from a first orbit of :func:`jaxgear.analysis.periodic.orbit.periodic_orbit`.
     mu_i mu_j = 1 with real multipliers).
 
   Each factor is bounded by 1, so the products do not overflow; the zeros are those of the
-  plain products. Where the largest multiplier exceeds :data:`MU_RESOLVED` (1e12) the
-  multipliers near the unit circle are below the eigenvalues' rounding and these two tests
-  are skipped (an orbit that unstable cannot be reached by a sweep anyway).
+  plain products. A shooting problem hands over its monodromy as the segment Jacobians, and
+  past |mu|max = 1e6 the multipliers come from those factors
+  (:func:`jaxgear.analysis.periodic.orbit.product_eigenvalues`), resolved at any size; for a
+  monodromy given as one matrix (harmonic balance), where the largest multiplier exceeds
+  :data:`MU_RESOLVED` (1e12) the multipliers near the unit circle are below the eigenvalues'
+  rounding and these two tests are skipped.
 * A branch may end at a *limit* instead of leaving the range (``on_stall="end"``): the
   parameter converges to a value while the orbit keeps changing, the canard-like families
   that the paper's TE tables make at the ends of the Fig. 2 branches (docs/model.md 10).
@@ -43,7 +46,7 @@ from ..._errors import ParameterError, SolverError
 from ..._runtime import compile_seconds
 from .compiled import _from_state, _linearise, _margins, _rms, _state
 from .newton import newton
-from .orbit import Orbit, _names, _sorted_multipliers, periodic_orbit
+from .orbit import Orbit, _names, _sorted_multipliers, monodromy_matrix, periodic_orbit
 from ...model.graph import as_train
 from .problem import SPEED, AbstractPeriodicProblem, check_value
 
@@ -202,10 +205,11 @@ class _Curve:
         return z, info.iterations, info.residual_norms, info.linearisation[3]
 
 
-def _tests(t, mu):
+def _tests(t, mu, factored=False):
     """(fold, period-doubling, Neimark-Sacker) test functions at a point; the last two NaN (not
-    tested) where the largest multiplier exceeds :data:`MU_RESOLVED`."""
-    if np.max(np.abs(mu)) > MU_RESOLVED:
+    tested) where the largest multiplier exceeds :data:`MU_RESOLVED`, unless the multipliers
+    came from the monodromy's factors (``factored``: resolved at any size)."""
+    if not factored and np.max(np.abs(mu)) > MU_RESOLVED:
         return np.array([t[-1], np.nan, np.nan])
     pd = float(np.real(np.prod((1.0 + mu) / (1.0 + np.abs(mu)))))
     i, j = np.triu_indices(mu.size, 1)
@@ -374,7 +378,7 @@ def continue_orbits(problem: AbstractPeriodicProblem, start, stop, *, orbit: Orb
 def _point(curve, z, t, mono, it, res):
     mu = _sorted_multipliers(mono)
     lam = z[-1] * curve.s
-    test = _tests(t, mu)
+    test = _tests(t, mu, factored=np.ndim(mono) == 3)
     if hasattr(curve.p, "boundary_margins"):            # shooting: the grazing margins too
         test = np.concatenate([test, np.asarray(_margins(curve.p, jnp.asarray(z[:-1]), jnp.asarray(lam)))])
     return {"z": z, "t": t, "mu": mu, "it": it, "res": res, "lam": lam, "test": test}
@@ -450,7 +454,7 @@ def switch_branch(problem, bifurcation: Bifurcation, lo, hi, *, amplitude: float
         raise ParameterError(f"switch_branch: the bifurcation is a {bifurcation.kind}, not a period doubling")
     big = problem.doubled()            # ParameterError where the method has no doubled problem
     lam = bifurcation.value
-    mono = np.asarray(_linearise(problem, jnp.asarray(bifurcation.u), jnp.asarray(lam))[3])
+    mono = monodromy_matrix(_linearise(problem, jnp.asarray(bifurcation.u), jnp.asarray(lam))[3])
     mu, vec = np.linalg.eig(mono)
     k = int(np.argmin(np.abs(mu + 1.0)))
     v = np.real(vec[:, k])

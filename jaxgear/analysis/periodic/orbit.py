@@ -51,8 +51,61 @@ class Orbit:
     names: tuple = ()
 
 
+#: Largest multiplier modulus of a product of segment Jacobians whose eigenvalues are taken
+#: from the product itself; beyond it they come from its factors (:func:`product_eigenvalues`).
+LIFT_AT = 1e6
+
+
+def monodromy_matrix(mono):
+    """The monodromy as a matrix: ``mono`` itself, or the product ``J_{M-1} ... J_0`` of its
+    factors when given as the segment Jacobians, shape (M, k, k)."""
+    m = np.asarray(mono)
+    if m.ndim == 2:
+        return m
+    out = np.eye(m.shape[-1], dtype=m.dtype)
+    for j in m:
+        out = j @ out
+    return out
+
+
+def product_eigenvalues(blocks):
+    """Eigenvalues of the product ``J_{M-1} ... J_0`` of ``blocks`` (M, k, k), each to the
+    accuracy of the factors rather than of the product: the equivalent of a periodic Schur
+    decomposition. The block-cyclic matrix C with ``C[i+1, i] = J_i`` (and ``C[0, M-1] =
+    J_{M-1}``) has ``C^M`` block diagonal with the cyclic products on it, so its eigenvalues
+    are the M-th roots of the product's: a multiplier mu gives the M values
+    ``|mu|^(1/M) exp(i (arg mu + 2 pi j) / M)``, of moderate size however large or small mu
+    is. The principal one (``-pi/M < arg <= pi/M``) of each, to the M-th power, is mu.
+
+    The product's own eigenvalues carry absolute errors of about 1e-16 |mu|max: past
+    |mu|max = 1e12 (an unstable orbit over many segments) the multipliers near the unit
+    circle, which decide period doublings and Neimark-Sacker points, are lost in them.
+    """
+    j = np.asarray(blocks)
+    m, k = j.shape[0], j.shape[1]
+    if m == 1:
+        return np.linalg.eigvals(j[0])
+    c = np.zeros((m * k, m * k), dtype=j.dtype)
+    for i in range(m):
+        r = (i + 1) % m
+        c[r * k:(r + 1) * k, i * k:(i + 1) * k] = j[i]
+    lam = np.linalg.eigvals(c)
+    theta = np.angle(lam)
+    half, tol = np.pi / m, 1e-9 * np.pi / m
+    pick = (theta > -half + tol) & (theta <= half + tol)
+    if pick.sum() != k:                # rounding on the sector's edges: the k nearest its middle
+        pick = np.zeros(lam.size, bool)
+        pick[np.argsort(np.abs(theta - tol), kind="stable")[:k]] = True
+    return lam[pick] ** m
+
+
 def _sorted_multipliers(mono):
-    mu = np.linalg.eigvals(np.asarray(mono))
+    """Floquet multipliers, largest first, of the monodromy (a matrix, or its segment
+    factors: then from the factors where the product's are not resolved)."""
+    m = np.asarray(mono)
+    mu = np.linalg.eigvals(monodromy_matrix(m))
+    if m.ndim == 3 and np.max(np.abs(mu)) > LIFT_AT:
+        mu = product_eigenvalues(m)
     return mu[np.argsort(-np.abs(mu), kind="stable")]
 
 
@@ -127,4 +180,4 @@ def periodic_orbit(problem: AbstractPeriodicProblem, value, *, y0=None, u0=None,
                  stable=bool(np.all(np.abs(mu) < 1)), iterations=it, residuals=res, names=_names(problem))
 
 
-__all__ = ["Orbit", "periodic_orbit", "march_periods"]
+__all__ = ["Orbit", "monodromy_matrix", "periodic_orbit", "march_periods", "product_eigenvalues"]

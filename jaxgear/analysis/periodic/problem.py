@@ -245,7 +245,8 @@ class AbstractPeriodicProblem(eqx.Module):
         return r, fu, fl
 
     def linearise_with_monodromy(self, u, lam):
-        """(F, dF/du, dF/dlam, monodromy) at (u, lam): what each continuation step evaluates.
+        """(F, dF/du, dF/dlam, monodromy) at (u, lam): what each continuation step evaluates;
+        the monodromy a matrix (2 n, 2 n) or its factors (M, 2 n, 2 n), product J_{M-1} ... J_0.
         By default :meth:`linearise` and :meth:`monodromy`; a method that has the monodromy
         from the same derivatives (shooting: the product of its segment Jacobians) says so here."""
         r, fu, fl = self.linearise(u, lam)[:3]

@@ -147,9 +147,10 @@ class Shooting(AbstractPeriodicProblem):
         return monodromy_from_blocks(self.linearise(u, lam)[3])
 
     def linearise_with_monodromy(self, u, lam):
-        """(F, dF/du, dF/dlam, monodromy): the monodromy from the same segment Jacobians."""
-        r, fu, fl, jy = self.linearise(u, lam)
-        return r, fu, fl, monodromy_from_blocks(jy)
+        """(F, dF/du, dF/dlam, monodromy): the monodromy as its factors, the segment Jacobians
+        (M, 2 n, 2 n) whose product ``J_{M-1} ... J_0`` it is, so that its eigenvalues can be
+        taken from them (:func:`jaxgear.analysis.periodic.orbit.product_eigenvalues`)."""
+        return self.linearise(u, lam)
 
     @property
     def sample_count(self) -> int:
