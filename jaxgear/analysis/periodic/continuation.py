@@ -396,11 +396,14 @@ def _detect(curve, pa, pb, index, step):
     found = []
     for k in range(len(pa["test"])):
         ta, tb = pa["test"][k], pb["test"][k]
-        if not (np.isfinite(ta) and np.isfinite(tb)) or np.sign(ta) * np.sign(tb) > 0:
+        if not (np.isfinite(ta) and np.isfinite(tb)):
             continue
         kind, mesh, flank, extreme = _kind(curve, k)
-        if kind == GRAZING and (ta == 0 or tb == 0):
-            continue            # on the boundary at a point: the sign change is the next step's
+        if kind == GRAZING:
+            if (ta >= 0) == (tb >= 0):      # a margin exactly 0 counts as outside: one crossing
+                continue
+        elif np.sign(ta) * np.sign(tb) > 0:
+            continue
         bf = _refine(curve, pa, step, k, ta, tb)
         if bf is None:
             continue
