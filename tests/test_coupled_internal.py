@@ -152,6 +152,8 @@ def test_the_file_form_carries_the_ring_and_the_mesh_phase():
         parse_config(moved)
     with pytest.raises(ParameterError, match=r"internal"):
         parse_config(text.replace("internal = true", "internal = 1"))
+    with pytest.raises(ParameterError, match=r"mesh\.sp1\.phase"):
+        parse_config(text.replace("phase = 0.0", "phase = nan", 1))
 
 
 def test_an_undamped_train_is_refused_before_a_sweep():

@@ -207,6 +207,10 @@ class Shooting(AbstractPeriodicProblem):
     def relative_deflections(self, u, lam):
         """Each mesh's relative deflection ``q - e`` (m) at the step ends over one period,
         shape (steps, meshes): what the backlash law acts on (docs/model.md 4)."""
+        return self._relative(u, lam)[0]
+
+    def _relative(self, u, lam):
+        """(relative deflections (steps, meshes) m, half backlash (meshes,) m)."""
         system, w1, period = self.at(lam)
         _, form = prepare(self.model, system)
         ys = self._states(u)
@@ -216,7 +220,7 @@ class Shooting(AbstractPeriodicProblem):
             ys_i, ends = self._segment(system, w1, period, i, y)
             return jax.vmap(lambda yy, e: mesh_forces(self.model, form, yy, e).relative)(ys_i, ends)
 
-        return jax.vmap(one)(idx, ys).reshape(self.steps, -1)
+        return jax.vmap(one)(idx, ys).reshape(self.steps, -1), jnp.asarray(form.half_backlash, float)
 
     def boundary_margins(self, u, lam):
         """How far the orbit's extremes of ``q_j - e_j`` stand from the backlash boundaries
@@ -225,9 +229,7 @@ class Shooting(AbstractPeriodicProblem):
         for the first two, the back flank for the last two). Each extreme is the vertex of
         the parabola through the extreme sample and its two neighbours, so it moves smoothly
         with the orbit (error of order h^3 of the sampled curve's)."""
-        d = self.relative_deflections(u, lam)
-        _, form = prepare(self.model, self.at(lam)[0])
-        b = jnp.asarray(form.half_backlash, float)
+        d, b = self._relative(u, lam)
         lo, hi = -_peak(-d), _peak(d)
         return jnp.stack([lo - b, hi - b, lo + b, hi + b], axis=1).ravel()
 

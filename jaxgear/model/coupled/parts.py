@@ -291,6 +291,7 @@ class GearMesh(eqx.Module):
                        "base helix angles lie below about 45 deg; is the angle in degrees?")
         if self.hand not in HANDS:
             raise ParameterError(f"{p}.hand = {self.hand!r}: need one of {', '.join(HANDS)}")
+        check_finite(f"{p}.phase", self.phase)
 
     @property
     def kbar(self):
