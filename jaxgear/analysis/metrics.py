@@ -47,12 +47,13 @@ def motion_type(relative, half_backlash, mask=None, depth=GRAZING_DEPTH):
     return motion_from_minimum(lowest, half_backlash, depth)
 
 
-def motion_from_minimum(min_relative, half_backlash, depth=GRAZING_DEPTH):
+def motion_from_minimum(min_relative, half_backlash, depth=GRAZING_DEPTH, xp=jnp):
     """:func:`motion_type` from the minimum over the record of q_j - e_j (m) per mesh (the
-    sweeps accumulate the minimum, not the samples): the one rule of NI, SSI and DSI."""
+    sweeps accumulate the minimum, not the samples): the one rule of NI, SSI and DSI.
+    ``xp``: the array namespace (NumPy for results already on the host)."""
     separated = min_relative < half_backlash - depth
     coast = min_relative < -half_backlash - depth
-    return jnp.where(coast, DSI, jnp.where(separated, SSI, NI))
+    return xp.where(coast, DSI, xp.where(separated, SSI, NI))
 
 
 def separated_fraction(relative, half_backlash, mask=None):

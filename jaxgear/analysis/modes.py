@@ -10,13 +10,14 @@ with ``k_j(t) = kbar_j``; for the paper's train ``K = diag(kbar_1, kbar_2[, kt])
 from __future__ import annotations
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._errors import _traced
 from ..model.coupled.train import torsional_only
 from ..model.graph import as_train
-from ..model.mechanics import (driveline_stiffness_for_frequency, is_grounded, linear_matrices)
+from ..model.linear_form import mass_matrices
+from ..model.mechanics import driveline_stiffness_for_frequency, is_grounded
 
 
 class Modes(eqx.Module):
@@ -60,11 +61,11 @@ class Modes(eqx.Module):
         return out
 
 
-def _first_nonzero_scale(v):
-    """Scale columns so that the first entry of clear size is 1."""
-    big = jnp.abs(v) > 1e-9 * jnp.max(jnp.abs(v), axis=0, keepdims=True)
-    first = jnp.argmax(big, axis=0)
-    return v / v[first, jnp.arange(v.shape[1])][None, :]
+def _first_nonzero_scale(xp, v):
+    """Scale columns so that the first entry of clear size is 1 (``xp``: NumPy or jax.numpy)."""
+    big = xp.abs(v) > 1e-9 * xp.max(xp.abs(v), axis=0, keepdims=True)
+    first = xp.argmax(big, axis=0)
+    return v / v[first, xp.arange(v.shape[1])][None, :]
 
 
 def modes(system, dof=None) -> Modes:
@@ -84,28 +85,41 @@ def modes(system, dof=None) -> Modes:
     torsional_only(system, "modes (torsional; coupled_modes for a coupled train)")
     train = as_train(system)
     g = is_grounded(train, dof)
-    fields = _modal_arrays(train, g)
-    if not any(isinstance(v, jax.core.Tracer) for v in fields.values()):
-        fields = {k: np.asarray(v, dtype=np.float64) for k, v in fields.items()}
+    inputs = _modal_inputs(train, g)
+    if _traced(inputs):
+        fields = _modal_arrays(jnp, **inputs)
+    else:   # concrete: NumPy's LAPACK, with no JAX linear-algebra program to lower and load
+        fields = _modal_arrays(np, **{k: np.asarray(v, dtype=np.float64) for k, v in inputs.items()})
     return Modes(**fields, names=train.coordinate_names(g), bodies=train.body_names)
 
 
 @eqx.filter_jit
-def _modal_arrays(train, g) -> dict:
-    """The arrays of :func:`modes` for a :class:`GearTrain` (one compiled program: a fresh
-    process loads it from the compilation cache instead of dispatching ~100 small ops)."""
-    form, a, k, c = linear_matrices(train, g)                # the form built once
-    lch = jnp.linalg.cholesky(0.5 * (a + a.T))
+def _modal_inputs(train, g) -> dict:
+    """The matrices :func:`_modal_arrays` needs, as one compiled program (a fresh process
+    loads it from the compilation cache instead of dispatching ~100 small operations); it
+    holds no linear algebra, whose first lowering costs a fresh process 0.2 s (JAX loads
+    SciPy's LAPACK for it)."""
+    form, a, k = mass_matrices(train, g)
+    return {"a": a, "k": k, "q": form.q, "t_rows": form.t_rows, "inertia": form.inertia,
+            "c": jnp.concatenate([form.mesh_c, form.shaft_c]), "alpha": jnp.asarray(train.alpha, float)}
+
+
+def _modal_arrays(xp, a, k, q, t_rows, inertia, c, alpha) -> dict:
+    """The arrays of :func:`modes` with the array namespace ``xp`` (NumPy for concrete
+    parameters, ``jax.numpy`` under a transformation): ``A K phi = w^2 phi`` with
+    ``phi^T M phi = 1``, so that ``zeta = (alpha + (Q phi)^T diag(c) (Q phi)) / (2 w)``
+    (``C = alpha M + Q^T diag(c) Q``, paper Eq. 5k)."""
+    lch = xp.linalg.cholesky(0.5 * (a + a.T))
     s = lch.T @ k @ lch
-    w2, psi = jnp.linalg.eigh(0.5 * (s + s.T))
-    w = jnp.sqrt(w2)
+    w2, psi = xp.linalg.eigh(0.5 * (s + s.T))
+    w = xp.sqrt(w2)
     phi = lch @ psi                               # A K phi = w^2 phi, phi^T M phi = 1
-    zeta = jnp.einsum("in,ij,jn->n", phi, c, phi) / (2.0 * w)
-    z = form.q @ phi
-    bodies = (form.t_rows.T @ jnp.linalg.solve(a, phi)) / form.inertia[:, None]
-    i = jnp.argmax(jnp.abs(bodies), axis=0)
-    bodies = bodies / bodies[i, jnp.arange(bodies.shape[1])][None, :]
-    return {"frequencies_hz": w / (2 * jnp.pi), "shapes": _first_nonzero_scale(z),
+    z = q @ phi
+    zeta = (alpha + xp.einsum("rn,r,rn->n", z, c, z)) / (2.0 * w)
+    bodies = (t_rows.T @ xp.linalg.solve(a, phi)) / inertia[:, None]
+    i = xp.argmax(xp.abs(bodies), axis=0)
+    bodies = bodies / bodies[i, xp.arange(bodies.shape[1])][None, :]
+    return {"frequencies_hz": w / (2 * np.pi), "shapes": _first_nonzero_scale(xp, z),
             "damping_ratios": zeta, "body_shapes": bodies}
 
 

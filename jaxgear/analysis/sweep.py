@@ -44,7 +44,7 @@ from ..model.excitation import rpm_to_rad_s
 from ..model.graph import GearTrain, as_train
 from ..model.params import Drivetrain
 from .integrator import (MAX_TABLE_ENTRIES, _advance, _aligned, _blocks, _measure, _packed,  # noqa: F401
-                         rk4_steps, sweep_table)
+                         measure_constants, rk4_steps, sweep_table)
 from .metrics import GRAZING_DEPTH, MOTION_NAMES, motion_from_minimum
 from .windows import BLOCKS_PER_REV, MAX_STEP_ANGLE, Windows, check_rpm_grid, choose_windows  # noqa: F401
 
@@ -52,7 +52,8 @@ from .windows import BLOCKS_PER_REV, MAX_STEP_ANGLE, Windows, check_rpm_grid, ch
 # ---- results -------------------------------------------------------------------------
 def _motion_code(min_relative, half_backlash, depth=GRAZING_DEPTH):
     """Motion codes (NumPy int) of a sweep's minima: :func:`jaxgear.analysis.metrics.motion_from_minimum`."""
-    return np.asarray(motion_from_minimum(min_relative, half_backlash, depth), dtype=np.int64)
+    return np.asarray(motion_from_minimum(np.asarray(min_relative), np.asarray(half_backlash), depth, np),
+                      dtype=np.int64)
 
 
 @dataclass
@@ -224,21 +225,22 @@ def _start(model, system, w1, y0, windows, table):
 
 
 @eqx.filter_jit
-def _continue(model, system, w1s, y, theta, windows, table):
-    """A chunk of speeds w1s (rad/s), shape (C,), in continuation along one lane."""
+def _continue(model, system, w1s, y, theta, windows, table, constants):
+    """A chunk of speeds w1s (rad/s), shape (C,), in continuation along one lane;
+    ``constants``: :func:`measure_constants` of the train (solved once, outside)."""
     def step(carry, w1):
         theta, y = carry
         theta, y = _advance(model, system, w1, theta, y, windows.settle_blocks,
                             windows.steps_per_rev, table)
         theta, y, stats = _measure(model, system, w1, theta, y, windows.measure_blocks,
-                                   windows.steps_per_rev, table)
+                                   windows.steps_per_rev, table, constants)
         return (theta, y), (y, theta, stats)
 
     (theta, y), out = jax.lax.scan(step, (theta, y), w1s)
     return theta, y, out
 
 
-def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, first_chunk_done=None,
+def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, constants, first_chunk_done=None,
               wait_for=None):
     """Run one direction chunk by chunk; returns (pieces, timing dict)."""
     n = grid.size
@@ -254,7 +256,8 @@ def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, fir
     pieces = []
     for k in range(0, n + pad, c):
         t_chunk = time.perf_counter()
-        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows, table)
+        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows, table,
+                                  constants)
         jax.block_until_ready(y)
         timing["chunks"].append(time.perf_counter() - t_chunk)
         pieces.append(out)
@@ -318,10 +321,11 @@ def sweep_continuation(system: Drivetrain | GearTrain, model: GearTrainModel, rp
     compiled = threading.Event()
     results, errors = [None] * len(labels), []
     table = _table(model, system, windows)           # once for both lanes (None: angle addition)
+    constants = measure_constants(model, system)     # solved here, not in the lanes' program
 
     def lane(i):
         try:
-            results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report, table,
+            results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report, table, constants,
                                    first_chunk_done=compiled if i == 0 else None,
                                    wait_for=compiled if i > 0 else None)
         except BaseException as err:  # re-raised in the caller's thread

@@ -383,11 +383,32 @@ def main(argv=None) -> int:
     try:
         args = _parser().parse_args(argv)
         command = args.command
-        return _in_worker(_run, args) if console else _run(args)
+        code = _in_worker(_run, args) if console else _run(args)
     except KeyboardInterrupt:
         return _interrupted(command, console)
     except BrokenPipeError:
-        return _broken_pipe()
+        code = _broken_pipe()
+    if console:
+        _exit_now(code)
+    return code
+
+
+def _exit_now(code: int) -> None:
+    """End the console process with ``code`` once its output is flushed, skipping the
+    interpreter's shutdown: tearing down the XLA runtime and the compiled programs takes
+    0.1-0.3 s a command, longer than some commands themselves (benchmarks/startup.py).
+    Every output file is closed by then (written whole by :func:`jaxgear.output.write_all`)."""
+    import logging   # lazy: only the console script ends this way
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            if stream is sys.stdout:
+                code = code or _broken_pipe()
+    logging.shutdown()
+    WRITING.acquire(timeout=60)        # a set of files still being written is finished first
+    os._exit(code)
 
 
 def _run(args) -> int:

@@ -116,7 +116,7 @@ def system_to_dict(system: Drivetrain, source: dict | None = None) -> dict:
     d = {
         "inertia": {"I1": f(system.I1), "I23": f(system.I23), "I4": f(system.I4)},
         "gears": {"teeth": list(system.teeth), "base_radius_m": lst(system.radii)},
-        "backlash": {"b1": f(system.half_backlash[0]), "b2": f(system.half_backlash[1])},
+        "backlash": {"b1": f(np.asarray(system.half_backlash)[0]), "b2": f(np.asarray(system.half_backlash)[1])},
         "damping": {"alpha": f(system.alpha), "beta": f(system.beta)},
         "driveline": {"kt": f(system.kt)},
         "motor": {"torque": f(m.torque), "ripple": lst(m.ripple),

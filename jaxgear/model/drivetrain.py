@@ -15,6 +15,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -36,7 +37,9 @@ def base_radius(module_m, teeth, pressure_angle_rad):
     """
     check_positive("module", module_m, "m")
     check_positive("teeth", teeth)
-    return module_m * teeth * jnp.cos(pressure_angle_rad) / 2.0
+    traced = any(isinstance(v, jax.Array) for v in (module_m, teeth, pressure_angle_rad))
+    cos = jnp.cos if traced else np.cos           # host numbers: no program dispatched
+    return module_m * teeth * cos(pressure_angle_rad) / 2.0
 
 
 class Drivetrain(eqx.Module):

@@ -25,11 +25,13 @@ from typing import NamedTuple
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 
+from .._errors import _traced
 from .excitation import mean_torque, mesh_angles, mesh_signals_from, motor_torque_from, ripple_angles
 from .forcelaw import AbstractBacklash, ExactBacklash, SmoothBacklash, mesh_force
 from .graph import GearTrain, as_train
-from .linear_form import LinearForm, apply_q, linear_form, reported, static_forces
+from .linear_form import LinearForm, StaticSystem, apply_q, linear_form, reported, solve_static_anywhere, static_system
 
 
 class AbstractStiffness(eqx.Module):
@@ -437,13 +439,24 @@ def static_equilibrium(model: GearTrainModel, system):
 
 
 def _static_state(model: GearTrainModel, train: GearTrain, form: LinearForm):
-    """:func:`static_equilibrium` of a prepared train and its form (built once by the caller)."""
+    """:func:`static_equilibrium` of a prepared train and its form (built once by the caller).
+    The linear systems are built by one compiled program and, for a concrete train, solved
+    by NumPy (a fresh process lowers no JAX linear algebra for it)."""
+    _, x = solve_static_anywhere(_static_system(model, train, form))
+    if _traced(x):
+        return jnp.concatenate([x, jnp.zeros_like(x)])
+    return jnp.asarray(np.concatenate([np.asarray(x), np.zeros(x.shape)]))   # no program dispatched
+
+
+@eqx.filter_jit
+def _static_system(model: GearTrainModel, train: GearTrain, form: LinearForm) -> StaticSystem:
+    """The :class:`StaticSystem` of the static equilibrium at the mean torque at t = 0, every
+    mesh on the flank that carries it (offsets ``s b_j + dbar_j - L_j / kbar_j``)."""
     torque = mean_torque(train.motor, 0.0)
     side = jnp.where(torque >= 0, 1.0, -1.0)
     o_mesh = side * train.half_backlash + train.dbar - train.excitation_loads() / train.kbar
     o = jnp.concatenate([o_mesh, jnp.zeros(form.shaft_k.shape[0])])
-    _, x = static_forces(train, model.grounded, torque, o, form)
-    return jnp.concatenate([x, jnp.zeros_like(x)])
+    return static_system(train, model.grounded, torque, o, form)
 
 
 __all__ = [

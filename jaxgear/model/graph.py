@@ -36,7 +36,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from .._errors import ParameterError, _concrete, check_nonnegative
+from .._errors import ParameterError, _concrete, _traced, check_nonnegative
 from .coupled.train import CoupledTrain
 from .drivetrain import Drivetrain
 from .leaves import _as_array, _leaf
@@ -184,7 +184,10 @@ class GearTrain(eqx.Module):
     @property
     def half_backlash(self):
         """b_j (m), one per mesh."""
-        return jnp.stack([_as_array(m.half_backlash) for m in self.meshes])
+        b = [m.half_backlash for m in self.meshes]
+        if _traced(b):
+            return jnp.stack([_as_array(v) for v in b])
+        return _as_array(np.array([np.asarray(v, dtype=np.float64) for v in b]))   # no program dispatched
 
     @property
     def kbar(self):
@@ -378,8 +381,9 @@ def paper_graph(system) -> GearTrain:
     conversion does not repeat the motor-load check of ``Drivetrain`` (see
     ``_CONVERTING``); ``validate(paper_graph(system))`` does.
     """
-    r = system.radii
-    hb = system.half_backlash
+    r, hb = system.radii, system.half_backlash
+    if not _traced((r, hb)):
+        r, hb = np.asarray(r), np.asarray(hb)       # host slices: no program dispatched
     z = system.teeth
     bodies = (Body("g1", system.I1), Body("g23", system.I23), Body("g4", system.I4))
     meshes = (Mesh("m1", ("g1", "g23"), (z[0], z[1]), r[0:2], hb[0], system.meshes[0]),

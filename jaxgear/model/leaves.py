@@ -7,13 +7,20 @@ trains that differ only in a value share their compiled programs.
 
 from __future__ import annotations
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
 
-def _as_array(x):
-    """``x`` as a float64 array (a list of harmonics, radii, ...)."""
-    return jnp.asarray(x, dtype=float)
+def _as_array(x, ndmin: int = 0):
+    """``x`` as a float64 array (a list of harmonics, radii, ...) of at least ``ndmin``
+    dimensions. Host numbers go through NumPy: a device copy of a NumPy array compiles
+    nothing, where ``jnp.asarray`` of a Python list or float dispatches a conversion
+    program (some 10-40 ms of a fresh process each)."""
+    if any(isinstance(v, jax.Array) for v in jax.tree_util.tree_leaves(x)):   # traced, or on device
+        x = jnp.asarray(x, dtype=float)
+        return x.reshape(1) if x.ndim < ndmin else x
+    return jnp.asarray(np.array(x, dtype=np.float64, ndmin=ndmin))
 
 
 def _leaf(x):
@@ -27,4 +34,4 @@ def _leaf(x):
     """
     if x is None or isinstance(x, bool) or not isinstance(x, (int, float, np.number)):
         return x
-    return jnp.asarray(x, dtype=float)
+    return jnp.asarray(np.float64(x))

@@ -28,10 +28,14 @@ inertias and stiffnesses and does not import the graph module, which builds on i
 
 from __future__ import annotations
 
-import equinox as eqx
-import jax.numpy as jnp
+from typing import NamedTuple
 
-from .._errors import ParameterError
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .._errors import ParameterError, _traced
 
 
 class LinearForm(eqx.Module):
@@ -151,6 +155,14 @@ def linear_form(train, grounded: bool) -> LinearForm:
     modal = getattr(train, "modal_form", None)
     if modal is not None:
         return modal(grounded)
+    _rows_for(train, grounded)                  # refuse a missing load body or shaft here, by name
+    return _torsional_form(train, grounded)
+
+
+@eqx.filter_jit
+def _torsional_form(train, grounded: bool) -> LinearForm:
+    """:func:`linear_form` of a torsional train: one compiled program (a fresh process loads
+    it from the compilation cache instead of dispatching some twenty small operations)."""
     sel = _rows_for(train, grounded)
     r = train.rows(grounded)
     n_r = r.shape[0]
@@ -204,12 +216,49 @@ def static_forces(train, grounded: bool, torque, offsets=None, form: LinearForm 
     Returns lambda, shape (meshes + shafts,); with ``offsets`` given, (lambda, x).
     ``form``: the train's :func:`linear_form`, if the caller has built it.
     """
+    if not isinstance(torque, jax.Array):
+        torque = np.asarray(torque, dtype=np.float64)      # traced, not a static float: one program
+    lam, x = solve_static_anywhere(_static_system(train, grounded, torque, offsets, form))
+    return lam if offsets is None else (lam, x)
+
+
+class StaticSystem(NamedTuple):
+    """The two linear systems of :func:`static_forces` before they are solved:
+    ``A p = rhs`` (p = Q^T lambda) and ``Kx x = p + Q^T diag(k) o``."""
+
+    a: jnp.ndarray
+    rhs: jnp.ndarray
+    kx: jnp.ndarray
+    k: jnp.ndarray
+    o: jnp.ndarray
+    q: jnp.ndarray
+
+
+def static_system(train, grounded: bool, torque, offsets=None, form: LinearForm | None = None) -> StaticSystem:
+    """The :class:`StaticSystem` of :func:`static_forces` (arguments as there)."""
     form, a, kx = mass_matrices(train, grounded, form)
     scale = torque / train.motor.torque
-    rhs = form.b_motor * torque - form.load * scale
-    p = jnp.linalg.solve(a, rhs)                        # Q^T lambda
     k = stiffness_diagonal(train, grounded)
     o = jnp.zeros(k.shape[0]) if offsets is None else offsets
-    x = jnp.linalg.solve(kx, p + form.q.T @ (k * o))
-    lam = k * (apply_q(form, x) - o)
-    return lam if offsets is None else (lam, x)
+    return StaticSystem(a, form.b_motor * torque - form.load * scale, kx, k, o, form.q)
+
+
+_static_system = eqx.filter_jit(static_system)    # one compiled program, with no linear algebra
+
+
+def solve_static_anywhere(s: StaticSystem):
+    """(lambda, x) of a :class:`StaticSystem` as JAX arrays: by ``jax.numpy`` under a
+    transformation, else by NumPy (whose LAPACK needs no compiled program: JAX's first
+    lowering of a solve costs a fresh process 0.2 s, loading SciPy's LAPACK)."""
+    if _traced(s):
+        return solve_static(s)
+    lam, x = solve_static(StaticSystem(*(np.asarray(v, dtype=np.float64) for v in s)), np)
+    return jnp.asarray(lam), jnp.asarray(x)
+
+
+def solve_static(s: StaticSystem, xp=jnp):
+    """(lambda, x) of a :class:`StaticSystem`, with the array namespace ``xp`` (NumPy for a
+    concrete system: no JAX linear-algebra program to lower and load)."""
+    p = xp.linalg.solve(s.a, s.rhs)                        # Q^T lambda
+    x = xp.linalg.solve(s.kx, p + s.q.T @ (s.k * s.o))
+    return s.k * (s.q @ x - s.o), x

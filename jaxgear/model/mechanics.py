@@ -81,6 +81,12 @@ def natural_frequencies_hz(system, dof=None):
     return jnp.sqrt(jnp.linalg.eigvalsh(0.5 * (s + s.T))) / (2 * jnp.pi)
 
 
+@eqx.filter_jit
+def _mass_and_stiffness(system, dof):
+    """(:func:`inverse_mass`, :func:`stiffness_matrix`) as one compiled program."""
+    return inverse_mass(system, dof), stiffness_matrix(system, dof)
+
+
 def lowest_mode_stiffness(build, k0: float, fd_hz: float, *, dof=3, iterations=60, rtol=1e-12):
     """The stiffness k (N m/rad) of one spring that puts the lowest mode of
     ``build(k)`` at ``fd_hz`` (Hz), or None if the fixed point did not converge.
@@ -90,10 +96,10 @@ def lowest_mode_stiffness(build, k0: float, fd_hz: float, *, dof=3, iterations=6
     ``k <- k (fd / f1)^2`` (converging because the driveline mode grows as sqrt(k) while
     the meshes are much stiffer) runs on small numpy matrices: no JAX dispatch per step.
     """
-    s1, s2 = build(k0), build(2.0 * k0)
-    a = np.asarray(inverse_mass(s1, dof), float)
-    k1 = np.asarray(stiffness_matrix(s1, dof), float)
-    dk = (np.asarray(stiffness_matrix(s2, dof), float) - k1) / k0
+    (a, k1), (_, k2) = (_mass_and_stiffness(build(np.asarray(k, float)), dof)
+                            for k in (k0, 2.0 * k0))    # arrays, not floats: one program
+    a, k1 = np.asarray(a, float), np.asarray(k1, float)
+    dk = (np.asarray(k2, float) - k1) / k0
     kc = k1 - k0 * dk
     lch = np.linalg.cholesky(0.5 * (a + a.T))
 

@@ -95,10 +95,10 @@ class Motor(eqx.Module):
     def __init__(self, torque, ripple=0.0, ze=12.0, ripple_phase=None, regen_torque=None,
                  t_star=float("inf"), ramp=0.0, ripple_map_torque=None, ripple_map_ratio=None):
         self.torque = _leaf(torque)
-        self.ripple = jnp.atleast_1d(_as_array(ripple))
+        self.ripple = _as_array(ripple, ndmin=1)
         if ripple_phase is None:
             ripple_phase = np.zeros(np.shape(self.ripple))
-        self.ripple_phase = jnp.atleast_1d(_as_array(ripple_phase))
+        self.ripple_phase = _as_array(ripple_phase, ndmin=1)
         self.ze = ze
         self.regen_torque = self.torque if regen_torque is None else _leaf(regen_torque)
         self.t_star = t_star

@@ -13,11 +13,11 @@ from __future__ import annotations
 import math
 
 import equinox as eqx
-import jax.numpy as jnp
 import numpy as np
 
 from .._errors import ParameterError
 from .drivetrain import Drivetrain, base_radius
+from .leaves import _leaf
 from .mechanics import driveline_stiffness_for_frequency
 from .mesh_excitation import MeshExcitation
 from .motor import Motor
@@ -174,4 +174,4 @@ def with_driveline_frequency(system: Drivetrain, fd_hz: float) -> Drivetrain:
     """``system`` with kt set so that the 3-DOF driveline mode is at ``fd_hz`` (Hz)."""
     kt = driveline_stiffness_for_frequency(system, fd_hz)
     # an array leaf, not a float (static under jit: each train's kt compiled its own programs)
-    return eqx.tree_at(lambda s: s.kt, system, jnp.asarray(kt, float))
+    return eqx.tree_at(lambda s: s.kt, system, _leaf(kt))
