@@ -11,6 +11,10 @@ For each command, wall times (s) of:
              (``jaxgear.cli.main`` called twice; the time of the second call);
 * cache off: a new process with ``JAXGEAR_NO_CACHE=1`` (with --no-cache-column).
 
+Then, for fig2, the console script itself (``jaxgear sweep ...``, its cache filled) and a
+bare JAX start (``python -c "import jax, jax.numpy as jnp; jnp.zeros(1)"``) one after the
+other ``--repeats`` times, with the ratio of their medians (issue 28's target: at most 2).
+
 Each process also reports its import time of ``jaxgear.cli`` and the seconds JAX spent
 tracing, lowering and compiling (or loading from the cache) during the command, from
 ``jaxgear._runtime.compile_seconds(all_threads=True)``. The machine's load average is
@@ -24,6 +28,7 @@ import json
 import os
 import platform
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -72,10 +77,50 @@ def run(argv, cache_home, calls=1, no_cache=False):
     return d
 
 
+BARE_JAX = [sys.executable, "-c", "import jax, jax.numpy as jnp; jnp.zeros(1)"]
+
+
+def _wall(cmd, env):
+    t = time.perf_counter()
+    p = subprocess.run(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{p.stderr[-3000:]}")
+    return time.perf_counter() - t
+
+
+def against_bare_jax(repeats):
+    """The second cold Fig. 2 sweep of the console script ``jaxgear`` (its cache filled by a
+    first run) against a bare JAX start, run one after the other ``repeats`` times; medians."""
+    exe = shutil.which("jaxgear", path=os.path.dirname(sys.executable)) or shutil.which("jaxgear")
+    if exe is None:
+        print("fig2 against bare JAX: no jaxgear console script found (pip install -e .)")
+        return
+    home = tempfile.mkdtemp(prefix="jaxgear-startup-bare-")
+    env = {k: v for k, v in os.environ.items() if k not in ("JAX_COMPILATION_CACHE_DIR", "JAXGEAR_NO_CACHE")}
+    env["XDG_CACHE_HOME"] = home
+    cmd = [exe, *CASES["fig2"]]
+    try:
+        _wall(cmd, env)                                   # fills the cache: the first cold run
+        ours, bare = [], []
+        for _ in range(repeats):
+            ours.append(_wall(cmd, env))
+            bare.append(_wall(BARE_JAX, env))
+    finally:
+        shutil.rmtree(home, ignore_errors=True)
+    mo, mb = statistics.median(ours), statistics.median(bare)
+    print(f"fig2 console script, cold 2nd, against a bare JAX start ({repeats} pairs, interleaved):")
+    print(f"  jaxgear {' '.join(CASES['fig2'])}: median {mo:.2f} s (min {min(ours):.2f}, max {max(ours):.2f})")
+    print(f"  python -c 'import jax, jax.numpy as jnp; jnp.zeros(1)': median {mb:.2f} s"
+          f" (min {min(bare):.2f}, max {max(bare):.2f})")
+    print(f"  ratio of medians: {mo / mb:.2f} (target: at most 2)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default=",".join(CASES), help=f"comma list of {', '.join(CASES)}")
     ap.add_argument("--no-cache-column", action="store_true", help="also time a cold run with the cache off")
+    ap.add_argument("--repeats", type=int, default=7,
+                    help="pairs of (jaxgear fig2, bare JAX) console runs timed against each other (0: skip)")
     args = ap.parse_args()
     names = [c.strip() for c in args.cases.split(",") if c.strip()]
     bad = [c for c in names if c not in CASES]
@@ -110,6 +155,8 @@ def main():
             print(line, flush=True)
         finally:
             shutil.rmtree(home, ignore_errors=True)
+    if "fig2" in names and args.repeats > 0:
+        against_bare_jax(args.repeats)
     print("load average after:  %.2f %.2f %.2f" % os.getloadavg())
     print("commands:")
     for name in names:
