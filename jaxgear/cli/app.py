@@ -388,16 +388,21 @@ def main(argv=None) -> int:
         return _interrupted(command, console)
     except BrokenPipeError:
         code = _broken_pipe()
-    if console:
-        _exit_now(code)
     return code
 
 
+def console() -> None:
+    """The ``jaxgear`` console script: :func:`main`, then the process ends with its exit
+    status once the output is flushed, skipping the interpreter's shutdown (tearing down
+    the XLA runtime and the compiled programs takes 0.1-0.3 s a command, longer than some
+    commands themselves: benchmarks/startup.py). Every output file is closed by then
+    (written whole by :func:`jaxgear.output.write_all`). ``main()`` called in a process
+    of its own (tests, notebooks) returns instead."""
+    _exit_now(main())
+
+
 def _exit_now(code: int) -> None:
-    """End the console process with ``code`` once its output is flushed, skipping the
-    interpreter's shutdown: tearing down the XLA runtime and the compiled programs takes
-    0.1-0.3 s a command, longer than some commands themselves (benchmarks/startup.py).
-    Every output file is closed by then (written whole by :func:`jaxgear.output.write_all`)."""
+    """``os._exit(code)`` once stdout and stderr are flushed and no output file is being written."""
     import logging   # lazy: only the console script ends this way
 
     for stream in (sys.stdout, sys.stderr):
