@@ -8,6 +8,7 @@ import sys
 import threading
 
 import jax
+import numpy as np
 import pytest
 
 import jaxgear as jg
@@ -162,3 +163,76 @@ def test_compile_clock_counts_compiles_in_this_thread_only():
     t.start()
     t.join()
     assert _runtime.compile_seconds() == c2         # another thread's compile is not ours
+
+
+def test_a_cold_sweep_lowers_no_linear_algebra_and_few_programs(tmp_path):
+    """A fresh process running a sweep of the paper's train builds its matrices in a few
+    compiled programs and solves the small static and modal problems in NumPy: JAX lowers no
+    linear algebra for it (its first lowering of a solve imports SciPy's LAPACK, 0.2 s) and
+    dispatches no stray small operations (there were 82 programs, most of them one operation
+    each; benchmarks/startup.py times the command)."""
+    r = _python("""
+import contextlib, io, json, logging, sys
+import jax
+jax.config.update("jax_log_compiles", True)
+names = []
+class Count(logging.Handler):
+    def emit(self, rec):
+        msg = rec.getMessage()
+        if msg.startswith("Compiling "):
+            names.append(msg.split()[1])
+logging.getLogger("jax").addHandler(Count())
+from jaxgear.cli import main
+with contextlib.redirect_stdout(io.StringIO()):
+    rc = main(["sweep", "--train", "A", "--torque", "200", "--ripple", "0.3", "--rpm", "6000:6400:100"])
+print(json.dumps({"rc": rc, "scipy": "scipy" in sys.modules, "programs": names}))
+""", XDG_CACHE_HOME=str(tmp_path))
+    assert r["rc"] == 0
+    assert not r["scipy"]
+    assert len(r["programs"]) <= 20, r["programs"]
+    assert not [p for p in r["programs"] if p in ("jit(multiply)", "jit(add)", "jit(matmul)", "jit(solve)")]
+
+
+def test_the_host_paths_compute_what_the_traced_paths_compute():
+    """On a concrete train the modes and the static equilibrium are solved in NumPy; under a
+    transformation the same functions run in jax.numpy. Both give the same numbers."""
+    train = jg.paper_train("A", 200.0, ripple=0.3)
+    model = jg.make_model("nti")
+    host = jg.modes(train)
+    traced = jax.jit(jg.modes)(train)
+    for field in ("frequencies_hz", "damping_ratios", "shapes", "body_shapes"):
+        a, b = np.asarray(getattr(host, field)), np.asarray(getattr(traced, field))
+        assert isinstance(getattr(host, field), np.ndarray)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(a))), field
+    y_host = jg.static_equilibrium(model, train)
+    y_traced = jax.jit(jg.static_equilibrium, static_argnums=0)(model, train)
+    assert np.allclose(y_host, y_traced, rtol=1e-13, atol=0)
+    # the damping ratios from phi^T C phi with C = alpha M + Q^T diag(c) Q, M built by inversion
+    from jaxgear.model.mechanics import linear_matrices
+    _, a, _, c = (np.asarray(m) if i else m for i, m in enumerate(linear_matrices(train)))
+    lch = np.linalg.cholesky(a)
+    w2, psi = np.linalg.eigh(lch.T @ np.asarray(jg.model.mechanics.stiffness_matrix(train)) @ lch)
+    phi = lch @ psi
+    zeta = np.einsum("in,ij,jn->n", phi, c, phi) / (2 * np.sqrt(w2))
+    assert np.allclose(host.damping_ratios, zeta, rtol=1e-10)
+
+
+def test_the_console_script_flushes_its_output_and_keeps_its_exit_status(tmp_path):
+    """The ``jaxgear`` console script ends its process without the interpreter's shutdown:
+    what it printed arrives whole, files it wrote are complete, and the status is kept."""
+    import shutil
+
+    exe = shutil.which("jaxgear", path=os.path.dirname(sys.executable))
+    if exe is None:
+        pytest.skip("the jaxgear console script is not installed beside this Python")
+    env = {k: v for k, v in os.environ.items() if k not in ("JAX_COMPILATION_CACHE_DIR", "JAXGEAR_NO_CACHE")}
+    ok = subprocess.run([exe, "modes", "--json", "--out", str(tmp_path / "o")], env=env,
+                        capture_output=True, text=True, timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    printed = json.loads(ok.stdout)
+    assert np.allclose(printed["frequencies_hz"], jg.modes(jg.paper_train("A", 200.0)).frequencies_hz, rtol=1e-12)
+    written = list((tmp_path / "o").iterdir())
+    assert written and all(p.stat().st_size > 0 for p in written)
+    bad = subprocess.run([exe, "sweep", "--train", "A", "--torque", "200", "--rpm", "5000:4000:100"], env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "--rpm" in bad.stderr, (bad.returncode, bad.stderr)
