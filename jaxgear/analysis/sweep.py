@@ -250,13 +250,13 @@ def _run_lane(model, system, grid, y0, windows, c, lane_done, report, table, con
         wait_for.wait()
     c0 = compile_seconds()                     # this thread's compile clock
     t0 = time.perf_counter()
-    theta, y = _start(model, system, jnp.asarray(w1[0]), y0, windows, table)
+    theta, y = _start(model, system, jax.device_put(w1[0]), y0, windows, table)   # device_put: no program
     jax.block_until_ready(y)
     timing = {"first": time.perf_counter() - t0, "chunks": []}
     pieces = []
     for k in range(0, n + pad, c):
         t_chunk = time.perf_counter()
-        theta, y, out = _continue(model, system, jnp.asarray(w1[k:k + c]), y, theta, windows, table,
+        theta, y, out = _continue(model, system, jax.device_put(w1[k:k + c]), y, theta, windows, table,
                                   constants)
         jax.block_until_ready(y)
         timing["chunks"].append(time.perf_counter() - t_chunk)

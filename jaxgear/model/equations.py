@@ -445,7 +445,7 @@ def _static_state(model: GearTrainModel, train: GearTrain, form: LinearForm):
     _, x = solve_static_anywhere(_static_system(model, train, form))
     if _traced(x):
         return jnp.concatenate([x, jnp.zeros_like(x)])
-    return jnp.asarray(np.concatenate([np.asarray(x), np.zeros(x.shape)]))   # no program dispatched
+    return jax.device_put(np.concatenate([np.asarray(x), np.zeros(x.shape)]))   # no program compiled
 
 
 @eqx.filter_jit

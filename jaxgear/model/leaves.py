@@ -14,13 +14,13 @@ import numpy as np
 
 def _as_array(x, ndmin: int = 0):
     """``x`` as a float64 array (a list of harmonics, radii, ...) of at least ``ndmin``
-    dimensions. Host numbers go through NumPy: a device copy of a NumPy array compiles
-    nothing, where ``jnp.asarray`` of a Python list or float dispatches a conversion
-    program (some 10-40 ms of a fresh process each)."""
+    dimensions. Host numbers go through NumPy and ``jax.device_put``, which compiles
+    nothing, where ``jnp.asarray`` of a list, a float or a NumPy array dispatches a
+    conversion program for each new shape (10-40 ms of a fresh process each)."""
     if any(isinstance(v, jax.Array) for v in jax.tree_util.tree_leaves(x)):   # traced, or on device
         x = jnp.asarray(x, dtype=float)
         return x.reshape(1) if x.ndim < ndmin else x
-    return jnp.asarray(np.array(x, dtype=np.float64, ndmin=ndmin))
+    return jax.device_put(np.array(x, dtype=np.float64, ndmin=ndmin))
 
 
 def _leaf(x):
@@ -34,4 +34,4 @@ def _leaf(x):
     """
     if x is None or isinstance(x, bool) or not isinstance(x, (int, float, np.number)):
         return x
-    return jnp.asarray(np.float64(x))
+    return jax.device_put(np.float64(x))

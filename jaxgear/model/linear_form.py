@@ -253,7 +253,7 @@ def solve_static_anywhere(s: StaticSystem):
     if _traced(s):
         return solve_static(s)
     lam, x = solve_static(StaticSystem(*(np.asarray(v, dtype=np.float64) for v in s)), np)
-    return jnp.asarray(lam), jnp.asarray(x)
+    return jax.device_put(lam), jax.device_put(x)            # device_put: no program compiled
 
 
 def solve_static(s: StaticSystem, xp=jnp):
