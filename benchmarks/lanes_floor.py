@@ -42,6 +42,20 @@ def _tables(rng):
             jnp.asarray(rng.normal(size=(ROWS, 4)) * 1e-6))
 
 
+def _march(dyn, tab, steps, y0, h):
+    """``steps`` classical RK4 steps of length h (s) of y' = dyn(y, e), the excitations e read
+    from the table by step index (half steps: start, midpoint, end)."""
+    def step(y, i):
+        j = (2 * i) % (ROWS - 2)
+        e0, em, e1 = tab[j], tab[j + 1], tab[j + 2]
+        k1 = dyn(y, e0)
+        k2 = dyn(y + h / 2 * k1, em)
+        k3 = dyn(y + h / 2 * k2, em)
+        k4 = dyn(y + h * k3, e1)
+        return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), None
+    return jax.lax.scan(step, y0, jnp.arange(steps))[0]
+
+
 def lanes_last(a_r, tab, steps):
     """RK4 on a state (4, L): every operation runs along contiguous lanes."""
     n = N_COORD
@@ -54,19 +68,7 @@ def lanes_last(a_r, tab, steps):
         acc = e[2] - (a_r[:, 0:1] * f[0:1] + a_r[:, 1:2] * f[1:2]) - 10.0 * v
         return jnp.concatenate([v, acc])
 
-    @jax.jit
-    def run(y0, hs):
-        def step(y, i):
-            j = (2 * i) % (ROWS - 2)
-            e0, em, e1 = tab[j], tab[j + 1], tab[j + 2]
-            h = hs[None, :]
-            k1 = dyn(y, e0)
-            k2 = dyn(y + h / 2 * k1, em)
-            k3 = dyn(y + h / 2 * k2, em)
-            k4 = dyn(y + h * k3, e1)
-            return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), None
-        return jax.lax.scan(step, y0, jnp.arange(steps))[0]
-    return run
+    return jax.jit(lambda y0, hs: _march(dyn, tab, steps, y0, hs[None, :]))
 
 
 def lanes_vmapped(a_r, tab, steps):
@@ -81,17 +83,7 @@ def lanes_vmapped(a_r, tab, steps):
         acc = e[2] - jnp.sum(a_r * f[None, :], axis=1) - 10.0 * v
         return jnp.concatenate([v, acc])
 
-    def one(y0, h):
-        def step(y, i):
-            j = (2 * i) % (ROWS - 2)
-            e0, em, e1 = tab[j], tab[j + 1], tab[j + 2]
-            k1 = dyn(y, e0)
-            k2 = dyn(y + h / 2 * k1, em)
-            k3 = dyn(y + h / 2 * k2, em)
-            k4 = dyn(y + h * k3, e1)
-            return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), None
-        return jax.lax.scan(step, y0, jnp.arange(steps))[0]
-    return jax.jit(jax.vmap(one))
+    return jax.jit(jax.vmap(lambda y0, h: _march(dyn, tab, steps, y0, h)))
 
 
 def _timed(f, *args, repeats=3):
