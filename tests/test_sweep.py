@@ -214,6 +214,22 @@ def test_parallel_sweep_returns_speeds_ascending(three_speeds):
     np.testing.assert_allclose(rev.state, fwd.state, rtol=1e-12, atol=1e-18)
 
 
+def test_parallel_sweep_split_over_threads_gives_the_same_numbers(three_speeds):
+    """Speeds split over threads (each a vmapped call, the last chunk padded) give what one
+    call gives; a bad worker count is refused by name."""
+    s, m, _, res = three_speeds
+    rpm = np.linspace(6000.0, 7000.0, 7)
+    one = jg.sweep_parallel(s, m, rpm, windows=res.windows, workers=1)["equilibrium"]
+    three = jg.sweep_parallel(s, m, rpm, windows=res.windows, workers=3)["equilibrium"]
+    np.testing.assert_array_equal(three.rpm, rpm)
+    np.testing.assert_allclose(three.rms, one.rms, rtol=1e-12)
+    np.testing.assert_allclose(three.state, one.state, rtol=1e-12, atol=1e-18)
+    np.testing.assert_array_equal(three.motion, one.motion)
+    for bad in (0, 1.5, True):
+        with pytest.raises(jg.ParameterError, match="workers"):
+            jg.sweep_parallel(s, m, rpm, windows=res.windows, workers=bad)
+
+
 def test_compile_time_is_reported_for_short_sweeps(three_speeds):
     """A sweep shorter than one chunk used to report compile 0.00 s; the first run of new
     shapes in this process does trace and compile (or load from the persistent cache), a

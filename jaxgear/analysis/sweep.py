@@ -27,6 +27,7 @@ before.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -166,8 +167,43 @@ def _parallel(model, system, w1s, y0s, theta0s, windows, tabulate):
     return jax.vmap(one)(w1s, y0s, theta0s)
 
 
+#: Fewest speeds per thread of :func:`sweep_parallel` (smaller batches cost more per lane).
+MIN_LANES_PER_WORKER = 32
+
+
+def _parallel_split(model, system, w1, ys, th, windows, tabulate, workers):
+    """:func:`_parallel` with the speeds split over ``workers`` threads, each a vmapped call
+    of one size (the last chunk padded with its last speed: one compiled program). XLA runs
+    one call on about one core; two threads of 256 lanes ran 1.4x faster than one call of
+    512 on two cores, with the same numbers (benchmarks/README.md)."""
+    s = w1.shape[0]
+    if workers <= 1:
+        return _parallel(model, system, w1, ys, th, windows, tabulate)
+    size = -(-s // workers)
+    idx = np.minimum(np.arange(size * workers), s - 1).reshape(workers, size)
+    w1, ys, th = np.asarray(w1), np.asarray(ys), np.asarray(th)
+    out, errors = [None] * workers, []
+
+    def run(k):
+        try:
+            i = idx[k]
+            out[k] = jax.block_until_ready(_parallel(model, system, jax.device_put(w1[i]), jax.device_put(ys[i]),
+                                                     jax.device_put(th[i]), windows, tabulate))
+        except BaseException as err:  # re-raised in the caller's thread
+            errors.append(err)
+
+    threads = [threading.Thread(target=run, args=(k,), name=f"jaxgear-sweep-parallel-{k}") for k in range(workers)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
+    return jax.tree_util.tree_map(lambda *parts: np.concatenate([np.asarray(p) for p in parts])[:s], *out)
+
+
 def sweep_parallel(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, initial_states=None, *,
-                   windows: Windows | None = None, theta0: float = 0.0) -> SweepResult:
+                   windows: Windows | None = None, theta0: float = 0.0, workers: int | None = None) -> SweepResult:
     """Every speed at once from each initial state (vmap over speeds and states).
 
     Args:
@@ -176,12 +212,20 @@ def sweep_parallel(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, i
             (SI units); default ``{"equilibrium": static_equilibrium}``.
         windows: default :func:`choose_windows` for the grid.
         theta0: input-shaft angle at the start (rad), a scalar or one per speed.
+        workers: threads the speeds are split over, each one vmapped call; default one per
+            CPU core, with at least :data:`MIN_LANES_PER_WORKER` speeds each. The results do
+            not depend on it.
 
     Returns:
         :class:`SweepResult` with one branch per initial state, speeds ascending (rows of
         a per-speed ``initial_states`` follow ``rpm`` as given, then are sorted with it).
     """
     rpm = check_rpm_grid(rpm)
+    if workers is None:
+        workers = max(1, min(os.cpu_count() or 1, rpm.size // MIN_LANES_PER_WORKER))
+    elif isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ParameterError(f"workers = {workers!r}: need a whole number >= 1")
+    workers = int(min(workers, rpm.size))
     system = as_train(system)        # converted once here: everything below takes the train
     windows = windows or choose_windows(system, rpm)
     if initial_states is None:
@@ -203,8 +247,8 @@ def sweep_parallel(system: Drivetrain | GearTrain, model: GearTrainModel, rpm, i
     out = {}
     for name, ys in zip(names, y0):
         th = jnp.broadcast_to(jnp.asarray(theta0, float), (rpm.size,))
-        thetas, states, stats = _parallel(model, system, w1, ys, th, windows,
-                                          _aligned(th, windows.steps_per_rev))
+        thetas, states, stats = _parallel_split(model, system, w1, ys, th, windows,
+                                                _aligned(th, windows.steps_per_rev), workers)
         out[name] = _branch(name, rpm, stats, states, thetas, system.half_backlash,
                             system.coordinate_names(model.grounded)).sorted()
     return SweepResult(branches=out, windows=windows, model=model.name,
