@@ -167,6 +167,26 @@ def _parallel(model, system, w1s, y0s, theta0s, windows, tabulate):
     return jax.vmap(one)(w1s, y0s, theta0s)
 
 
+def _in_threads(fn, count: int, name: str, daemon: bool = False) -> None:
+    """``fn(k)`` for k = 0 .. count - 1, each in a thread of its own; the first error is
+    re-raised in the caller's thread once all have ended."""
+    errors = []
+
+    def run(k):
+        try:
+            fn(k)
+        except BaseException as err:  # re-raised in the caller's thread
+            errors.append(err)
+
+    threads = [threading.Thread(target=run, args=(k,), name=f"{name}-{k}", daemon=daemon) for k in range(count)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
+
+
 #: Fewest speeds per thread of :func:`sweep_parallel` (smaller batches cost more per lane).
 MIN_LANES_PER_WORKER = 32
 
@@ -182,23 +202,14 @@ def _parallel_split(model, system, w1, ys, th, windows, tabulate, workers):
     size = -(-s // workers)
     idx = np.minimum(np.arange(size * workers), s - 1).reshape(workers, size)
     w1, ys, th = np.asarray(w1), np.asarray(ys), np.asarray(th)
-    out, errors = [None] * workers, []
+    out = [None] * workers
 
     def run(k):
-        try:
-            i = idx[k]
-            out[k] = jax.block_until_ready(_parallel(model, system, jax.device_put(w1[i]), jax.device_put(ys[i]),
-                                                     jax.device_put(th[i]), windows, tabulate))
-        except BaseException as err:  # re-raised in the caller's thread
-            errors.append(err)
+        i = idx[k]
+        out[k] = jax.block_until_ready(_parallel(model, system, jax.device_put(w1[i]), jax.device_put(ys[i]),
+                                                 jax.device_put(th[i]), windows, tabulate))
 
-    threads = [threading.Thread(target=run, args=(k,), name=f"jaxgear-sweep-parallel-{k}") for k in range(workers)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    if errors:
-        raise errors[0]
+    _in_threads(run, workers, "jaxgear-sweep-parallel")
     return jax.tree_util.tree_map(lambda *parts: np.concatenate([np.asarray(p) for p in parts])[:s], *out)
 
 
@@ -363,7 +374,7 @@ def sweep_continuation(system: Drivetrain | GearTrain, model: GearTrainModel, rp
                 progress(min(done), n)
 
     compiled = threading.Event()
-    results, errors = [None] * len(labels), []
+    results = [None] * len(labels)
     table = _table(model, system, windows)           # once for both lanes (None: angle addition)
     constants = measure_constants(model, system)     # solved here, not in the lanes' program
 
@@ -372,17 +383,11 @@ def sweep_continuation(system: Drivetrain | GearTrain, model: GearTrainModel, rp
             results[i] = _run_lane(model, system, grids[i], y0, windows, c, i, report, table, constants,
                                    first_chunk_done=compiled if i == 0 else None,
                                    wait_for=compiled if i > 0 else None)
-        except BaseException as err:  # re-raised in the caller's thread
-            compiled.set()
-            errors.append(err)
+        except BaseException:
+            compiled.set()                 # the other lane waits for this one's first chunk
+            raise
 
-    threads = [threading.Thread(target=lane, args=(i,), daemon=True) for i in range(len(labels))]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    if errors:
-        raise errors[0]
+    _in_threads(lane, len(labels), "jaxgear-sweep", daemon=True)
     branches = {}
     for i, lab in enumerate(labels):
         pieces, _ = results[i]
