@@ -10,7 +10,8 @@ backlash) with I1 scaled over +-10% across the lanes and the speed spread over
 Fig. 2 windows (:func:`jaxgear.choose_windows` over 4000-20000 rpm), all lanes in one
 vmapped call of the sweep integrator (the one :func:`jaxgear.sweep_parallel` runs).
 Prints, warm (compiled first, best of ``--repeats``), per lane count: the wall time, the
-lanes (speeds x designs) per second and the RK4 steps per second, and the device JAX
+lanes (speeds x designs) per second, the RK4 steps per second, the ns per lane-step per
+core (wall time x CPU cores / lane-steps) and per lane-step of CPU time, and the device JAX
 found. Nothing here is specific to the CPU: on a machine with a GPU the same script
 reports that device's figures.
 """
@@ -21,6 +22,7 @@ import argparse
 import inspect
 import json
 import os
+import resource
 import time
 
 import equinox as eqx
@@ -71,15 +73,19 @@ def main():
         i1s = jnp.asarray(i1 * np.linspace(0.9, 1.1, n))
         w1s = jnp.asarray(2 * np.pi * np.linspace(4000.0, 20000.0, n) / 60)
         jax.block_until_ready(f(i1s, w1s))
-        times = []
+        best, cpu = np.inf, 0.0
         for _ in range(a.repeats):
-            t = time.perf_counter()
+            r0, t = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter()
             out = jax.block_until_ready(f(i1s, w1s))
-            times.append(time.perf_counter() - t)
+            wall, r1 = time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF)
+            if wall < best:
+                best, cpu = wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
         if not np.all(np.isfinite(np.asarray(out))):
             raise SystemExit(f"{n} lanes: non-finite rms")
-        best = min(times)
-        rows.append({"lanes": n, "wall_s": best, "lanes_per_s": n / best, "steps_per_s": n * steps / best})
+        lane_steps = n * steps
+        rows.append({"lanes": n, "wall_s": best, "lanes_per_s": n / best, "steps_per_s": lane_steps / best,
+                     "ns_per_lane_step_per_core": best * (os.cpu_count() or 1) * 1e9 / lane_steps,
+                     "ns_per_lane_step_cpu_time": cpu * 1e9 / lane_steps})
     report = {"jaxgear": jg.__file__, "device": str(jax.devices()[0]), "platform": jax.default_backend(),
               "cpu_count": os.cpu_count(), "rk4_steps_per_lane": steps, "windows": windows.note, "rows": rows}
     if a.json:
@@ -87,9 +93,13 @@ def main():
         return
     print(f"{report['device']} ({report['platform']}, {report['cpu_count']} CPU cores); jaxgear from {jg.__file__}")
     print(f"  one lane = one design at one speed, {steps} RK4 steps ({windows.note})")
-    print(f"  {'lanes':>6s} {'wall (s)':>10s} {'speeds x designs / s':>22s} {'RK4 steps / s':>15s}")
+    print(f"  {'lanes':>6s} {'wall (s)':>10s} {'speeds x designs / s':>22s} {'RK4 steps / s':>15s}"
+          f" {'ns/lane-step/core':>18s} {'ns/lane-step CPU':>17s}")
     for r in rows:
-        print(f"  {r['lanes']:6d} {r['wall_s']:10.3f} {r['lanes_per_s']:22.1f} {r['steps_per_s']:15.3g}")
+        print(f"  {r['lanes']:6d} {r['wall_s']:10.3f} {r['lanes_per_s']:22.1f} {r['steps_per_s']:15.3g}"
+              f" {r['ns_per_lane_step_per_core']:18.1f} {r['ns_per_lane_step_cpu_time']:17.1f}")
+    print("  ns/lane-step/core: wall x CPU cores / lane-steps (issue 28's measure); CPU: process CPU time"
+          " / lane-steps")
 
 
 if __name__ == "__main__":
